@@ -1,0 +1,195 @@
+"""Linear features: the Fourier cosine basis and one-hot states.
+
+The order-k Fourier basis over a d-dimensional state (Konidaris, Osentoski &
+Thomas, 2011) has one feature per coefficient vector c ∈ {0, …, k}^d,
+
+    φ_c(s) = cos(π c · x),    x_j = clip((s_j − low_j) / (high_j − low_j), 0, 1),
+
+so (k + 1)^d features; c = 0 is the constant feature. Evaluated directly that is
+(k + 1)^d cosines per state. Since cos(π c·x) = Re ∏_j exp(iπ c_j x_j), the same
+features follow from the (k + 1)·d phasors exp(iπ m x_j), m = 0..k, by (k + 1)^d
+complex products built one dimension at a time; `FourierBasis` uses that form
+when it is the faster one (a fixed rule on the basis' size, so the choice never
+changes a result from one run to the next).
+
+Step sizes may be scaled per feature, α_c = α / ‖c‖₂ (α for c = 0), as Konidaris
+et al. suggest for higher orders.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import gymnasium as gym
+import numpy as np
+
+#: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇).
+CARTPOLE_BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
+
+#: Fourier input bounds of the GridWorld's (row, column) coordinates.
+GRIDWORLD_BOUNDS = ((0.0, 4.0), (0.0, 4.0))
+
+#: Use the phasor form from this many features on (measured with ``rl687 bench``).
+PHASOR_MIN_FEATURES = 256
+
+
+def check_bounds(bounds, obs_space: gym.Space) -> None:
+    """Check user-given ``bounds`` against the observation space; raise ``ConfigError``."""
+    from rl687.config import ConfigError
+
+    d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
+    try:
+        arr = np.asarray(bounds, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.shape != (d, 2) or not np.all(np.isfinite(arr)) or np.any(
+        arr[:, 1] <= arr[:, 0]
+    ):
+        raise ConfigError(
+            f"bounds must be {d} finite (low, high) pairs with low < high; got {bounds!r}"
+        )
+
+
+def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, float], ...]:
+    """Return the Fourier input bounds used for ``env_id`` when none are given.
+
+    CartPole-v1 uses the study's ranges; the GridWorld its coordinate range; any
+    other ``Box`` environment its observation space, which must then be finite.
+    """
+    from rl687.config import ConfigError
+
+    if env_id == "CartPole-v1":
+        return CARTPOLE_BOUNDS
+    if isinstance(obs_space, gym.spaces.Discrete):
+        return GRIDWORLD_BOUNDS
+    low, high = obs_space.low.astype(float), obs_space.high.astype(float)
+    if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+        raise ConfigError(
+            f"bounds must be given for {env_id}: its observation space is unbounded "
+            f"(low={low.tolist()}, high={high.tolist()})"
+        )
+    return tuple(zip(low.tolist(), high.tolist(), strict=True))
+
+
+class FourierBasis:
+    """The order-k Fourier cosine basis over a box of d dimensions.
+
+    Parameters
+    ----------
+    order : int
+        The order k >= 0.
+    bounds : sequence of (low, high), length d
+        Each state dimension is scaled from [low, high] to [0, 1], then clipped.
+
+    Attributes
+    ----------
+    C : ndarray(int, ndim=2)
+        Coefficient vectors, shape ((k + 1) ** d, d), in ``itertools.product``
+        order (the first dimension varies slowest).
+    n_features : int
+        (k + 1) ** d.
+    method : str
+        ``"phasor"`` or ``"direct"``: how `__call__` evaluates the features.
+    """
+
+    def __init__(self, order: int, bounds) -> None:
+        bounds = np.asarray(bounds, dtype=float)
+        self.order = int(order)
+        self.d = bounds.shape[0]
+        self.low = bounds[:, 0].copy()
+        self.width = bounds[:, 1] - bounds[:, 0]
+        self.C = np.array(list(itertools.product(range(order + 1), repeat=self.d)), dtype=np.int64)
+        self.n_features = len(self.C)
+        self._pi_C = math.pi * self.C.astype(float)
+        self._pi_m = math.pi * np.arange(order + 1, dtype=float)
+        self.method = "phasor" if self.n_features >= PHASOR_MIN_FEATURES else "direct"
+
+    def scale(self, s: np.ndarray) -> np.ndarray:
+        """Map states to x ∈ [0, 1]^d: x = clip((s − low) / (high − low), 0, 1)."""
+        x = (np.asarray(s, dtype=float) - self.low) / self.width
+        return np.clip(x, 0.0, 1.0, out=x)
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        """Return φ(s), shape (..., n_features), for states of shape (..., d)."""
+        x = self.scale(s)
+        return self.phasor(x) if self.method == "phasor" else self.direct(x)
+
+    def direct(self, x: np.ndarray) -> np.ndarray:
+        """φ_c = cos(π c·x) evaluated as written, one cosine per feature."""
+        arg = x[..., 0, None] * self._pi_C[:, 0]
+        for j in range(1, self.d):
+            arg += x[..., j, None] * self._pi_C[:, j]
+        return np.cos(arg, out=arg)
+
+    def phasor(self, x: np.ndarray) -> np.ndarray:
+        """φ_c = Re ∏_j exp(iπ c_j x_j), from (k + 1)·d cosines and sines."""
+        angle = x[..., :, None] * self._pi_m  # (..., d, k + 1)
+        re, im = np.cos(angle), np.sin(angle)
+        out_re, out_im = re[..., 0, :], im[..., 0, :]
+        for j in range(1, self.d):
+            a_re, a_im = out_re[..., :, None], out_im[..., :, None]
+            b_re, b_im = re[..., j, None, :], im[..., j, None, :]
+            new_re = a_re * b_re
+            new_re -= a_im * b_im
+            if j == self.d - 1:
+                return new_re.reshape(*x.shape[:-1], -1)
+            new_im = a_re * b_im
+            new_im += a_im * b_re
+            out_re = new_re.reshape(*x.shape[:-1], -1)
+            out_im = new_im.reshape(*x.shape[:-1], -1)
+        return out_re.copy()
+
+    def step_sizes(self, alpha: float, scaled: bool) -> np.ndarray:
+        """Per-feature step sizes: α, or α / ‖c‖₂ with α for c = 0 (Konidaris et al.)."""
+        norms = np.linalg.norm(self.C, axis=1)
+        if not scaled:
+            return np.full(self.n_features, float(alpha))
+        return float(alpha) / np.where(norms == 0, 1.0, norms)
+
+
+class TabularFeatures:
+    """Features of a ``Discrete`` environment, precomputed per state: φ(s) = table[s].
+
+    Parameters
+    ----------
+    table : ndarray(float, ndim=2)
+        Row s is φ(s); shape (n_states, n_features).
+    """
+
+    def __init__(self, table: np.ndarray) -> None:
+        self.table = np.ascontiguousarray(table, dtype=float)
+        self.n_features = self.table.shape[1]
+
+    def __call__(self, s) -> np.ndarray:
+        """Return φ(s), shape (..., n_features), for integer states s."""
+        return self.table[np.asarray(s, dtype=np.int64)]
+
+
+def make_features(config, obs_space: gym.Space):
+    """Build the feature map of ``config`` for an environment's observation space.
+
+    Returns an object with ``n_features`` and ``__call__(observations) -> φ`` and,
+    for Fourier features, ``step_sizes``. For the GridWorld the Fourier inputs
+    are the (row, column) coordinates of each cell.
+    """
+    if isinstance(obs_space, gym.spaces.Discrete):
+        if config.features == "onehot":
+            return TabularFeatures(np.eye(obs_space.n))
+        from rl687.envs.gridworld import CELLS
+
+        bounds = config.bounds or default_bounds(config.env_id, obs_space)
+        basis = FourierBasis(config.order, bounds)
+        tab = TabularFeatures(basis(np.array(CELLS, dtype=float)))
+        tab.basis = basis
+        return tab
+    bounds = config.bounds or default_bounds(config.env_id, obs_space)
+    return FourierBasis(config.order, bounds)
+
+
+def step_sizes(features, alpha: float, scaled: bool) -> np.ndarray:
+    """Per-feature step sizes for ``features`` (scaled only for a Fourier basis)."""
+    basis = features if isinstance(features, FourierBasis) else getattr(features, "basis", None)
+    if basis is None:
+        return np.full(features.n_features, float(alpha))
+    return basis.step_sizes(alpha, scaled)

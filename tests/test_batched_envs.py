@@ -1,0 +1,84 @@
+"""The batched environments step exactly as gymnasium's own, lane for lane."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rl687  # noqa: F401
+from rl687.envs.batched import BatchedGymVector, make_batched
+
+ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
+
+
+def _run_side_by_side(env_id, n_lanes=4, episodes=6, policy_seed=99):
+    """Step gymnasium envs and the batched env with the same actions; compare everything."""
+    seeds = [1000 + i for i in range(n_lanes)]
+    batched = make_batched(env_id, seeds)
+    envs = [gym.make(env_id) for _ in seeds]
+    actions_rng = np.random.default_rng(policy_seed)
+    obs_b = batched.reset_lanes(range(n_lanes)).copy()
+    obs_g = [env.reset(seed=s)[0] for env, s in zip(envs, seeds, strict=True)]
+    done_episodes = np.zeros(n_lanes, dtype=int)
+    steps = 0
+    while done_episodes.min() < episodes:
+        for i in range(n_lanes):
+            np.testing.assert_array_equal(obs_b[i], obs_g[i])
+        # a biased random policy so that episodes last long enough to matter
+        actions = actions_rng.integers(batched.n_actions, size=n_lanes)
+        obs_b, r_b, term_b, trunc_b = batched.step(actions)
+        obs_b = obs_b.copy()
+        ended = []
+        for i, env in enumerate(envs):
+            o, r, term, trunc, _ = env.step(int(actions[i]))
+            obs_g[i] = o
+            assert r == r_b[i]
+            assert term == term_b[i] and trunc == trunc_b[i]
+            if term or trunc:
+                ended.append(i)
+                done_episodes[i] += 1
+        if ended:
+            obs_b = batched.reset_lanes(ended).copy()
+            for i in ended:
+                obs_g[i] = envs[i].reset()[0]
+        steps += 1
+    return steps
+
+
+@pytest.mark.parametrize("env_id", ENVS)
+def test_batched_env_equals_gymnasium(env_id):
+    steps = _run_side_by_side(env_id)
+    assert steps > 50
+
+
+def test_acrobot_long_episodes_reach_time_limit_identically():
+    # always the same torque: the acrobot swings but rarely reaches the goal
+    seeds = [7, 8]
+    batched = make_batched("Acrobot-v1", seeds)
+    envs = [gym.make("Acrobot-v1") for _ in seeds]
+    batched.reset_lanes([0, 1])
+    for env, s in zip(envs, seeds, strict=True):
+        env.reset(seed=s)
+    for t in range(500):
+        a = np.array([2 if (t // 10) % 2 else 0, 1])
+        obs, r, term, trunc = batched.step(a)
+        for i, env in enumerate(envs):
+            o, rr, te, tr, _ = env.step(int(a[i]))
+            np.testing.assert_array_equal(o, obs[i])
+            np.testing.assert_array_equal(env.unwrapped.state, batched.state[i, :4])
+            assert (rr, te, tr) == (r[i], term[i], trunc[i])
+        if term.any():
+            break
+
+
+def test_any_discrete_gym_env_runs_through_the_vector_api():
+    batched = make_batched("MountainCar-v0", [3, 4, 5])
+    assert isinstance(batched, BatchedGymVector)
+    obs = batched.reset_lanes([0, 1, 2])
+    ref = gym.make("MountainCar-v0")
+    np.testing.assert_array_equal(obs[1], ref.reset(seed=4)[0])
+    for _ in range(20):
+        a = np.array([0, 2, 1])
+        obs, r, term, trunc = batched.step(a)
+        o, rr, *_ = ref.step(2)
+        np.testing.assert_array_equal(obs[1], o)
+        assert r[1] == rr
