@@ -12,8 +12,8 @@ Every batched environment has the same small interface:
 ``reset_lanes(lanes)``
     start a new episode in each of ``lanes`` (an index array) and return the
     observations of the whole batch;
-``step(actions)``
-    step every lane and return ``(obs, reward, terminated, truncated)``, each with
+``step(actions, mask)``
+    step every lane (``mask``: the lanes whose step counts) and return ``(obs, reward, terminated, truncated)``, each with
     a leading lane axis. ``truncated`` is the time limit of the registered env.
 """
 
@@ -58,8 +58,8 @@ class BatchedCartPole:
         self.obs[:] = self.state
         return self.obs
 
-    def step(self, actions: np.ndarray):
-        """Advance every lane by one Euler step under force ±10 N."""
+    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
+        """Advance every lane by one Euler step under force ±10 N (``mask`` is not needed)."""
         x, x_dot, theta, theta_dot = self.state.T
         force = np.where(actions == 1, self.force_mag, -self.force_mag)
         costheta = np.cos(theta)
@@ -148,7 +148,7 @@ class BatchedAcrobot:
         ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
         return np.stack((dtheta1, dtheta2, ddtheta1, ddtheta2, np.zeros_like(a)), axis=1)
 
-    def step(self, actions: np.ndarray):
+    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one RK4 step (gymnasium's ``rk4`` over [0, dt])."""
         y0 = self.state
         y0[:, 4] = self.AVAIL_TORQUE[actions]
@@ -206,6 +206,7 @@ class BatchedGridWorld:
         self.s = np.zeros(self.n_lanes, dtype=np.int64)
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self._u = UniformBuffer(rngs, block, draws_per_step=1)
+        self._all = np.ones(self.n_lanes, dtype=bool)
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Put each of ``lanes`` on the start cell (no random draw, as the env)."""
@@ -214,9 +215,9 @@ class BatchedGridWorld:
             self.elapsed[i] = 0
         return self.s
 
-    def step(self, actions: np.ndarray):
-        """Sample s' ~ P(· | s, a) in every lane."""
-        u = self._u.take(np.ones(self.n_lanes, dtype=bool))[:, 0]
+    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
+        """Sample s' ~ P(· | s, a) in every lane; only lanes in ``mask`` use up a uniform."""
+        u = self._u.take(self._all if mask is None else mask)[:, 0]
         cdf = self.P_cumsum[self.s, actions]
         self.s = np.argmax(cdf > u[:, None], axis=1)
         self.elapsed += 1
@@ -282,8 +283,8 @@ class BatchedGymVector:
         )
         return self.obs
 
-    def step(self, actions: np.ndarray):
-        """Step every copy."""
+    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
+        """Step every copy (copies outside ``mask`` are stepped too, their results unused)."""
         self.obs, reward, terminated, truncated, _ = self.vec.step(actions)
         return self.obs, np.asarray(reward, dtype=float), terminated, truncated
 

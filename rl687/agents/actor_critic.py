@@ -1,0 +1,67 @@
+"""One-step actor-critic (episodic), one run, as Sutton & Barto (2018, §13.5, p. 332) give it.
+
+Critic v̂(s, w) = w·φ(s); actor π(a|s, θ) ∝ exp(θ_a·φ(s) / σ), whose eligibility
+vector is ∇ ln π(A|S, θ) = (e_A − π(·|S)) φ(S)ᵀ / σ. Each step:
+
+    δ ← R + γ v̂(S', w) − v̂(S, w)          (v̂(S', w) = 0 if S' is terminal)
+    w ← w + α^w δ ∇v̂(S, w)
+    θ ← θ + α^θ I δ ∇ ln π(A|S, θ)
+    I ← γ I.
+
+A state reached by the time limit is not terminal, so v̂(S', w) is kept there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rl687.agents.common import Episodes, setup
+from rl687.agents.policies import (
+    DIVERGENCE_THRESHOLD,
+    actor_step,
+    lane_seeds,
+    linear_values,
+    sample_categorical,
+    softmax,
+)
+from rl687.config import ActorCriticConfig
+from rl687.features import step_sizes
+
+
+def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
+    """Run one-step actor-critic for ``config.episodes`` episodes against the gymnasium env."""
+    env, features, alpha_w = setup(config, config.alpha_w)
+    alpha_theta = step_sizes(features, config.alpha_theta, config.alpha_scaling)
+    agent_seed, env_seed = lane_seeds(config.seed, run)
+    rng = np.random.default_rng(agent_seed)
+    gamma, sigma = config.gamma, config.sigma
+    w = np.zeros(features.n_features)
+    theta = np.zeros((env.action_space.n, features.n_features))
+    out = Episodes.empty(config.episodes)
+
+    for episode in range(config.episodes):
+        obs, _ = env.reset(seed=env_seed if episode == 0 else None)
+        phi = features(obs)
+        I, G0, t = 1.0, 0.0, 0
+        while True:
+            pi = softmax(linear_values(theta, phi), sigma)
+            A = int(sample_categorical(pi, rng.random()))
+            obs, R, terminated, truncated, _ = env.step(A)
+            phi_next = features(obs)
+            v_next = 0.0 if terminated else np.sum(w * phi_next)
+            delta = R + gamma * v_next - np.sum(w * phi)
+            if not abs(delta) <= DIVERGENCE_THRESHOLD:
+                out.mark_diverged(episode)
+                out.weights = {"w": w, "theta": theta}
+                return out
+            w += (alpha_w * delta) * phi
+            theta += actor_step(pi, A, I * delta, sigma)[:, None] * (alpha_theta * phi)
+            I = gamma * I
+            phi = phi_next
+            G0 += R
+            t += 1
+            if terminated or truncated:
+                break
+        out.returns[episode], out.lengths[episode] = G0, t
+    out.weights = {"w": w, "theta": theta}
+    return out

@@ -1,0 +1,87 @@
+"""Lanes: independent runs (one hyperparameter setting × one seed) stepped together.
+
+A batch holds lanes that share the algorithm, the environment and the shape of
+their features; everything else (step sizes, γ, ε schedule, σ, number of
+episodes, seed) may differ from lane to lane. Each lane has its own agent and
+environment generators (`rl687.agents.policies.lane_seeds`), so its result is the
+same whatever else shares its batch, and the same as the reference loop's.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from rl687.agents.common import Episodes
+from rl687.agents.policies import lane_seeds
+from rl687.envs.batched import UniformBuffer, make_batched
+from rl687.features import make_features, step_sizes
+
+#: Uniforms drawn ahead per lane for the agent's decisions.
+BLOCK = 4096
+
+
+def batch_key(config) -> tuple:
+    """Lanes whose configurations share this key can step in one batch."""
+    key = (config.algo, config.env_id, config.features, config.order, config.bounds)
+    return key + ((config.n,) if config.algo == "sarsa" else ())
+
+
+class LaneBatch:
+    """The state common to both algorithms for a batch of (config, run) lanes.
+
+    Attributes
+    ----------
+    env : batched environment (`rl687.envs.batched`)
+    features : feature map, applied to the whole batch at once
+    results : list of `Episodes`, one per lane
+    active : ndarray(bool) — lanes still running (not finished, not diverged)
+    """
+
+    def __init__(self, lanes: list[tuple], draws_per_decision: int) -> None:
+        configs = [c for c, _ in lanes]
+        if len({batch_key(c) for c in configs}) != 1:
+            raise ValueError("all lanes of a batch must share batch_key")
+        self.configs = configs
+        self.L = len(lanes)
+        seeds = [lane_seeds(c.seed, run) for c, run in lanes]
+        self.env = make_batched(configs[0].env_id, [e for _, e in seeds])
+        obs_space = gym.spec(configs[0].env_id)
+        probe = gym.make(obs_space.id)
+        self.features = make_features(configs[0], probe.observation_space)
+        probe.close()
+        self.n_actions = self.env.n_actions
+        self.F = self.features.n_features
+        self.u = UniformBuffer([np.random.default_rng(a) for a, _ in seeds], BLOCK,
+                               draws_per_decision)
+        self.gamma = np.array([c.gamma for c in configs])
+        self.episodes = np.array([c.episodes for c in configs])
+        self.results = [Episodes.empty(c.episodes) for c in configs]
+        self.episode = np.zeros(self.L, dtype=np.int64)
+        self.active = np.ones(self.L, dtype=bool)
+        self.G0 = np.zeros(self.L)
+        self.idx = np.arange(self.L)
+        self.steps = 0
+
+    def step_sizes(self, name: str) -> np.ndarray:
+        """Per-lane, per-feature step sizes (L, F) from config field ``name``."""
+        return np.stack([step_sizes(self.features, getattr(c, name), c.alpha_scaling)
+                         for c in self.configs])
+
+    def record(self, lanes: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+        """Store the finished episode of ``lanes``; return those with episodes left."""
+        for i, T in zip(lanes, lengths, strict=True):
+            e = self.episode[i]
+            self.results[i].returns[e] = self.G0[i]
+            self.results[i].lengths[e] = T
+        self.episode[lanes] += 1
+        self.G0[lanes] = 0.0
+        done = lanes[self.episode[lanes] >= self.episodes[lanes]]
+        self.active[done] = False
+        return lanes[self.episode[lanes] < self.episodes[lanes]]
+
+    def diverge(self, lanes: np.ndarray) -> None:
+        """Stop ``lanes``: their current episode and all later ones are marked diverged."""
+        for i in lanes:
+            self.results[i].mark_diverged(int(self.episode[i]))
+        self.active[lanes] = False

@@ -1,0 +1,218 @@
+"""The built report: a clean build, complete pages, working links, and what a browser shows."""
+
+from __future__ import annotations
+
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+from typing import TYPE_CHECKING
+from urllib.parse import unquote, urlsplit
+
+import pytest
+
+if TYPE_CHECKING:
+    from conftest import BuiltSite
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
+# URL schemes that never leave the machine.
+LOCAL_SCHEMES = {"file", "data", "blob", "about"}
+# Links that are not files: other schemes, and in-page anchors.
+NON_FILE_HREF = re.compile(r"^(?:[a-zA-Z][a-zA-Z0-9+.-]*:|#|$)")
+# Sphinx's top-level index.html only redirects to the root page.
+META_REFRESH = re.compile(r'<meta http-equiv="refresh" content="\d+;\s*url=([^"]+)"', re.IGNORECASE)
+
+
+class _Links(HTMLParser):
+    """Collect ``<img src>`` and every ``href``/``src`` of one html file."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.images: list[str] = []
+        self.links: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        for name, value in attrs:
+            if value is None:
+                continue
+            if tag == "img" and name == "src":
+                self.images.append(value)
+            elif name in ("href", "src"):
+                self.links.append(value)
+
+
+def _links_of(path: Path) -> _Links:
+    parser = _Links()
+    parser.feed(path.read_text(encoding="utf-8"))
+    return parser
+
+
+def _target(html_file: Path, url: str) -> Path:
+    """The file that a relative URL in ``html_file`` points to (fragment and query dropped)."""
+    target = html_file.parent / unquote(urlsplit(url).path)
+    return target / "index.html" if url.split("#")[0].endswith("/") else target
+
+
+def _html_files(site: BuiltSite) -> list[Path]:
+    return sorted(
+        p for p in site.html.rglob("*.html") if "_static" not in p.relative_to(site.html).parts
+    )
+
+
+def _refresh_target(html_file: Path) -> str | None:
+    match = META_REFRESH.search(html_file.read_text(encoding="utf-8"))
+    return match.group(1) if match else None
+
+
+def _screenshot_name(site: BuiltSite, html_file: Path) -> str:
+    return str(html_file.relative_to(site.html).with_suffix("")).replace("/", "__") + ".png"
+
+
+# -- the build ------------------------------------------------------------------------------
+
+
+def test_build_succeeds(built_site: BuiltSite) -> None:
+    assert built_site.returncode == 0, (
+        f"{' '.join(built_site.command)} exited with {built_site.returncode}:\n"
+        f"{built_site.output[-20000:]}"
+    )
+
+
+def test_build_has_no_warnings(built_site: BuiltSite) -> None:
+    warnings = [line for line in built_site.output.splitlines() if "WARNING" in line]
+    assert not warnings, "\n".join(warnings)
+
+
+def test_every_toc_page_has_html(built_site: BuiltSite) -> None:
+    missing = [page for page in built_site.pages if not built_site.html_file(page).is_file()]
+    assert not missing, f"pages in _toc.yml without html: {missing}"
+    index = built_site.html / "index.html"
+    assert index.is_file()
+    target = _refresh_target(index)
+    if target is not None:
+        assert _target(index, target).is_file(), f"index.html redirects to missing {target}"
+
+
+def test_every_image_exists(built_site: BuiltSite) -> None:
+    broken = []
+    for html_file in _html_files(built_site):
+        for src in _links_of(html_file).images:
+            if src.startswith("data:"):
+                continue
+            if NON_FILE_HREF.match(src) or not _target(html_file, src).is_file():
+                broken.append(f"{html_file.relative_to(built_site.html)}: {src}")
+    assert not broken, "images that are not files of the site:\n" + "\n".join(broken)
+
+
+def test_every_internal_link_resolves(built_site: BuiltSite) -> None:
+    broken = []
+    for html_file in _html_files(built_site):
+        for url in _links_of(html_file).links:
+            if NON_FILE_HREF.match(url):
+                continue
+            if not _target(html_file, url).exists():
+                broken.append(f"{html_file.relative_to(built_site.html)}: {url}")
+    assert not broken, "links to files that do not exist:\n" + "\n".join(broken)
+
+
+# -- in a browser ---------------------------------------------------------------------------
+
+# Runs in the page once it has loaded: waits for MathJax (when the page has math)
+# to finish typesetting, then reports what did not render.
+_RENDER_REPORT = """
+async () => {
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    await MathJax.startup.promise;
+  }
+  const images = Array.from(document.images);
+  return {
+    brokenImages: images
+      .filter((img) => !(img.complete && img.naturalWidth > 0))
+      .map((img) => img.getAttribute("src")),
+    untypesetMath: Array.from(document.querySelectorAll(".math"))
+      .filter((el) => !el.querySelector("mjx-container"))
+      .map((el) => el.textContent.slice(0, 80)),
+    mathErrors: Array.from(document.querySelectorAll("mjx-merror"))
+      .map((el) => el.getAttribute("data-mjx-error") || el.textContent),
+  };
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def browser_context():
+    if not CHROMIUM.is_file():
+        pytest.fail(
+            f"{CHROMIUM} is missing: `make browser` installs Debian's chromium "
+            "(apt-get install chromium), which the browser checks drive through playwright.",
+            pytrace=False,
+        )
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        context = browser.new_context(viewport={"width": 1280, "height": 900})
+        yield context
+        context.close()
+        browser.close()
+
+
+def _problems_in_browser(context, site: BuiltSite, html_file: Path) -> list[str]:
+    """Open one page from ``file://`` and list everything that went wrong."""
+    problems: list[str] = []
+
+    def on_console(message) -> None:
+        if message.type == "error":
+            problems.append(f"console error: {message.text}")
+
+    def on_request(request) -> None:
+        if urlsplit(request.url).scheme not in LOCAL_SCHEMES:
+            problems.append(f"network request: {request.url}")
+
+    page = context.new_page()
+    page.on("console", on_console)
+    page.on("pageerror", lambda error: problems.append(f"page error: {error}"))
+    page.on("request", on_request)
+    page.on("requestfailed", lambda r: problems.append(f"failed request: {r.url} {r.failure}"))
+    try:
+        page.goto(html_file.as_uri(), wait_until="load")
+        if _refresh_target(html_file) is not None:
+            page.wait_for_url(lambda url: url != html_file.as_uri(), wait_until="load")
+        report = page.evaluate(_RENDER_REPORT)
+        problems += [f"image not rendered: {src}" for src in report["brokenImages"]]
+        problems += [f"math not typeset: {tex}" for tex in report["untypesetMath"]]
+        problems += [f"math error: {error}" for error in report["mathErrors"]]
+        screenshots = site.root / "_build" / "screenshots"
+        screenshots.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=screenshots / _screenshot_name(site, html_file), full_page=True)
+    finally:
+        page.close()
+    return problems
+
+
+def test_toc_page_renders_in_browser(browser_context, built_site: BuiltSite, toc_page: str) -> None:
+    html_file = built_site.html_file(toc_page)
+    assert html_file.is_file(), f"{toc_page} was not built"
+    problems = _problems_in_browser(browser_context, built_site, html_file)
+    assert not problems, f"{toc_page}:\n" + "\n".join(problems)
+
+
+def test_other_pages_render_in_browser(browser_context, built_site: BuiltSite) -> None:
+    toc_files = {built_site.html_file(page) for page in built_site.pages}
+    others = [f for f in _html_files(built_site) if f not in toc_files]
+    assert others, "expected the index, search and module pages"
+    problems = []
+    for html_file in others:
+        name = html_file.relative_to(built_site.html)
+        problems += [
+            f"{name}: {p}" for p in _problems_in_browser(browser_context, built_site, html_file)
+        ]
+    assert not problems, "\n".join(problems)
