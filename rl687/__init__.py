@@ -16,3 +16,18 @@ if GRIDWORLD_ID not in registry:
         entry_point="rl687.envs.gridworld:GridWorld687Env",
         max_episode_steps=500,
     )
+
+from rl687.config import ActorCriticConfig, ConfigError, SarsaConfig, make_config  # noqa: E402
+from rl687.experiment import learned, run, sweep  # noqa: E402
+
+__all__ = [
+    "GRIDWORLD_ID",
+    "ActorCriticConfig",
+    "ConfigError",
+    "SarsaConfig",
+    "__version__",
+    "learned",
+    "make_config",
+    "run",
+    "sweep",
+]

@@ -17,6 +17,8 @@ from typing import Any
 
 import gymnasium as gym
 
+from rl687 import GRIDWORLD_ID
+
 #: The most features a basis may have; ``(order + 1) ** d`` above this is refused.
 MAX_FEATURES = 20_000
 
@@ -65,9 +67,9 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
     import rl687  # noqa: F401  (registers the GridWorld)
 
     if env_id not in gym.registry:
-        known = ", ".join(sorted(k for k in gym.registry if "/" not in k or k.startswith("rl687")))
-        raise ConfigError(f"env_id must be a registered gymnasium environment; got {env_id!r}. "
-                          f"Registered: {known}")
+        raise ConfigError(f"env_id must be a registered gymnasium environment with Discrete "
+                          f"actions (e.g. CartPole-v1, Acrobot-v1, MountainCar-v0, "
+                          f"rl687/GridWorld687-v0); got {env_id!r}")
     env = gym.make(env_id)
     try:
         obs_space, act_space = env.observation_space, env.action_space
@@ -112,6 +114,10 @@ class _Common:
         _check(self.features in FEATURES, "features", f"one of {FEATURES}", self.features)
         _check(isinstance(self.alpha_scaling, bool), "alpha_scaling", "True or False",
                self.alpha_scaling)
+        if isinstance(obs_space, gym.spaces.Discrete) and self.env_id != GRIDWORLD_ID:
+            _check(self.features == "onehot", "features",
+                   f"'onehot' for {self.env_id} (Fourier inputs are defined for the "
+                   f"GridWorld's cells only)", self.features)
         if self.features == "onehot":
             _check(isinstance(obs_space, gym.spaces.Discrete), "features",
                    "'fourier' for an environment with Box observations", self.features)

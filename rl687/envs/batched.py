@@ -254,10 +254,12 @@ class UniformBuffer:
 
 
 class BatchedGymVector:
-    """Any gymnasium environment with ``Discrete`` actions, through its vector API.
+    """Any gymnasium environment with ``Discrete`` actions, as a `gymnasium.vector.SyncVectorEnv`.
 
-    A `gymnasium.vector.SyncVectorEnv` with autoreset disabled; lane i's copy is
-    seeded once with ``seeds[i]`` and later reset on its own (``reset_mask``).
+    Autoreset is disabled: lane i's copy is seeded once with ``seeds[i]`` and reset
+    on its own (``reset_mask``) when its lane starts an episode. Only the lanes in
+    ``mask`` are stepped, one copy at a time, so that a lane finishing the updates
+    of its last episode leaves its copy untouched, as the reference loop does.
     """
 
     def __init__(self, env_id: str, seeds: list[int]) -> None:
@@ -269,24 +271,29 @@ class BatchedGymVector:
         self.n_actions = int(self.vec.single_action_space.n)
         self._seeds = list(seeds)
         self.obs = None
+        self.reward = np.zeros(self.n_lanes)
+        self.terminated = np.zeros(self.n_lanes, dtype=bool)
+        self.truncated = np.zeros(self.n_lanes, dtype=bool)
 
     def reset_lanes(self, lanes) -> np.ndarray:
-        """Reset the copies in ``lanes``; the first reset of a copy seeds it."""
+        """Reset the copies in ``lanes``; the first reset of the batch seeds every copy."""
         mask = np.zeros(self.n_lanes, dtype=bool)
         mask[np.asarray(lanes, dtype=np.int64)] = True
         if self.obs is None:
             self.obs, _ = self.vec.reset(seed=self._seeds)
+            self.obs = np.array(self.obs)
             return self.obs
         obs, _ = self.vec.reset(options={"reset_mask": mask})
-        self.obs = np.where(mask[:, None], obs, self.obs) if obs.ndim > 1 else np.where(
-            mask, obs, self.obs
-        )
+        self.obs[mask] = obs[mask]
         return self.obs
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
-        """Step every copy (copies outside ``mask`` are stepped too, their results unused)."""
-        self.obs, reward, terminated, truncated, _ = self.vec.step(actions)
-        return self.obs, np.asarray(reward, dtype=float), terminated, truncated
+        """Step the copies in ``mask`` (all by default); the others keep their last result."""
+        lanes = range(self.n_lanes) if mask is None else np.flatnonzero(mask)
+        for i in lanes:
+            o, r, te, tr, _ = self.vec.envs[i].step(int(actions[i]))
+            self.obs[i], self.reward[i], self.terminated[i], self.truncated[i] = o, r, te, tr
+        return self.obs, self.reward, self.terminated, self.truncated
 
 
 def make_batched(env_id: str, env_seeds: list[int]):
