@@ -54,12 +54,12 @@ def check_bounds(bounds, obs_space: gym.Space) -> None:
 def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, float], ...]:
     """Return the Fourier input bounds used for ``env_id`` when none are given.
 
-    CartPole-v1 uses the study's ranges; the GridWorld its coordinate range; any
+    CartPole uses the study's ranges; the GridWorld its coordinate range; any
     other ``Box`` environment its observation space, which must then be finite.
     """
     from rl687.config import ConfigError
 
-    if env_id == "CartPole-v1":
+    if gym.spec(env_id).entry_point.endswith("cartpole:CartPoleEnv"):
         return CARTPOLE_BOUNDS
     if isinstance(obs_space, gym.spaces.Discrete):
         return GRIDWORLD_BOUNDS

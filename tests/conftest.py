@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -17,6 +18,7 @@ BIN = Path(sys.executable).parent
 HTML = ROOT / "_build" / "html"
 # Everything the executed notebooks and the site are made from.
 SOURCES = ("book", "notebooks", "report.yml", "_toc.yml", "_config.yml")
+ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*m")
 BUILD_COMMAND = (
     str(BIN / "jupyter-book"),
     "build",
@@ -91,7 +93,8 @@ class BuiltSite:
 
 
 def _run(command: list[str] | tuple[str, ...]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
+    """Run a command in the repository root; stdout and stderr together, colours removed."""
+    result = subprocess.run(
         command,
         cwd=ROOT,
         stdin=subprocess.DEVNULL,
@@ -100,6 +103,8 @@ def _run(command: list[str] | tuple[str, ...]) -> subprocess.CompletedProcess[st
         text=True,
         check=False,
     )
+    result.stdout = ANSI_ESCAPE.sub("", result.stdout)
+    return result
 
 
 @pytest.fixture(scope="session")

@@ -80,9 +80,11 @@ def _screenshot_name(site: BuiltSite, html_file: Path) -> str:
 
 
 def test_build_succeeds(built_site: BuiltSite) -> None:
+    lines = built_site.output.splitlines()
+    problems = [line for line in lines if re.search(r"WARNING|ERROR|Error|Exception", line)]
     assert built_site.returncode == 0, (
-        f"{' '.join(built_site.command)} exited with {built_site.returncode}:\n"
-        f"{built_site.output[-20000:]}"
+        f"{' '.join(built_site.command)} exited with {built_site.returncode}.\n"
+        "Problems reported:\n" + "\n".join(problems) + "\n\nLast lines:\n" + "\n".join(lines[-40:])
     )
 
 
@@ -129,6 +131,22 @@ def test_every_internal_link_resolves(built_site: BuiltSite) -> None:
 # to finish typesetting, then reports what did not render.
 _RENDER_REPORT = """
 async () => {
+  // TeX that MathJax could not parse becomes an <merror>; an undefined macro
+  // becomes red <mtext> (its "noundefined" extension).
+  const mathErrors = () => {
+    const errors = [];
+    const items = window.MathJax && MathJax.startup && MathJax.startup.document
+      ? Array.from(MathJax.startup.document.math) : [];
+    for (const item of items) {
+      item.root.walkTree((node) => {
+        if (node.isKind("merror") ||
+            (node.isKind("mtext") && node.attributes.get("mathcolor") === "red")) {
+          errors.push(item.math.slice(0, 80));
+        }
+      });
+    }
+    return errors;
+  };
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
   }
@@ -140,8 +158,7 @@ async () => {
     untypesetMath: Array.from(document.querySelectorAll(".math"))
       .filter((el) => !el.querySelector("mjx-container"))
       .map((el) => el.textContent.slice(0, 80)),
-    mathErrors: Array.from(document.querySelectorAll("mjx-merror"))
-      .map((el) => el.getAttribute("data-mjx-error") || el.textContent),
+    mathErrors: mathErrors(),
   };
 }
 """

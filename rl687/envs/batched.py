@@ -296,19 +296,32 @@ class BatchedGymVector:
         return self.obs, self.reward, self.terminated, self.truncated
 
 
+#: Batched versions of environments, by gymnasium entry point.
+NATIVE = {
+    "gymnasium.envs.classic_control.cartpole:CartPoleEnv": BatchedCartPole,
+    "gymnasium.envs.classic_control.acrobot:AcrobotEnv": BatchedAcrobot,
+    "rl687.envs.gridworld:GridWorld687Env": BatchedGridWorld,
+}
+
+
+def native_class(env_id: str):
+    """The batched class for ``env_id`` (None if it runs through the vector API).
+
+    Any id registered with one of the entry points of `NATIVE` and no extra
+    arguments qualifies, with its own time limit (CartPole-v0's 200 steps, say).
+    """
+    spec = gym.spec(env_id)
+    return None if spec.kwargs else NATIVE.get(spec.entry_point)
+
+
 def make_batched(env_id: str, env_seeds: list[int]):
     """Return the batched version of ``env_id`` with lane i's env stream seeded by env_seeds[i].
 
     A lane's generator is ``np.random.default_rng(seed)``: the generator that
     gymnasium's ``env.reset(seed=seed)`` gives the env itself.
     """
-    spec = gym.spec(env_id)
-    steps = spec.max_episode_steps
-    rngs = [np.random.default_rng(s) for s in env_seeds]
-    if env_id == "CartPole-v1":
-        return BatchedCartPole(rngs, steps)
-    if env_id == "Acrobot-v1":
-        return BatchedAcrobot(rngs, steps)
-    if env_id == "rl687/GridWorld687-v0":
-        return BatchedGridWorld(rngs, steps)
-    return BatchedGymVector(env_id, env_seeds)
+    cls = native_class(env_id)
+    if cls is None:
+        return BatchedGymVector(env_id, env_seeds)
+    steps = gym.spec(env_id).max_episode_steps
+    return cls([np.random.default_rng(s) for s in env_seeds], steps)

@@ -1,0 +1,138 @@
+"""The batched engine computes what the single-run reference loops compute, bit for bit."""
+
+import gymnasium
+import numpy as np
+import pytest
+
+import rl687
+from rl687.agents import actor_critic_reference, sarsa_reference
+from rl687.engine import run_lanes
+from rl687.experiment import compute
+
+SETTINGS = {
+    ("sarsa", "CartPole-v1"): [
+        dict(alpha=0.001, order=2, n=8, epsilon=0.9, epsilon_decay=0.1, decay_every=5),
+        dict(alpha=0.01, order=2, n=8, epsilon=0.5, epsilon_decay=0.0, seed=3),
+        dict(alpha=0.002, order=2, n=8, epsilon=0.2, alpha_scaling=True, seed=1),
+    ],
+    ("sarsa", "Acrobot-v1"): [
+        dict(alpha=0.01, order=1, n=4, epsilon=0.1),
+        dict(alpha=0.005, order=1, n=4, epsilon=0.3, seed=11),
+    ],
+    ("sarsa", "rl687/GridWorld687-v0"): [
+        dict(alpha=0.05, order=1, n=3, gamma=0.9, epsilon=0.9, epsilon_decay=0.1, decay_every=4),
+        dict(alpha=0.1, n=3, gamma=0.9, epsilon=0.3, features="onehot", seed=5),
+    ],
+    ("actor-critic", "CartPole-v1"): [
+        dict(alpha_w=0.01, alpha_theta=0.01, order=1),
+        dict(alpha_w=0.05, alpha_theta=0.02, order=1, sigma=0.5, gamma=0.99, seed=2),
+        dict(alpha_w=0.01, alpha_theta=0.01, order=1, alpha_scaling=True, seed=4),
+    ],
+    ("actor-critic", "Acrobot-v1"): [
+        dict(alpha_w=0.01, alpha_theta=0.01, order=1),
+        dict(alpha_w=0.02, alpha_theta=0.05, order=1, sigma=2.0, seed=9),
+    ],
+    ("actor-critic", "rl687/GridWorld687-v0"): [
+        dict(alpha_w=0.05, alpha_theta=0.1, order=1, gamma=0.9),
+        dict(alpha_w=0.1, alpha_theta=0.5, gamma=0.9, features="onehot", seed=6),
+    ],
+}
+REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
+
+
+def _configs(algo, env_id, episodes):
+    return [rl687.make_config(algo, env_id=env_id, episodes=episodes, runs=2, **p)
+            for p in SETTINGS[(algo, env_id)]]
+
+
+def _assert_same(a, b):
+    np.testing.assert_array_equal(a.returns, b.returns)
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+    np.testing.assert_array_equal(a.diverged, b.diverged)
+    assert a.weights.keys() == b.weights.keys()
+    for k in a.weights:
+        np.testing.assert_array_equal(a.weights[k], b.weights[k])
+
+
+@pytest.mark.parametrize("algo,env_id", list(SETTINGS))
+def test_engine_equals_reference(algo, env_id):
+    episodes = 12 if env_id == "Acrobot-v1" else 25
+    configs = _configs(algo, env_id, episodes)
+    # several settings and seeds in one batch where their features have the same shape
+    groups = {}
+    for c in configs:
+        for run in range(c.runs):
+            groups.setdefault((c.features, c.order, getattr(c, "n", 0)), []).append((c, run))
+    for lanes in groups.values():
+        batch = run_lanes(lanes)
+        for (c, run), got in zip(lanes, batch.results, strict=True):
+            want = REFERENCE[algo](c, run)
+            _assert_same(got, want)
+            assert np.isfinite(got.returns).all()
+
+
+def test_episodes_differ_between_runs():
+    c = _configs("sarsa", "CartPole-v1", 10)[0]
+    a, b = run_lanes([(c, 0), (c, 1)]).results
+    assert not np.array_equal(a.returns, b.returns)
+
+
+def test_a_lane_does_not_depend_on_its_batch():
+    c, d, e = _configs("sarsa", "CartPole-v1", 15)
+    alone = run_lanes([(c, 1)]).results[0]
+    mixed = run_lanes([(d, 0), (c, 1), (e, 1), (d, 1)]).results[1]
+    _assert_same(alone, mixed)
+
+
+def test_results_do_not_depend_on_the_number_of_workers():
+    configs = _configs("actor-critic", "CartPole-v1", 15) + _configs("sarsa", "CartPole-v1", 15)
+    one = compute(configs, workers=1, cache=False)
+    two = compute(configs, workers=2, cache=False)
+    for runs_1, runs_2 in zip(one, two, strict=True):
+        for a, b in zip(runs_1, runs_2, strict=True):
+            _assert_same(a, b)
+
+
+@pytest.mark.parametrize("algo,alpha", [("sarsa", dict(alpha=1.0)),
+                                        ("actor-critic", dict(alpha_w=8.0, alpha_theta=8.0))])
+def test_a_diverging_step_size_stops_only_its_lane(algo, alpha):
+    good = {"sarsa": dict(alpha=0.001), "actor-critic": dict(alpha_w=0.01, alpha_theta=0.01)}
+    bad_c = rl687.make_config(algo, env_id="CartPole-v1", order=2, episodes=40, **alpha)
+    good_c = rl687.make_config(algo, env_id="CartPole-v1", order=2, episodes=40, **good[algo])
+    bad, fine = run_lanes([(bad_c, 0), (good_c, 0)]).results
+    assert bad.diverged.any() and bad.diverged[-1]
+    first = int(np.argmax(bad.diverged))
+    assert np.isnan(bad.returns[first:]).all() and np.isfinite(bad.returns[:first]).all()
+    assert not fine.diverged.any() and np.isfinite(fine.returns).all()
+    _assert_same(bad, REFERENCE[algo](bad_c, 0))
+    _assert_same(fine, REFERENCE[algo](good_c, 0))
+
+
+def test_time_limit_bootstraps():
+    # a learner that balances the pole reaches the 500-step limit; the engine must agree there
+    c = rl687.make_config("actor-critic", env_id="CartPole-v1", alpha_w=0.01, alpha_theta=0.01,
+                          order=1, episodes=40)
+    got = run_lanes([(c, 0)]).results[0]
+    assert (got.lengths == 500).any()
+    _assert_same(got, actor_critic_reference(c, 0))
+
+
+SHORT_CARTPOLE = "rl687-test/CartPoleShort-v1"
+if SHORT_CARTPOLE not in gymnasium.registry:
+    gymnasium.register(SHORT_CARTPOLE,
+                       entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
+                       max_episode_steps=15)
+
+
+@pytest.mark.parametrize("algo,params", [
+    ("sarsa", dict(alpha=0.01, order=2, n=8, epsilon=0.2)),
+    ("sarsa", dict(alpha=0.01, order=2, n=1, epsilon=0.2)),
+    ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=2)),
+])
+def test_truncated_episodes_bootstrap_identically(algo, params):
+    # a 15-step limit: most episodes end by truncation, which must bootstrap (not terminate)
+    c = rl687.make_config(algo, env_id=SHORT_CARTPOLE, episodes=30, **params)
+    got = run_lanes([(c, 0), (c, 1)]).results
+    assert (got[0].lengths == 15).sum() > 5
+    for run in (0, 1):
+        _assert_same(got[run], REFERENCE[algo](c, run))
