@@ -104,41 +104,75 @@ class FourierBasis:
         self._pi_C = math.pi * self.C.astype(float)
         self._pi_m = math.pi * np.arange(order + 1, dtype=float)
         self.method = "phasor" if self.n_features >= PHASOR_MIN_FEATURES else "direct"
+        self._buffers: dict = {}
 
     def scale(self, s: np.ndarray) -> np.ndarray:
         """Map states to x ∈ [0, 1]^d: x = clip((s − low) / (high − low), 0, 1)."""
         x = (np.asarray(s, dtype=float) - self.low) / self.width
-        return np.clip(x, 0.0, 1.0, out=x)
+        return np.minimum(np.maximum(x, 0.0, out=x), 1.0, out=x)
 
-    def __call__(self, s: np.ndarray) -> np.ndarray:
-        """Return φ(s), shape (..., n_features), for states of shape (..., d)."""
+    def __call__(self, s: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Return φ(s), shape (..., n_features), for states of shape (..., d).
+
+        ``out``, if given, receives the features (it may be a strided view, such
+        as one slot of a ring buffer); scratch space is kept between calls, so a
+        loop that passes ``out`` allocates no feature-sized array.
+        """
         x = self.scale(s)
-        return self.phasor(x) if self.method == "phasor" else self.direct(x)
+        if out is None:
+            out = np.empty(x.shape[:-1] + (self.n_features,))
+        return self.phasor(x, out) if self.method == "phasor" else self.direct(x, out)
 
-    def direct(self, x: np.ndarray) -> np.ndarray:
+    def _scratch(self, name: str, shape: tuple) -> np.ndarray:
+        key = (name, shape)
+        buf = self._buffers.get(key)
+        if buf is None:
+            buf = self._buffers[key] = np.empty(shape)
+        return buf
+
+    def direct(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """φ_c = cos(π c·x) evaluated as written, one cosine per feature."""
-        arg = x[..., 0, None] * self._pi_C[:, 0]
+        out = np.empty(x.shape[:-1] + (self.n_features,)) if out is None else out
+        tmp = self._scratch("direct", out.shape)
+        np.multiply(x[..., 0, None], self._pi_C[:, 0], out=out)
         for j in range(1, self.d):
-            arg += x[..., j, None] * self._pi_C[:, j]
-        return np.cos(arg, out=arg)
+            np.multiply(x[..., j, None], self._pi_C[:, j], out=tmp)
+            out += tmp
+        return np.cos(out, out=out)
 
-    def phasor(self, x: np.ndarray) -> np.ndarray:
-        """φ_c = Re ∏_j exp(iπ c_j x_j), from (k + 1)·d cosines and sines."""
+    def phasor(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """φ_c = Re ∏_j exp(iπ c_j x_j), from (k + 1)·d cosines and sines.
+
+        The product is built from the last dimension to the first: after
+        dimension j the partial products of coordinates j..d−1 lie along one axis,
+        c_j varying slowest, which is the order of `C`.
+        """
+        lead = x.shape[:-1]
+        out = np.empty(lead + (self.n_features,)) if out is None else out
         angle = x[..., :, None] * self._pi_m  # (..., d, k + 1)
         re, im = np.cos(angle), np.sin(angle)
-        out_re, out_im = re[..., 0, :], im[..., 0, :]
-        for j in range(1, self.d):
-            a_re, a_im = out_re[..., :, None], out_im[..., :, None]
-            b_re, b_im = re[..., j, None, :], im[..., j, None, :]
-            new_re = a_re * b_re
-            new_re -= a_im * b_im
-            if j == self.d - 1:
-                return new_re.reshape(*x.shape[:-1], -1)
-            new_im = a_re * b_im
-            new_im += a_im * b_re
-            out_re = new_re.reshape(*x.shape[:-1], -1)
-            out_im = new_im.reshape(*x.shape[:-1], -1)
-        return out_re.copy()
+        K, d = self.order + 1, self.d
+        a_re, a_im = re[..., d - 1, :], im[..., d - 1, :]
+        if d == 1:
+            out[...] = a_re
+            return out
+        for j in range(d - 2, -1, -1):
+            size = K ** (d - j - 1)
+            b_re, b_im = re[..., j, :, None], im[..., j, :, None]
+            new_re = self._scratch(f"re{j}", lead + (K, size))
+            tmp = self._scratch(f"tmp{j}", lead + (K, size))
+            np.multiply(b_re, a_re[..., None, :], out=new_re)
+            np.multiply(b_im, a_im[..., None, :], out=tmp)
+            new_re -= tmp
+            if j == 0:
+                out[...] = new_re.reshape(lead + (K * size,))
+                return out
+            new_im = self._scratch(f"im{j}", lead + (K, size))
+            np.multiply(b_re, a_im[..., None, :], out=new_im)
+            np.multiply(b_im, a_re[..., None, :], out=tmp)
+            new_im += tmp
+            a_re, a_im = new_re.reshape(lead + (K * size,)), new_im.reshape(lead + (K * size,))
+        return out
 
     def step_sizes(self, alpha: float, scaled: bool) -> np.ndarray:
         """Per-feature step sizes: α, or α / ‖c‖₂ with α for c = 0 (Konidaris et al.)."""
@@ -161,9 +195,13 @@ class TabularFeatures:
         self.table = np.ascontiguousarray(table, dtype=float)
         self.n_features = self.table.shape[1]
 
-    def __call__(self, s) -> np.ndarray:
-        """Return φ(s), shape (..., n_features), for integer states s."""
-        return self.table[np.asarray(s, dtype=np.int64)]
+    def __call__(self, s, out: np.ndarray | None = None) -> np.ndarray:
+        """Return φ(s), shape (..., n_features), for integer states s (into ``out`` if given)."""
+        phi = self.table[np.asarray(s, dtype=np.int64)]
+        if out is None:
+            return phi
+        out[...] = phi
+        return out
 
 
 def make_features(config, obs_space: gym.Space):

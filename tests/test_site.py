@@ -207,6 +207,7 @@ def _problems_in_browser(context, site: BuiltSite, html_file: Path) -> list[str]
         problems += [f"image not rendered: {src}" for src in report["brokenImages"]]
         problems += [f"math not typeset: {tex}" for tex in report["untypesetMath"]]
         problems += [f"math error: {error}" for error in report["mathErrors"]]
+        page.evaluate("window.scrollTo(0, 0)")
         screenshots = site.root / "_build" / "screenshots"
         screenshots.mkdir(parents=True, exist_ok=True)
         page.screenshot(path=screenshots / _screenshot_name(site, html_file), full_page=True)

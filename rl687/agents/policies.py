@@ -28,9 +28,9 @@ def lane_seeds(seed: int, run: int) -> tuple[int, int]:
     return int(agent), int(env)
 
 
-def epsilon_at(episode: int, epsilon: float, decay: float, every: int, floor: float) -> float:
+def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""
-    return max(floor, epsilon - decay * (episode // every))
+    return np.maximum(floor, epsilon - decay * (episode // every))
 
 
 def linear_values(w: np.ndarray, phi: np.ndarray) -> np.ndarray:

@@ -61,7 +61,28 @@ class LaneBatch:
         self.active = np.ones(self.L, dtype=bool)
         self.G0 = np.zeros(self.L)
         self.idx = np.arange(self.L)
+        self.ids = np.arange(self.L)  # lane position -> index into ``results``
         self.steps = 0
+
+    def compact(self, arrays: dict) -> dict | None:
+        """Drop lanes that are no longer active, when enough are, from the batch and ``arrays``.
+
+        Returns the compacted ``arrays`` (each indexed by lane on its first axis),
+        or None when nothing was dropped. Lanes keep their order, their streams
+        and their state, so no number changes; only the work of dead lanes stops.
+        """
+        dead = self.L - int(self.active.sum())
+        if dead == 0 or dead < self.L // 4 or not hasattr(self.env, "compact"):
+            return None
+        keep = np.flatnonzero(self.active)
+        self.env.compact(keep)
+        self.u.compact(keep)
+        self.configs = [self.configs[i] for i in keep]
+        for name in ("gamma", "episodes", "episode", "active", "G0", "ids"):
+            setattr(self, name, getattr(self, name)[keep])
+        self.L = len(keep)
+        self.idx = np.arange(self.L)
+        return {k: v[keep] for k, v in arrays.items()}
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane, per-feature step sizes (L, F) from config field ``name``."""
@@ -72,16 +93,21 @@ class LaneBatch:
         """Store the finished episode of ``lanes``; return those with episodes left."""
         for i, T in zip(lanes, lengths, strict=True):
             e = self.episode[i]
-            self.results[i].returns[e] = self.G0[i]
-            self.results[i].lengths[e] = T
+            self.results[self.ids[i]].returns[e] = self.G0[i]
+            self.results[self.ids[i]].lengths[e] = T
         self.episode[lanes] += 1
         self.G0[lanes] = 0.0
         done = lanes[self.episode[lanes] >= self.episodes[lanes]]
         self.active[done] = False
         return lanes[self.episode[lanes] < self.episodes[lanes]]
 
+    def keep_weights(self, lanes: np.ndarray, **weights: np.ndarray) -> None:
+        """Store the learned parameters of ``lanes`` (positions) in their results."""
+        for i in lanes:
+            self.results[self.ids[i]].weights = {k: v[i].copy() for k, v in weights.items()}
+
     def diverge(self, lanes: np.ndarray) -> None:
         """Stop ``lanes``: their current episode and all later ones are marked diverged."""
         for i in lanes:
-            self.results[i].mark_diverged(int(self.episode[i]))
+            self.results[self.ids[i]].mark_diverged(int(self.episode[i]))
         self.active[lanes] = False

@@ -1,10 +1,15 @@
 """Batched episodic semi-gradient n-step SARSA (Sutton & Barto, 2018, §10.2).
 
-The loop of `rl687.agents.sarsa.sarsa_reference` run for many lanes at once. A
+The loop of `rl687.agents.sarsa.sarsa_reference`, run for many lanes at once. A
 lane whose episode has ended (t >= T) spends its next n − 1 iterations on the
 remaining updates τ = T − n + 1, …, T − 1 without stepping its environment, then
-starts its next episode; all lanes do the same arithmetic on arrays, with
-per-lane Python only at episode boundaries.
+starts its next episode. Per-lane Python runs only at episode boundaries.
+
+The stores of S_t, A_t, R_t are rings of n + 1 slots indexed by the batch's
+iteration count g rather than by each lane's own t: a lane at time t in
+iteration g keeps time u in slot (g − t + u) mod (n + 1). Then S_{t+1} goes to
+slot g + 1 and S_τ (τ = t − n + 1) is read from slot g + 2 in every lane at once,
+with plain slices instead of per-lane gathers.
 """
 
 from __future__ import annotations
@@ -20,83 +25,110 @@ from rl687.agents.policies import (
 )
 from rl687.engine.lanes import LaneBatch
 
-NEVER = np.iinfo(np.int64).max // 2
+NEVER = np.iinfo(np.int64).max // 4
+SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
 
 
 def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     """Run every (SarsaConfig, run) lane of ``lanes`` to its last episode."""
     b = LaneBatch(lanes, draws_per_decision=2)
-    L, F, n, nA, idx = b.L, b.F, b.configs[0].n, b.n_actions, b.idx
-    alpha = b.step_sizes("alpha")
-    gamma_powers = b.gamma[:, None] ** np.arange(n + 1)
-    w = np.zeros((L, nA, F))
-    S = np.zeros((L, n + 1, F))  # φ(S_t), stored at t mod n + 1
-    A = np.zeros((L, n + 1), dtype=np.int64)
-    R = np.zeros((L, n + 1))
-    t = np.zeros(L, dtype=np.int64)
-    T = np.full(L, NEVER)
-    terminated_at_T = np.zeros(L, dtype=bool)
-    epsilon = np.zeros(L)
+    L, F, n, nA = b.L, b.F, b.configs[0].n, b.n_actions
+    n1 = n + 1
+    scaled = any(c.alpha_scaling for c in b.configs)
+    # per-feature step sizes only when scaled: otherwise α·δ is one number per lane
+    alpha = b.step_sizes("alpha") if scaled else np.array([c.alpha for c in b.configs])[:, None]
+    lane = {
+        "alpha": alpha,
+        "gamma_powers": b.gamma[:, None] ** np.arange(n1),
+        "w": np.zeros((L, nA, F)),
+        "S": np.zeros((L, n1, F)),  # φ(S_u)
+        "A": np.zeros((L, n1), dtype=np.int64),  # A_u
+        "R": np.zeros((L, n1)),  # R_u
+        "Q": np.zeros((L, n1)),  # q̂(S_u, A_u, w) with w as it was when A_u was chosen
+        "t": np.zeros(L, dtype=np.int64),
+        "T": np.full(L, NEVER),
+        "terminal_T": np.zeros(L, dtype=bool),  # did the episode end by termination
+        "action": np.zeros(L, dtype=np.int64),  # A_t, the next action to take
+        "eps": np.zeros(L),  # ε of the lane's current episode
+        **{k: np.array([getattr(c, k) for c in b.configs]) for k in SCHEDULE},
+    }
     k = np.arange(n)
+    g = 0
 
-    def start_episodes(lanes: np.ndarray) -> None:
-        obs = b.env.reset_lanes(lanes)
-        for i in lanes:
-            c = b.configs[i]
-            epsilon[i] = epsilon_at(int(b.episode[i]), c.epsilon, c.epsilon_decay,
-                                    c.decay_every, c.epsilon_min)
-        phi0 = b.features(obs[lanes])
-        mask = np.zeros(L, dtype=bool)
-        mask[lanes] = True
-        u = b.u.take(mask)[lanes]
-        S[lanes, 0] = phi0
-        A[lanes, 0] = epsilon_greedy(linear_values(w[lanes], phi0), u, epsilon[lanes])
-        t[lanes], T[lanes] = 0, NEVER
+    def start_episodes(pos: np.ndarray) -> None:
+        """Begin the next episode of lanes ``pos``: S_0 and A_0 go to slot g + 1."""
+        obs = b.env.reset_lanes(pos)
+        eps = lane["eps"]
+        eps[pos] = epsilon_at(b.episode[pos], *(lane[k][pos] for k in SCHEDULE))
+        phi0 = b.features(obs[pos])
+        mask = np.zeros(b.L, dtype=bool)
+        mask[pos] = True
+        q0 = linear_values(lane["w"][pos], phi0)
+        a0 = epsilon_greedy(q0, b.u.take(mask)[pos], eps[pos])
+        s = (g + 1) % n1
+        lane["S"][pos, s], lane["A"][pos, s] = phi0, a0
+        lane["Q"][pos, s] = q0[np.arange(len(pos)), a0]
+        lane["action"][pos], lane["t"][pos], lane["T"][pos] = a0, 0, NEVER
 
-    start_episodes(idx)
+    start_episodes(b.idx)
+    g = 1
     while b.active.any():
+        w, S, A, R, Q = lane["w"], lane["S"], lane["A"], lane["R"], lane["Q"]
+        t, T, idx = lane["t"], lane["T"], b.idx
+        s_next, s_tau = (g + 1) % n1, (g + 2) % n1
         active = b.active
         acting = active & (t < T)
-        slot = (t + 1) % (n + 1)
-        obs, reward, terminated, truncated = b.env.step(A[idx, t % (n + 1)], acting)
-        phi = b.features(obs)
-        b.steps += int(acting.sum())
-        # writes of lanes in their tail land on slots no pending update reads
-        R[idx, slot] = reward
-        S[idx, slot] = phi
-        b.G0 += np.where(acting, reward, 0.0)
+        obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
+        b.steps += int(np.count_nonzero(acting))
+        phi = b.features(obs, out=S[:, s_next])
+        # a lane in its tail writes slots that no pending update reads
+        R[:, s_next] = reward
+        b.G0 += reward * acting
         ended = acting & (terminated | truncated)
-        T = np.where(ended, t + 1, T)
-        terminated_at_T = np.where(ended, terminated, terminated_at_T)
+        if ended.any():
+            T[ended] = t[ended] + 1
+            lane["terminal_T"][ended] = terminated[ended]
         choose = acting & ~terminated
-        A[idx, slot] = epsilon_greedy(linear_values(w, phi), b.u.take(choose), epsilon)
+        q = linear_values(w, phi)
+        a_next = epsilon_greedy(q, b.u.take(choose), lane["eps"])
+        A[:, s_next] = a_next
+        Q[:, s_next] = q[idx, a_next]
+        lane["action"] = a_next
 
-        tau = t - n + 1
-        update = active & (tau >= 0)
-        end = np.minimum(tau + n, T)
-        window = np.where(k < (end - tau)[:, None], R[idx[:, None], (tau[:, None] + 1 + k) % (n + 1)], 0.0)
-        G = n_step_return(window, gamma_powers[:, :n])
-        bootstrap = ~((end == T) & terminated_at_T)
-        bslot = end % (n + 1)
-        q_boot = np.sum(w[idx, A[idx, bslot]] * S[idx, bslot], axis=-1)
-        G = np.where(bootstrap, G + gamma_powers[idx, np.clip(end - tau, 0, n)] * q_boot, G)
-        tslot = tau % (n + 1)
-        a_tau, phi_tau = A[idx, tslot], S[idx, tslot]
-        delta = G - np.sum(w[idx, a_tau] * phi_tau, axis=-1)
+        # the update of time τ = t − n + 1, with m = min(τ + n, T) − τ rewards in G
+        update = active & (t >= n - 1)
+        m = np.maximum(np.minimum(T - t + n - 1, n), 0)  # (0 for lanes no longer active)
+        window = np.where(k < m[:, None], R[:, (s_tau + 1 + k) % n1], 0.0)
+        G = n_step_return(window, lane["gamma_powers"][:, :n])
+        bootstrap = (m == n) & (t + 1 < T) | ~lane["terminal_T"]
+        b_slot = (s_tau + m) % n1
+        q_boot = Q[idx, b_slot]
+        stale = update & bootstrap & (t >= T)  # w has changed since A_T was chosen
+        if stale.any():
+            i = np.flatnonzero(stale)
+            q_boot[i] = np.sum(w[i, A[i, b_slot[i]]] * S[i, b_slot[i]], axis=-1)
+        G = np.where(bootstrap, G + lane["gamma_powers"][idx, m] * q_boot, G)
+        a_tau, phi_tau = A[:, s_tau], S[:, s_tau]
+        w_tau = w[idx, a_tau]
+        delta = G - np.sum(w_tau * phi_tau, axis=-1)
         bad = update & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
         if bad.any():
-            b.diverge(np.flatnonzero(bad))
+            i = np.flatnonzero(bad)
+            b.diverge(i)
+            b.keep_weights(i, w=w)
             update &= ~bad
         delta = np.where(update, delta, 0.0)
-        w[idx, a_tau] += (alpha * delta[:, None]) * phi_tau
-        finished = update & (tau == T - 1)
+        w[idx, a_tau] = w_tau + (lane["alpha"] * delta[:, None]) * phi_tau
+        finished = update & (t + 2 - n == T)  # τ = T − 1 was the last update
         t += 1
         if finished.any():
-            lanes = np.flatnonzero(finished)
-            b.record(lanes, T[lanes])
-            going = lanes[b.active[lanes]]
+            pos = np.flatnonzero(finished)
+            going = b.record(pos, T[pos])
+            b.keep_weights(pos[~b.active[pos]], w=w)
             if len(going):
                 start_episodes(going)
-    for i, r in enumerate(b.results):
-        r.weights = {"w": w[i]}
+            compacted = b.compact(lane)
+            if compacted is not None:
+                lane = compacted
+        g += 1
     return b

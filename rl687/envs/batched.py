@@ -46,22 +46,24 @@ class BatchedCartPole:
         self.n_lanes = len(rngs)
         self.n_actions = 2
         self.max_episode_steps = max_episode_steps
-        self.state = np.zeros((self.n_lanes, 4))
+        self.state = np.zeros((4, self.n_lanes))  # rows x, ẋ, θ, θ̇
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self.obs = np.zeros((self.n_lanes, 4), dtype=np.float32)
+        self.reward = np.ones(self.n_lanes)
+        self._force = np.array([-self.force_mag, self.force_mag])
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Draw s_0 ~ U(−0.05, 0.05)^4 from each lane's generator."""
         for i in lanes:
-            self.state[i] = self.rngs[i].uniform(low=-0.05, high=0.05, size=(4,))
+            self.state[:, i] = self.rngs[i].uniform(low=-0.05, high=0.05, size=(4,))
             self.elapsed[i] = 0
-        self.obs[:] = self.state
+            self.obs[i] = self.state[:, i]
         return self.obs
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one Euler step under force ±10 N (``mask`` is not needed)."""
-        x, x_dot, theta, theta_dot = self.state.T
-        force = np.where(actions == 1, self.force_mag, -self.force_mag)
+        x, x_dot, theta, theta_dot = self.state
+        force = self._force[actions]
         costheta = np.cos(theta)
         sintheta = np.sin(theta)
         temp = (force + self.polemass_length * np.square(theta_dot) * sintheta) / self.total_mass
@@ -69,22 +71,26 @@ class BatchedCartPole:
             self.length * (4.0 / 3.0 - self.masspole * np.square(costheta) / self.total_mass)
         )
         xacc = temp - self.polemass_length * thetaacc * costheta / self.total_mass
-        state = np.stack(
-            (
-                x + self.tau * x_dot,
-                x_dot + self.tau * xacc,
-                theta + self.tau * theta_dot,
-                theta_dot + self.tau * thetaacc,
-            ),
-            axis=1,
+        new = np.empty_like(self.state)
+        np.add(x, self.tau * x_dot, out=new[0])
+        np.add(x_dot, self.tau * xacc, out=new[1])
+        np.add(theta, self.tau * theta_dot, out=new[2])
+        np.add(theta_dot, self.tau * thetaacc, out=new[3])
+        self.state = new
+        terminated = (np.abs(new[0]) > self.x_threshold) | (
+            np.abs(new[2]) > self.theta_threshold_radians
         )
-        self.state = state
-        x, theta = state[:, 0], state[:, 2]
-        terminated = (np.abs(x) > self.x_threshold) | (np.abs(theta) > self.theta_threshold_radians)
         self.elapsed += 1
         truncated = self.elapsed >= self.max_episode_steps
-        self.obs[:] = state
-        return self.obs, np.ones(self.n_lanes), terminated, truncated
+        self.obs[:] = new.T
+        return self.obs, self.reward, terminated, truncated
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.n_lanes = len(keep)
+        self.state, self.elapsed = self.state[:, keep], self.elapsed[keep]
+        self.obs, self.reward = self.obs[keep], self.reward[keep]
 
 
 class BatchedAcrobot:
@@ -146,7 +152,9 @@ class BatchedAcrobot:
             a + d2 / d1 * phi1 - m2 * l1 * lc2 * np.power(dtheta1, two) * sin(theta2) - phi2
         ) / (m2 * lc2**2 + I2 - np.power(d2, two) / d1)
         ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
-        return np.stack((dtheta1, dtheta2, ddtheta1, ddtheta2, np.zeros_like(a)), axis=1)
+        out = np.empty_like(s)
+        out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4] = dtheta1, dtheta2, ddtheta1, ddtheta2, 0.0
+        return out
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one RK4 step (gymnasium's ``rk4`` over [0, dt])."""
@@ -173,6 +181,13 @@ class BatchedAcrobot:
         self.elapsed += 1
         truncated = self.elapsed >= self.max_episode_steps
         return obs, np.where(terminated, 0.0, -1.0), terminated, truncated
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.n_lanes = len(keep)
+        self.state, self.elapsed = self.state[keep], self.elapsed[keep]
+        self.obs, self._two = self.obs[keep], self._two[keep]
 
 
 def _wrap(x: np.ndarray, m: float, M: float) -> np.ndarray:
@@ -224,6 +239,13 @@ class BatchedGridWorld:
         truncated = self.elapsed >= self.max_episode_steps
         return self.s, self.R[self.s], self.terminal[self.s], truncated
 
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.n_lanes = len(keep)
+        self.s, self.elapsed, self._all = self.s[keep], self.elapsed[keep], self._all[keep]
+        self._u.compact(keep)
+
 
 class UniformBuffer:
     """Per-lane blocks of U[0, 1) draws, consumed in order as the generator would give them.
@@ -251,6 +273,12 @@ class UniformBuffer:
                 self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
                 self.pos[i] = 0
         return u
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.buf, self.pos = self.buf[keep], self.pos[keep]
+        self._lanes = np.arange(len(keep))
 
 
 class BatchedGymVector:
