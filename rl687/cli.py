@@ -42,27 +42,36 @@ class UsageError(Exception):
 def _parse(flag: str, text: str, typ, many: bool):
     parts = [p.strip() for p in text.split(",")] if many else [text.strip()]
     if not many and "," in text:
-        raise UsageError(f"{flag} takes one value in 'rl687 run' (use 'rl687 sweep' for "
-                         f"comma-separated lists); got {text!r}")
+        raise UsageError(
+            f"{flag} takes one value in 'rl687 run' (use 'rl687 sweep' for "
+            f"comma-separated lists); got {text!r}"
+        )
     values = []
     for p in parts:
         try:
             values.append(typ(p))
         except ValueError:
-            raise UsageError(f"{flag} must be {TYPE_NAMES[typ]}"
-                             f"{' or a comma-separated list of them' if many else ''}; "
-                             f"got {text!r}") from None
+            raise UsageError(
+                f"{flag} must be {TYPE_NAMES[typ]}"
+                f"{' or a comma-separated list of them' if many else ''}; "
+                f"got {text!r}"
+            ) from None
     return values if many else values[0]
 
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", required=True, help="sarsa or actor-critic")
-    p.add_argument("--env", required=True, dest="env_id",
-                   help="gymnasium id, e.g. CartPole-v1, Acrobot-v1, rl687/GridWorld687-v0")
+    p.add_argument(
+        "--env",
+        required=True,
+        dest="env_id",
+        help="gymnasium id, e.g. CartPole-v1, Acrobot-v1, rl687/GridWorld687-v0",
+    )
     for flag, _, _, help_text in PARAMS:
         p.add_argument(flag, help=help_text)
-    p.add_argument("--alpha-scaling", action="store_true",
-                   help="scale step sizes by 1/‖c‖ per Fourier feature")
+    p.add_argument(
+        "--alpha-scaling", action="store_true", help="scale step sizes by 1/‖c‖ per Fourier feature"
+    )
     p.add_argument("--out", help="write the per-episode results to this CSV file")
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all)")
@@ -77,9 +86,16 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="time the batched engine against the reference loop")
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
-    report = sub.add_parser("report", help="execute every notebook of report.yml and build the book")
-    report.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a notebook parameter in every execution that has it")
+    report = sub.add_parser(
+        "report", help="execute every notebook of report.yml and build the book"
+    )
+    report.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a notebook parameter in every execution that has it",
+    )
     report.add_argument("--no-build", action="store_true", help="execute notebooks only")
     report.add_argument("--no-cache", action="store_true", help="recompute every result")
     report.add_argument("--workers", type=int, default=None)
@@ -105,15 +121,19 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
     for values, g in df.groupby(varying, dropna=False, sort=False):
         episodes = g["episode"].max() + 1
         tenth = max(1, episodes // 10)
-        rows.append({
-            **dict(zip(varying, values if isinstance(values, tuple) else (values,), strict=True)),
-            "runs": g["run"].nunique(),
-            f"first {tenth}": g.loc[g.episode < tenth, "return"].mean(),
-            f"last {tenth}": g.loc[g.episode >= episodes - tenth, "return"].mean(),
-            "best": g["return"].max(),
-            "diverged runs": int(g.groupby("run")["diverged"].any().sum()),
-            "steps": int(g["length"].sum()),
-        })
+        rows.append(
+            {
+                **dict(
+                    zip(varying, values if isinstance(values, tuple) else (values,), strict=True)
+                ),
+                "runs": g["run"].nunique(),
+                f"first {tenth}": g.loc[g.episode < tenth, "return"].mean(),
+                f"last {tenth}": g.loc[g.episode >= episodes - tenth, "return"].mean(),
+                "best": g["return"].max(),
+                "diverged runs": int(g.groupby("run")["diverged"].any().sum()),
+                "steps": int(g["length"].sum()),
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -130,8 +150,12 @@ def main(argv: list[str] | None = None) -> int:
             return bench_main(quick=args.quick, json_path=args.json)
         from rl687.report import main as report_main
 
-        return report_main(overrides=args.set, build=not args.no_build,
-                           cache=not args.no_cache, workers=args.workers)
+        return report_main(
+            overrides=args.set,
+            build=not args.no_build,
+            cache=not args.no_cache,
+            workers=args.workers,
+        )
     except (ConfigError, UsageError) as err:
         print(f"rl687 {args.command}: error: {err}", file=sys.stderr)
         return 2
@@ -147,11 +171,14 @@ def _run_or_sweep(args) -> int:
         try:
             open(args.out, "a").close()
         except OSError as err:
-            raise UsageError(f"--out must be a writable file path; got {args.out!r} ({err})") from None
+            raise UsageError(
+                f"--out must be a writable file path; got {args.out!r} ({err})"
+            ) from None
     start = time.perf_counter()
     results = compute(configs, workers=args.workers, cache=not args.no_cache)
-    df = pd.concat([to_frame(c, r) for c, r in zip(configs, results, strict=True)],
-                   ignore_index=True)
+    df = pd.concat(
+        [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
+    )
     elapsed = time.perf_counter() - start
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         print(summary(df).to_string(index=False, float_format=lambda v: f"{v:.4g}"))

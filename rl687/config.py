@@ -67,21 +67,31 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
     import rl687  # noqa: F401  (registers the GridWorld)
 
     if env_id not in gym.registry:
-        raise ConfigError(f"env_id must be a registered gymnasium environment with Discrete "
-                          f"actions (e.g. CartPole-v1, Acrobot-v1, MountainCar-v0, "
-                          f"rl687/GridWorld687-v0); got {env_id!r}")
+        raise ConfigError(
+            f"env_id must be a registered gymnasium environment with Discrete "
+            f"actions (e.g. CartPole-v1, Acrobot-v1, MountainCar-v0, "
+            f"rl687/GridWorld687-v0); got {env_id!r}"
+        )
     env = gym.make(env_id)
     try:
         obs_space, act_space = env.observation_space, env.action_space
     finally:
         env.close()
-    _check(isinstance(act_space, gym.spaces.Discrete), "env_id",
-           "an environment with Discrete actions", f"{env_id} (actions {act_space})")
+    _check(
+        isinstance(act_space, gym.spaces.Discrete),
+        "env_id",
+        "an environment with Discrete actions",
+        f"{env_id} (actions {act_space})",
+    )
     ok = isinstance(obs_space, gym.spaces.Discrete) or (
         isinstance(obs_space, gym.spaces.Box) and len(obs_space.shape) == 1
     )
-    _check(ok, "env_id", "an environment with a 1-D Box or a Discrete observation",
-           f"{env_id} (observations {obs_space})")
+    _check(
+        ok,
+        "env_id",
+        "an environment with a 1-D Box or a Discrete observation",
+        f"{env_id} (observations {obs_space})",
+    )
     return obs_space, act_space
 
 
@@ -112,21 +122,37 @@ class _Common:
         _int_at_least("order", self.order, 0)
         _unit_interval("gamma", self.gamma)
         _check(self.features in FEATURES, "features", f"one of {FEATURES}", self.features)
-        _check(isinstance(self.alpha_scaling, bool), "alpha_scaling", "True or False",
-               self.alpha_scaling)
+        _check(
+            isinstance(self.alpha_scaling, bool),
+            "alpha_scaling",
+            "True or False",
+            self.alpha_scaling,
+        )
         if isinstance(obs_space, gym.spaces.Discrete) and self.env_id != GRIDWORLD_ID:
-            _check(self.features == "onehot", "features",
-                   f"'onehot' for {self.env_id} (Fourier inputs are defined for the "
-                   f"GridWorld's cells only)", self.features)
+            _check(
+                self.features == "onehot",
+                "features",
+                f"'onehot' for {self.env_id} (Fourier inputs are defined for the "
+                f"GridWorld's cells only)",
+                self.features,
+            )
         if self.features == "onehot":
-            _check(isinstance(obs_space, gym.spaces.Discrete), "features",
-                   "'fourier' for an environment with Box observations", self.features)
+            _check(
+                isinstance(obs_space, gym.spaces.Discrete),
+                "features",
+                "'fourier' for an environment with Box observations",
+                self.features,
+            )
         else:
             d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
             n_features = (self.order + 1) ** d
-            _check(n_features <= MAX_FEATURES, "order",
-                   f"at most {_max_order(d)} for a {d}-dimensional state "
-                   f"((order + 1) ** {d} <= {MAX_FEATURES} features)", self.order)
+            _check(
+                n_features <= MAX_FEATURES,
+                "order",
+                f"at most {_max_order(d)} for a {d}-dimensional state "
+                f"((order + 1) ** {d} <= {MAX_FEATURES} features)",
+                self.order,
+            )
         if self.bounds is not None:
             from rl687.features import check_bounds
 
@@ -225,8 +251,10 @@ def make_config(algo: str, **params: Any) -> SarsaConfig | ActorCriticConfig:
     names = {f.name for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(params) - names)
     if unknown:
-        raise ConfigError(f"unknown parameter(s) for {algo}: {', '.join(unknown)}; "
-                          f"allowed: {', '.join(sorted(names))}")
+        raise ConfigError(
+            f"unknown parameter(s) for {algo}: {', '.join(unknown)}; "
+            f"allowed: {', '.join(sorted(names))}"
+        )
     if params.get("bounds") is not None:
         params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
     return cls(**params)

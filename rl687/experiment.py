@@ -62,10 +62,14 @@ def _save(path: Path, runs: list[Episodes]) -> None:
 def _load(path: Path) -> list[Episodes] | None:
     try:
         with np.load(path, allow_pickle=False) as z:
-            names = [k[len("weights_"):] for k in z.files if k.startswith("weights_")]
+            names = [k[len("weights_") :] for k in z.files if k.startswith("weights_")]
             return [
-                Episodes(z["returns"][i], z["lengths"][i], z["diverged"][i],
-                         {k: z[f"weights_{k}"][i] for k in names})
+                Episodes(
+                    z["returns"][i],
+                    z["lengths"][i],
+                    z["diverged"][i],
+                    {k: z[f"weights_{k}"][i] for k in names},
+                )
                 for i in range(len(z["returns"]))
             ]
     except (OSError, ValueError, KeyError):
@@ -82,8 +86,9 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def compute(configs: list, *, workers: int | None = None, cache: bool = True,
-            stats: dict | None = None) -> list[list[Episodes]]:
+def compute(
+    configs: list, *, workers: int | None = None, cache: bool = True, stats: dict | None = None
+) -> list[list[Episodes]]:
     """Return, for each configuration, the `Episodes` of each of its runs.
 
     Cached settings are read; the others are run by the batched engine, their
@@ -140,31 +145,37 @@ def to_frame(config, runs: list[Episodes]) -> pd.DataFrame:
     fields = {k: v for k, v in dataclasses.asdict(config).items() if k != "algo"}
     if fields["bounds"] is not None:
         fields["bounds"] = json.dumps(fields["bounds"])
-    frame = pd.DataFrame({
-        "run": np.repeat(np.arange(n_runs), episodes),
-        "episode": np.tile(np.arange(episodes), n_runs),
-        "return": np.concatenate([r.returns for r in runs]),
-        "length": np.concatenate([r.lengths for r in runs]),
-        "diverged": np.concatenate([r.diverged for r in runs]),
-    })
+    frame = pd.DataFrame(
+        {
+            "run": np.repeat(np.arange(n_runs), episodes),
+            "episode": np.tile(np.arange(episodes), n_runs),
+            "return": np.concatenate([r.returns for r in runs]),
+            "length": np.concatenate([r.lengths for r in runs]),
+            "diverged": np.concatenate([r.diverged for r in runs]),
+        }
+    )
     head = pd.DataFrame({"algo": config.algo, **fields}, index=frame.index)
     return pd.concat([head, frame], axis=1)
 
 
 def settings(algo: str, env_id: str, **params) -> list:
     """All configurations of a sweep: the Cartesian product of every list-valued parameter."""
-    grid = {k: (v if isinstance(v, list | tuple) and k != "bounds" else [v])
-            for k, v in params.items()}
+    grid = {
+        k: (v if isinstance(v, list | tuple) and k != "bounds" else [v]) for k, v in params.items()
+    }
     for k, values in grid.items():
         if len(values) == 0:
             raise ConfigError(f"{k} must have at least one value; got an empty list")
     names = list(grid)
-    return [make_config(algo, env_id=env_id, **dict(zip(names, combo, strict=True)))
-            for combo in itertools.product(*grid.values())]
+    return [
+        make_config(algo, env_id=env_id, **dict(zip(names, combo, strict=True)))
+        for combo in itertools.product(*grid.values())
+    ]
 
 
-def run(algo: str, env_id: str, *, workers: int | None = None, cache: bool = True,
-        **params) -> pd.DataFrame:
+def run(
+    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+) -> pd.DataFrame:
     """Run one setting of ``algo`` on ``env_id`` for ``runs`` seeds; one row per episode.
 
     Parameters
@@ -188,17 +199,20 @@ def run(algo: str, env_id: str, *, workers: int | None = None, cache: bool = Tru
     return to_frame(config, compute([config], workers=workers, cache=cache)[0])
 
 
-def sweep(algo: str, env_id: str, *, workers: int | None = None, cache: bool = True,
-          **params) -> pd.DataFrame:
+def sweep(
+    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+) -> pd.DataFrame:
     """Run every combination of the list-valued ``params``; the rows of all settings."""
     configs = settings(algo, env_id, **params)
     results = compute(configs, workers=workers, cache=cache)
-    return pd.concat([to_frame(c, r) for c, r in zip(configs, results, strict=True)],
-                     ignore_index=True)
+    return pd.concat(
+        [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
+    )
 
 
-def learned(algo: str, env_id: str, *, workers: int | None = None, cache: bool = True,
-            **params) -> list[Episodes]:
+def learned(
+    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+) -> list[Episodes]:
     """Like `run`, but return each run's `Episodes`, learned weights included."""
     config = make_config(algo, env_id=env_id, **params)
     return compute([config], workers=workers, cache=cache)[0]

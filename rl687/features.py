@@ -43,8 +43,11 @@ def check_bounds(bounds, obs_space: gym.Space) -> None:
         arr = np.asarray(bounds, dtype=float)
     except (TypeError, ValueError):
         arr = None
-    if arr is None or arr.shape != (d, 2) or not np.all(np.isfinite(arr)) or np.any(
-        arr[:, 1] <= arr[:, 0]
+    if (
+        arr is None
+        or arr.shape != (d, 2)
+        or not np.all(np.isfinite(arr))
+        or np.any(arr[:, 1] <= arr[:, 0])
     ):
         raise ConfigError(
             f"bounds must be {d} finite (low, high) pairs with low < high; got {bounds!r}"

@@ -41,8 +41,10 @@ REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
 
 
 def _configs(algo, env_id, episodes):
-    return [rl687.make_config(algo, env_id=env_id, episodes=episodes, runs=2, **p)
-            for p in SETTINGS[(algo, env_id)]]
+    return [
+        rl687.make_config(algo, env_id=env_id, episodes=episodes, runs=2, **p)
+        for p in SETTINGS[(algo, env_id)]
+    ]
 
 
 def _assert_same(a, b):
@@ -93,8 +95,9 @@ def test_results_do_not_depend_on_the_number_of_workers():
             _assert_same(a, b)
 
 
-@pytest.mark.parametrize("algo,alpha", [("sarsa", dict(alpha=1.0)),
-                                        ("actor-critic", dict(alpha_w=8.0, alpha_theta=8.0))])
+@pytest.mark.parametrize(
+    "algo,alpha", [("sarsa", dict(alpha=1.0)), ("actor-critic", dict(alpha_w=8.0, alpha_theta=8.0))]
+)
 def test_a_diverging_step_size_stops_only_its_lane(algo, alpha):
     good = {"sarsa": dict(alpha=0.001), "actor-critic": dict(alpha_w=0.01, alpha_theta=0.01)}
     bad_c = rl687.make_config(algo, env_id="CartPole-v1", order=2, episodes=40, **alpha)
@@ -110,8 +113,9 @@ def test_a_diverging_step_size_stops_only_its_lane(algo, alpha):
 
 def test_time_limit_bootstraps():
     # a learner that balances the pole reaches the 500-step limit; the engine must agree there
-    c = rl687.make_config("actor-critic", env_id="CartPole-v1", alpha_w=0.01, alpha_theta=0.01,
-                          order=1, episodes=40)
+    c = rl687.make_config(
+        "actor-critic", env_id="CartPole-v1", alpha_w=0.01, alpha_theta=0.01, order=1, episodes=40
+    )
     got = run_lanes([(c, 0)]).results[0]
     assert (got.lengths == 500).any()
     _assert_same(got, actor_critic_reference(c, 0))
@@ -119,16 +123,21 @@ def test_time_limit_bootstraps():
 
 SHORT_CARTPOLE = "rl687-test/CartPoleShort-v1"
 if SHORT_CARTPOLE not in gymnasium.registry:
-    gymnasium.register(SHORT_CARTPOLE,
-                       entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
-                       max_episode_steps=15)
+    gymnasium.register(
+        SHORT_CARTPOLE,
+        entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
+        max_episode_steps=15,
+    )
 
 
-@pytest.mark.parametrize("algo,params", [
-    ("sarsa", dict(alpha=0.01, order=2, n=8, epsilon=0.2)),
-    ("sarsa", dict(alpha=0.01, order=2, n=1, epsilon=0.2)),
-    ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=2)),
-])
+@pytest.mark.parametrize(
+    "algo,params",
+    [
+        ("sarsa", dict(alpha=0.01, order=2, n=8, epsilon=0.2)),
+        ("sarsa", dict(alpha=0.01, order=2, n=1, epsilon=0.2)),
+        ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=2)),
+    ],
+)
 def test_truncated_episodes_bootstrap_identically(algo, params):
     # a 15-step limit: most episodes end by truncation, which must bootstrap (not terminate)
     c = rl687.make_config(algo, env_id=SHORT_CARTPOLE, episodes=30, **params)

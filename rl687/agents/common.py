@@ -34,8 +34,9 @@ class Episodes:
     @classmethod
     def empty(cls, episodes: int) -> Episodes:
         """Records for ``episodes`` episodes, all marked as not (yet) run."""
-        return cls(np.full(episodes, np.nan), np.zeros(episodes, np.int64),
-                   np.zeros(episodes, bool))
+        return cls(
+            np.full(episodes, np.nan), np.zeros(episodes, np.int64), np.zeros(episodes, bool)
+        )
 
     def mark_diverged(self, episode: int) -> None:
         """Mark ``episode`` and all after it as diverged."""

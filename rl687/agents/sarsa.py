@@ -44,8 +44,9 @@ def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
     # all store and access operations can take their index mod n + 1
     S, A, R = [None] * (n + 1), [0] * (n + 1), [0.0] * (n + 1)
     for episode in range(config.episodes):
-        epsilon = epsilon_at(episode, config.epsilon, config.epsilon_decay,
-                             config.decay_every, config.epsilon_min)
+        epsilon = epsilon_at(
+            episode, config.epsilon, config.epsilon_decay, config.decay_every, config.epsilon_min
+        )
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
         S[0] = features(obs)
         A[0] = policy(S[0], epsilon)

@@ -12,5 +12,11 @@ def run_lanes(lanes: list[tuple]) -> LaneBatch:
     return RUNNERS[lanes[0][0].algo](lanes)
 
 
-__all__ = ["LaneBatch", "RUNNERS", "batch_key", "run_actor_critic_batch", "run_lanes",
-           "run_sarsa_batch"]
+__all__ = [
+    "LaneBatch",
+    "RUNNERS",
+    "batch_key",
+    "run_actor_critic_batch",
+    "run_lanes",
+    "run_sarsa_batch",
+]

@@ -27,7 +27,11 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
 
     def step_sizes(name: str) -> np.ndarray:
         # α ⊙ φ needs a per-feature α only when scaled; otherwise α is one number per lane
-        return b.step_sizes(name) if scaled else np.array([getattr(c, name) for c in b.configs])[:, None]
+        return (
+            b.step_sizes(name)
+            if scaled
+            else np.array([getattr(c, name) for c in b.configs])[:, None]
+        )
 
     lane = {
         "alpha_w": step_sizes("alpha_w"),
@@ -58,7 +62,10 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
             b.keep_weights(i, w=w, theta=theta)
         delta = np.where(b.active, delta, 0.0)
         w += (lane["alpha_w"] * delta[:, None]) * phi
-        theta += actor_step(pi, A, I * delta, sigma)[:, :, None] * (lane["alpha_theta"] * phi)[:, None, :]
+        theta += (
+            actor_step(pi, A, I * delta, sigma)[:, :, None]
+            * (lane["alpha_theta"] * phi)[:, None, :]
+        )
         lane["I"] = b.gamma * I
         b.G0 += R * b.active
         lane["t"] += 1

@@ -52,8 +52,9 @@ class LaneBatch:
         probe.close()
         self.n_actions = self.env.n_actions
         self.F = self.features.n_features
-        self.u = UniformBuffer([np.random.default_rng(a) for a, _ in seeds], BLOCK,
-                               draws_per_decision)
+        self.u = UniformBuffer(
+            [np.random.default_rng(a) for a, _ in seeds], BLOCK, draws_per_decision
+        )
         self.gamma = np.array([c.gamma for c in configs])
         self.episodes = np.array([c.episodes for c in configs])
         self.results = [Episodes.empty(c.episodes) for c in configs]
@@ -86,8 +87,9 @@ class LaneBatch:
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane, per-feature step sizes (L, F) from config field ``name``."""
-        return np.stack([step_sizes(self.features, getattr(c, name), c.alpha_scaling)
-                         for c in self.configs])
+        return np.stack(
+            [step_sizes(self.features, getattr(c, name), c.alpha_scaling) for c in self.configs]
+        )
 
     def record(self, lanes: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """Store the finished episode of ``lanes``; return those with episodes left."""

@@ -13,8 +13,9 @@ Every batched environment has the same small interface:
     start a new episode in each of ``lanes`` (an index array) and return the
     observations of the whole batch;
 ``step(actions, mask)``
-    step every lane (``mask``: the lanes whose step counts) and return ``(obs, reward, terminated, truncated)``, each with
-    a leading lane axis. ``truncated`` is the time limit of the registered env.
+    step every lane (``mask``: the lanes whose step counts) and return
+    ``(obs, reward, terminated, truncated)``, each with a leading lane axis;
+    ``truncated`` is the time limit of the registered env.
 """
 
 from __future__ import annotations
@@ -153,7 +154,13 @@ class BatchedAcrobot:
         ) / (m2 * lc2**2 + I2 - np.power(d2, two) / d1)
         ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
         out = np.empty_like(s)
-        out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4] = dtheta1, dtheta2, ddtheta1, ddtheta2, 0.0
+        out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4] = (
+            dtheta1,
+            dtheta2,
+            ddtheta1,
+            ddtheta2,
+            0.0,
+        )
         return out
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
@@ -207,8 +214,9 @@ class BatchedGridWorld:
     `GridWorld687Env.step`; reward R(s'); terminated on the goal.
     """
 
-    def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500,
-                 block: int = 1024) -> None:
+    def __init__(
+        self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 1024
+    ) -> None:
         env = GridWorld687Env()
         self.P_cumsum = env.P_cumsum
         self.R = env.R

@@ -154,19 +154,17 @@ def format_policy(pi: npt.ArrayLike) -> str:
 class GridWorld687Env(gym.Env[int, int]):
     """The 687-GridWorld of UMass CMPSCI 687: reach the goal, avoid the water.
 
-    ## Description
+    Description
+    -----------
+    A 5 x 5 grid of cells ``(r, c)``, ``r = 0`` the top row and ``c = 0`` the left
+    column. Cells ``(2, 2)`` and ``(3, 2)`` are obstacles, ``(4, 2)`` is water and
+    ``(4, 4)`` is the goal. The agent starts in the top-left corner ``(0, 0)``::
 
-    A 5 x 5 grid of cells `(r, c)`, `r = 0` the top row and `c = 0` the left column.
-    Cells `(2, 2)` and `(3, 2)` are obstacles, `(4, 2)` is water and `(4, 4)` is the goal.
-    The agent starts in the top-left corner `(0, 0)`.
-
-    ```
-    . . . . .
-    . . . . .
-    . . # . .
-    . . # . .
-    . . ~ . G
-    ```
+        . . . . .
+        . . . . .
+        . . # . .
+        . . # . .
+        . . ~ . G
 
     The floor is unreliable: an attempted move goes in the intended direction with
     probability 0.8, veers 90 degrees to the right of it with probability 0.05 (right
@@ -175,70 +173,62 @@ class GridWorld687Env(gym.Env[int, int]):
     A move off the grid or into an obstacle leaves the agent where it is.
 
     The exact model is exposed on the environment for dynamic programming:
-    `P` (shape `(23, 4, 23)`, transition probabilities), `R` (shape `(23,)`, the reward
-    of a transition into each state) and `terminal` (shape `(23,)`, True at the goal).
+    ``P`` (shape ``(23, 4, 23)``, transition probabilities), ``R`` (shape ``(23,)``,
+    the reward of a transition into each state) and ``terminal`` (shape ``(23,)``,
+    True at the goal).
 
-    ## Action Space
+    Action Space
+    ------------
+    The action is an ``int`` in ``{0, 1, 2, 3}``: 0 = AU (attempt up), 1 = AD
+    (attempt down), 2 = AL (attempt left), 3 = AR (attempt right).
 
-    The action is an `int` in `{0, 1, 2, 3}`:
+    Observation Space
+    -----------------
+    The observation is an ``int`` in ``{0, ..., 22}``: the index of the agent's cell
+    in row-major order with the two obstacles skipped (the course's state ``k`` is
+    index ``k - 1``). ``CELLS[i]`` gives the cell of index ``i``.
 
-    - 0: AU, attempt up
-    - 1: AD, attempt down
-    - 2: AL, attempt left
-    - 3: AR, attempt right
+    =====  ==========  =====
+    Index  Cell        What
+    =====  ==========  =====
+    0      ``(0, 0)``  start
+    12     ``(2, 3)``
+    20     ``(4, 2)``  water
+    22     ``(4, 4)``  goal
+    =====  ==========  =====
 
-    ## Observation Space
+    Rewards
+    -------
+    The reward depends only on the next cell: -10 for every transition whose next
+    cell is the water, staying in it included; +10 for the transition into the
+    goal; 0 otherwise.
 
-    The observation is an `int` in `{0, ..., 22}`: the index of the agent's cell in
-    row-major order with the two obstacles skipped (the CMPSCI 687 state `k` is index
-    `k - 1`). `CELLS[i]` gives the cell of index `i`.
+    Starting State
+    --------------
+    The agent starts in state 0, cell ``(0, 0)``, unless
+    ``reset(options={"start": i})`` names another non-goal index ``i``.
 
-    | Index | Cell     | What  |
-    |-------|----------|-------|
-    | 0     | `(0, 0)` | start |
-    | 12    | `(2, 3)` |       |
-    | 20    | `(4, 2)` | water |
-    | 22    | `(4, 4)` | goal  |
+    Episode End
+    -----------
+    Termination: the agent enters the goal ``(4, 4)``; the water is not terminal.
+    Truncation (the time limit that ``gymnasium.make`` adds): 500 steps. Stepping
+    after termination leaves the agent in the goal with reward 0.
 
-    ## Rewards
+    Information
+    -----------
+    ``step()`` and ``reset()`` return ``{"cell": (r, c)}``, the agent's cell.
 
-    The reward depends only on the next cell:
+    Arguments
+    ---------
+    ``render_mode=None``: ``"ansi"`` makes ``render()`` return a text drawing of
+    the grid, ``.`` a free cell, ``#`` an obstacle, ``~`` the water, ``G`` the goal
+    and ``A`` the agent::
 
-    - -10 for every transition whose next cell is the water, staying in it included
-    - +10 for the transition into the goal
-    - 0 otherwise
+        gym.make("rl687/GridWorld687-v0", render_mode="ansi")
 
-    ## Starting State
-
-    The agent starts in state 0, cell `(0, 0)`, unless
-    `reset(options={"start": i})` names another non-goal index `i`.
-
-    ## Episode End
-
-    - Termination: the agent enters the goal `(4, 4)`. The water is not terminal.
-    - Truncation (with the time-limit wrapper added by `gymnasium.make`): 500 steps.
-
-    Stepping after termination leaves the agent in the goal with reward 0.
-
-    ## Information
-
-    `step()` and `reset()` return `{"cell": (r, c)}`, the agent's cell.
-
-    ## Arguments
-
-    ```python
-    import gymnasium as gym
-    import rl687
-
-    gym.make("rl687/GridWorld687-v0", render_mode="ansi")
-    ```
-
-    * `render_mode=None`: `"ansi"` makes `render()` return a text drawing of the grid,
-      `.` a free cell, `#` an obstacle, `~` the water, `G` the goal and `A` the agent.
-
-    ## Version History
-
-    * v0: Initial version, the dynamics and rewards of the CMPSCI 687 (Fall 2023) course notes.
+    Version History
+    ---------------
+    v0: the dynamics and rewards of the CMPSCI 687 (Fall 2023) GridWorld.
     """
 
     metadata = {"render_modes": ["ansi"], "render_fps": 4}

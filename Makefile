@@ -1,0 +1,52 @@
+# rl687 — build the report, run the checks.
+#
+#   make report   build the whole report into _build/html (creates .venv first)
+#   make test     ruff + pytest (unit, equivalence, notebook and site checks)
+#   make bench    time the batched engine
+#   make clean    remove the built site, generated notebooks and the results cache
+
+SHELL := /bin/bash
+.SHELLFLAGS := -euo pipefail -c
+.DEFAULT_GOAL := report
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.stamp
+CHROMIUM := /usr/bin/chromium
+
+.PHONY: venv browser report test bench clean
+
+venv: $(STAMP)
+
+# The stamp is newer than both inputs once they are installed, so an unchanged
+# tree costs nothing; editing either file reinstalls.
+$(STAMP): requirements.txt pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	@touch $@
+
+# The site tests drive Debian's chromium through playwright; playwright's own
+# browser download is never used.
+browser:
+	@if [ -x $(CHROMIUM) ]; then \
+		echo "chromium: $(CHROMIUM)"; \
+	else \
+		apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; \
+	fi
+
+report: venv
+	$(BIN)/rl687 report
+	@echo "The report is at $(CURDIR)/_build/html/index.html"
+
+test: venv browser
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/pytest
+
+bench: venv
+	$(BIN)/rl687 bench
+
+clean:
+	rm -rf _build book/_generated .rl687-cache

@@ -1,0 +1,179 @@
+"""``rl687 bench``: the cost of an environment step, batched and not, against its floor.
+
+For each workload, in one process and one run:
+
+reference
+    the single-run reference loop (`rl687.agents`) on a sample of the lanes;
+engine
+    the batched engine on all lanes;
+floor
+    what no implementation can avoid: stepping the batched environment and
+    computing every lane's features, with a fixed random policy and no learning.
+
+Each is reported in microseconds per environment step, with the ratios
+reference/engine (the speed-up) and engine/floor (what learning adds).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+import rl687
+from rl687.agents import actor_critic_reference, sarsa_reference
+from rl687.engine import run_lanes
+from rl687.engine.lanes import LaneBatch
+
+REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
+
+
+@dataclass
+class Workload:
+    """A named set of lanes and how many of them the reference loop runs."""
+
+    name: str
+    lanes: list
+    reference_lanes: int
+    reference_episodes: int
+
+
+def workloads(quick: bool = False) -> list[Workload]:
+    """The fixed workloads: (a) SARSA CartPole, (b) actor-critic Acrobot, (c) SARSA GridWorld."""
+    ep = 20 if quick else None
+    sarsa = rl687.make_config(
+        "sarsa",
+        env_id="CartPole-v1",
+        order=2,
+        n=8,
+        epsilon=0.9,
+        epsilon_decay=0.1,
+        decay_every=50,
+        gamma=1.0,
+        episodes=ep or 200,
+    )
+    a = [
+        (sarsa.replace(alpha=alpha), run)
+        for alpha in (0.0001, 0.0005, 0.001, 0.002)
+        for run in range(5)
+    ]
+    ac = rl687.make_config(
+        "actor-critic",
+        env_id="Acrobot-v1",
+        order=3,
+        alpha_w=0.001,
+        alpha_theta=0.001,
+        sigma=1.0,
+        gamma=1.0,
+        episodes=ep or 10,
+    )
+    b = [(ac, run) for run in range(10)]
+    grid = rl687.make_config(
+        "sarsa",
+        env_id=rl687.GRIDWORLD_ID,
+        order=1,
+        n=8,
+        alpha=0.01,
+        epsilon=0.9,
+        epsilon_decay=0.1,
+        decay_every=50,
+        gamma=0.9,
+        episodes=ep or 300,
+    )
+    c = [(grid, run) for run in range(20)]
+    return [
+        Workload("(a) SARSA · CartPole-v1, order 2, n 8, 20 lanes", a, 2, ep or 200),
+        Workload("(b) actor-critic · Acrobot-v1, order 3 (4096 features), 10 lanes", b, 1, ep or 3),
+        Workload("(c) SARSA · GridWorld, order 1, n 8, 20 lanes", c, 2, ep or 300),
+    ]
+
+
+def time_reference(w: Workload) -> float:
+    """µs per environment step of the reference loop on the first lanes of ``w``."""
+    steps, start = 0, time.perf_counter()
+    for config, run in w.lanes[: w.reference_lanes]:
+        out = REFERENCE[config.algo](config.replace(episodes=w.reference_episodes), run)
+        steps += int(out.lengths.sum())
+    return (time.perf_counter() - start) / steps * 1e6
+
+
+def time_engine(w: Workload) -> tuple[float, int]:
+    """µs per environment step of the batched engine on all lanes of ``w``, and the steps."""
+    start = time.perf_counter()
+    batch = run_lanes(w.lanes)
+    return (time.perf_counter() - start) / batch.steps * 1e6, batch.steps
+
+
+def time_floor(w: Workload, steps: int) -> float:
+    """µs per environment step of the batched env and the features alone, random actions.
+
+    As many iterations are timed as the engine needed per lane on average, with
+    all lanes stepping; ended episodes are reset, as in the engine.
+    """
+    b = LaneBatch(w.lanes, draws_per_decision=1)
+    iterations = max(1, steps // b.L)
+    actions = np.random.default_rng(0).integers(b.n_actions, size=(iterations, b.L))
+    phi = np.zeros((b.L, b.F))
+    b.features(b.env.reset_lanes(b.idx), out=phi)
+    start = time.perf_counter()
+    for i in range(iterations):
+        obs, _, terminated, truncated = b.env.step(actions[i], b.active)
+        b.features(obs, out=phi)
+        ended = terminated | truncated
+        if ended.any():
+            pos = np.flatnonzero(ended)
+            obs = b.env.reset_lanes(pos)
+            phi[pos] = b.features(obs[pos])
+    return (time.perf_counter() - start) / (iterations * b.L) * 1e6
+
+
+def measure(quick: bool = False) -> list[dict]:
+    """Run every workload; return one row of measurements per workload."""
+    rows = []
+    for w in workloads(quick):
+        engine, steps = time_engine(w)
+        floor = time_floor(w, steps)
+        reference = time_reference(w)
+        rows.append(
+            {
+                "workload": w.name,
+                "steps": steps,
+                "reference_us": reference,
+                "engine_us": engine,
+                "floor_us": floor,
+                "speedup": reference / engine,
+                "engine_over_floor": engine / floor,
+            }
+        )
+    return rows
+
+
+def main(quick: bool = False, json_path: str | None = None) -> int:
+    """Print the table of measurements (and write it as JSON if asked)."""
+    gym.logger.min_level = 40
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    print(
+        f"rl687 {rl687.__version__} bench on {cores} cores"
+        f"{' (quick workloads)' if quick else ''}; µs per environment step"
+    )
+    rows = measure(quick)
+    print(
+        f"{'workload':66} {'steps':>8} {'reference':>10} {'engine':>8} {'floor':>8} "
+        f"{'ref/eng':>8} {'eng/floor':>9}"
+    )
+    for r in rows:
+        print(
+            f"{r['workload']:66} {r['steps']:8d} {r['reference_us']:10.1f} "
+            f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['speedup']:7.1f}x "
+            f"{r['engine_over_floor']:8.2f}x"
+        )
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump(
+                {"cores": cores, "version": rl687.__version__, "workloads": rows}, f, indent=2
+            )
+    return 0
