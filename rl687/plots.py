@@ -29,11 +29,15 @@ import numpy as np
 import pandas as pd
 
 __all__ = [
+    "CURVES",
     "FIGSIZE",
     "curve_stats",
+    "describe",
     "divergence",
     "format_table",
+    "param_text",
     "plot_cumulative_reward",
+    "plot_curve",
     "plot_gridworld_values",
     "plot_learning_curve",
     "plot_reward",
@@ -542,20 +546,18 @@ def plot_sensitivity(
     keys = _keys(by)
     n_runs = int(df["run"].nunique())
     blend = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
-    groups = table.groupby(keys, sort=True) if keys else [((), table)]
+    groups = list(table.groupby(keys, sort=True)) if keys else [((), table)]
     any_diverged = False
     for i, (values, sub) in enumerate(groups):
         values = values if isinstance(values, tuple) else (values,)
         color = f"C{i % 10}"
+        # Lines are spread a little sideways (a few percent of a decade) so that their
+        # error bars do not hide one another.
+        shift = 10 ** (0.025 * (i - (len(groups) - 1) / 2))
         ok = sub[sub["diverged"] == 0]
         bad = sub[sub["diverged"] > 0]
-        name = setting_name(keys, values) if keys else "mean"
-        if len(bad):
-            any_diverged = True
-            name += f" (x: diverged at {param_text(param)} = "
-            name += ", ".join(_format_value(v) for v in bad[param]) + ")"
         ax.errorbar(
-            ok[param],
+            ok[param] * shift,
             ok["mean"],
             yerr=[ok["mean"] - ok["low"], ok["high"] - ok["mean"]],
             color=color,
@@ -563,17 +565,20 @@ def plot_sensitivity(
             ms=4,
             lw=1.2,
             capsize=3,
-            label=name,
+            label=setting_name(keys, values) if keys else "mean",
         )
         if len(bad):
+            any_diverged = True
             ax.plot(
-                bad[param],
-                np.full(len(bad), 0.04),
+                bad[param] * shift,
+                np.full(len(bad), 0.04 + 0.035 * i),
                 color=color,
                 transform=blend,
                 clip_on=False,
                 **_X_STYLE,
             )
+    if any_diverged:
+        ax.plot([], [], color="0.3", label="a run diverged", **_X_STYLE)
     ax.set_xscale("log")
     _finish(
         ax,
@@ -628,7 +633,9 @@ def summarize(
     Returns
     -------
     DataFrame
-        One row per setting: ``runs``, ``diverged`` (runs), ``first_mean``/``first_ci``
+        One row per setting: ``episodes``, ``runs``, ``diverged`` (runs),
+        ``diverged_by`` (the latest episode on which one of them diverged, 1-based),
+        ``first_mean``/``first_ci``
         and ``last_mean``/``last_ci`` (mean over runs of each run's mean return over
         the first/last ``window`` episodes, and the half-width of its 95% interval;
         NaN if a run diverged), ``best_mean`` (highest mean-over-runs return of any
@@ -643,10 +650,13 @@ def summarize(
         w = window or max(1, episodes // 10)
         if not (isinstance(w, int) and 1 <= w <= episodes):
             raise ValueError(f"window must be an integer in 1..{episodes}; got {window!r}")
+        d = divergence(sub)
         row = {
             **dict(zip(keys, values, strict=True)),
-            "runs": int(sub["run"].nunique()),
-            "diverged": int(sub.groupby("run")["diverged"].any().sum()),
+            "episodes": episodes,
+            "runs": int(d["runs"].iloc[0]),
+            "diverged": int(d["diverged"].iloc[0]),
+            "diverged_by": float(d["last"].iloc[0]),
             "window": w,
         }
         for name, part in (
@@ -693,8 +703,10 @@ def format_table(
         written ``m ± h`` (the 95% interval), ``diverged`` where a run diverged.
     """
     fixed = (
+        "episodes",
         "runs",
         "diverged",
+        "diverged_by",
         "window",
         "first_mean",
         "first_ci",
@@ -744,6 +756,123 @@ def format_table(
             "–" if not np.isfinite(v) else f"{v:.0f}" for v in summary["first_reach"]
         ]
     return out.reset_index(drop=True)
+
+
+def _mean_ci_text(m: float, h: float, digits: int) -> str:
+    return f"{m:.{digits}f}" if not np.isfinite(h) else f"{m:.{digits}f} ± {h:.{digits}f}"
+
+
+def describe(
+    summary: pd.DataFrame,
+    by: str | Sequence[str] | None = None,
+    target: float | None = None,
+    digits: int = 1,
+) -> str:
+    """Say in Markdown what a `summarize` table shows, one bullet per setting.
+
+    Parameters
+    ----------
+    summary : DataFrame
+        The result of `summarize`.
+    by : str or sequence of str, optional
+        The columns that tell its settings apart (as given to `summarize`).
+    target : float, optional
+        The target given to `summarize`.
+    digits : int
+        Decimals of returns.
+
+    Returns
+    -------
+    str
+        A bullet list (CommonMark), then which setting has the highest mean return
+        over the last episodes, if there is more than one.
+    """
+    keys = _keys(by)
+    lines = []
+    for _, row in summary.iterrows():
+        name = setting_name(keys, [row[k] for k in keys]) if keys else "This setting"
+        runs, k, w = int(row["runs"]), int(row["diverged"]), int(row["window"])
+        if k == runs:
+            lines.append(
+                f"- **{name}**: every run diverged, the last one by episode "
+                f"{int(row['diverged_by'])}."
+            )
+            continue
+        parts = []
+        if np.isfinite(row["last_mean"]):
+            parts.append(
+                f"mean return over the last {w} episodes "
+                f"{_mean_ci_text(row['last_mean'], row['last_ci'], digits)} "
+                f"(first {w}: {_mean_ci_text(row['first_mean'], row['first_ci'], digits)})"
+            )
+        parts.append(f"best single episode {row['best']:.{digits}f}")
+        if target is not None and "reached" in row:
+            t = _format_value(target)
+            if int(row["reached"]):
+                parts.append(
+                    f"{int(row['reached'])}/{runs} runs reached {t}, at a median episode of "
+                    f"{row['first_reach']:.0f}"
+                )
+            else:
+                parts.append(f"no run reached {t}")
+        if k:
+            parts.append(f"{k}/{runs} runs diverged, the last by episode {int(row['diverged_by'])}")
+        lines.append(f"- **{name}**: " + "; ".join(parts) + ".")
+    ranked = summary[np.isfinite(summary["last_mean"].to_numpy(dtype=float))]
+    if keys and len(ranked) > 1:
+        best = ranked.loc[ranked["last_mean"].idxmax()]
+        lines.append("")
+        lines.append(
+            f"The highest mean return over the last episodes is that of "
+            f"**{setting_name(keys, [best[k] for k in keys])}**."
+        )
+    return "\n".join(lines)
+
+
+#: The curves of `plot_curve`, by name.
+CURVES = {
+    "reward": "return per episode",
+    "learning": "learning curve",
+    "cumulative": "cumulative return",
+}
+
+
+def plot_curve(
+    kind: str,
+    df: pd.DataFrame,
+    hue: str | Sequence[str] | None = None,
+    ax: plt.Axes | None = None,
+    title: str | None = None,
+    smooth: int = 1,
+) -> plt.Axes:
+    """Draw one of the curves by name: `plot_reward`, `plot_learning_curve` or the cumulative.
+
+    Parameters
+    ----------
+    kind : {"reward", "learning", "cumulative"}
+        Which curve.
+    df : DataFrame
+        Rows of `rl687.run` / `rl687.sweep`.
+    hue : str or sequence of str, optional
+        Columns that tell settings apart.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw.
+    title : str, optional
+        Axes title.
+    smooth : int
+        Trailing mean of the reward curve (ignored by the others).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if kind == "reward":
+        return plot_reward(df, hue=hue, ax=ax, title=title, smooth=smooth)
+    if kind == "learning":
+        return plot_learning_curve(df, hue=hue, ax=ax, title=title)
+    if kind == "cumulative":
+        return plot_cumulative_reward(df, hue=hue, ax=ax, title=title)
+    raise ValueError(f"kind must be one of {', '.join(CURVES)}; got {kind!r}")
 
 
 # -- the GridWorld --------------------------------------------------------------------------

@@ -35,7 +35,7 @@ def epsilon_at(episode, epsilon, decay, every, floor):
 
 def linear_values(w: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """Linear values w·φ along the last axis: q̂(s, ·, w) for w of shape (..., |A|, d)."""
-    return np.sum(w * phi[..., None, :], axis=-1) if w.ndim > phi.ndim else np.sum(w * phi, -1)
+    return np.add.reduce(w * phi[..., None, :] if w.ndim > phi.ndim else w * phi, axis=-1)
 
 
 def epsilon_greedy(q: np.ndarray, u: np.ndarray, epsilon) -> np.ndarray:
@@ -69,7 +69,7 @@ def n_step_return(rewards: np.ndarray, gamma_powers: np.ndarray) -> np.ndarray:
     The window always has width n, padded with zeros, so the summation order is
     the same for every lane and every τ.
     """
-    return np.sum(gamma_powers * rewards, axis=-1)
+    return np.add.reduce(gamma_powers * rewards, axis=-1)
 
 
 def actor_step(pi: np.ndarray, action, coef, sigma) -> np.ndarray:

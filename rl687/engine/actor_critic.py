@@ -45,7 +45,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         "phi_next": np.zeros((L, F)),
     }
 
-    while b.active.any():
+    while np.count_nonzero(b.active):
         w, theta, phi, sigma, I = lane["w"], lane["theta"], lane["phi"], lane["sigma"], lane["I"]
         active = b.active
         pi = softmax(linear_values(theta, phi), sigma)
@@ -53,10 +53,10 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         obs, R, terminated, truncated = b.env.step(A, active)
         b.steps += int(np.count_nonzero(active))
         phi_next = b.features(obs, out=lane["phi_next"])
-        v_next = np.where(terminated, 0.0, np.sum(w * phi_next, axis=-1))
-        delta = R + b.gamma * v_next - np.sum(w * phi, axis=-1)
+        v_next = np.where(terminated, 0.0, np.add.reduce(w * phi_next, axis=-1))
+        delta = R + b.gamma * v_next - np.add.reduce(w * phi, axis=-1)
         bad = active & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
-        if bad.any():
+        if np.count_nonzero(bad):
             i = np.flatnonzero(bad)
             b.diverge(i)
             b.keep_weights(i, w=w, theta=theta)
@@ -72,7 +72,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         # S ← S': swap the two feature buffers
         lane["phi"], lane["phi_next"] = phi_next, phi
         ended = b.active & (terminated | truncated)
-        if ended.any():
+        if np.count_nonzero(ended):
             pos = np.flatnonzero(ended)
             going = b.record(pos, lane["t"][pos])
             b.keep_weights(pos[~b.active[pos]], w=w, theta=theta)
@@ -80,7 +80,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
                 obs = b.env.reset_lanes(going)
                 lane["phi"][going] = b.features(obs[going])
                 lane["I"][going], lane["t"][going] = 1.0, 0
-            compacted = b.compact(lane)
+            compacted = b.compact(lane, {})
             if compacted is not None:
-                lane = compacted
+                lane, _ = compacted
     return b

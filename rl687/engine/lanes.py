@@ -65,11 +65,11 @@ class LaneBatch:
         self.ids = np.arange(self.L)  # lane position -> index into ``results``
         self.steps = 0
 
-    def compact(self, arrays: dict) -> dict | None:
-        """Drop lanes that are no longer active, when enough are, from the batch and ``arrays``.
+    def compact(self, arrays: dict, rings: dict) -> tuple[dict, dict] | None:
+        """Drop lanes that are no longer active, when enough are, from the batch and arrays.
 
-        Returns the compacted ``arrays`` (each indexed by lane on its first axis),
-        or None when nothing was dropped. Lanes keep their order, their streams
+        Returns the compacted ``arrays`` (indexed by lane on their first axis) and
+        ``rings`` (on their second), or None when nothing was dropped. Lanes keep their order, their streams
         and their state, so no number changes; only the work of dead lanes stops.
         """
         dead = self.L - int(self.active.sum())
@@ -83,7 +83,7 @@ class LaneBatch:
             setattr(self, name, getattr(self, name)[keep])
         self.L = len(keep)
         self.idx = np.arange(self.L)
-        return {k: v[keep] for k, v in arrays.items()}
+        return {k: v[keep] for k, v in arrays.items()}, {k: v[:, keep] for k, v in rings.items()}
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane, per-feature step sizes (L, F) from config field ``name``."""

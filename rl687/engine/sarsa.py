@@ -41,7 +41,6 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         "alpha": alpha,
         "gamma_powers": b.gamma[:, None] ** np.arange(n1),
         "w": np.zeros((L, nA, F)),
-        "S": np.zeros((L, n1, F)),  # φ(S_u)
         "A": np.zeros((L, n1), dtype=np.int64),  # A_u
         "R": np.zeros((L, n1)),  # R_u
         "Q": np.zeros((L, n1)),  # q̂(S_u, A_u, w) with w as it was when A_u was chosen
@@ -52,6 +51,8 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         "eps": np.zeros(L),  # ε of the lane's current episode
         **{k: np.array([getattr(c, k) for c in b.configs]) for k in SCHEDULE},
     }
+    # φ(S_u), slot first so that one slot is a contiguous (L, F) block
+    ring = {"S": np.zeros((n1, L, F))}
     k = np.arange(n)
     g = 0
 
@@ -66,26 +67,26 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         q0 = linear_values(lane["w"][pos], phi0)
         a0 = epsilon_greedy(q0, b.u.take(mask)[pos], eps[pos])
         s = (g + 1) % n1
-        lane["S"][pos, s], lane["A"][pos, s] = phi0, a0
+        ring["S"][s, pos], lane["A"][pos, s] = phi0, a0
         lane["Q"][pos, s] = q0[np.arange(len(pos)), a0]
         lane["action"][pos], lane["t"][pos], lane["T"][pos] = a0, 0, NEVER
 
     start_episodes(b.idx)
     g = 1
-    while b.active.any():
-        w, S, A, R, Q = lane["w"], lane["S"], lane["A"], lane["R"], lane["Q"]
+    while np.count_nonzero(b.active):
+        w, S, A, R, Q = lane["w"], ring["S"], lane["A"], lane["R"], lane["Q"]
         t, T, idx = lane["t"], lane["T"], b.idx
         s_next, s_tau = (g + 1) % n1, (g + 2) % n1
         active = b.active
         acting = active & (t < T)
         obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
         b.steps += int(np.count_nonzero(acting))
-        phi = b.features(obs, out=S[:, s_next])
+        phi = b.features(obs, out=S[s_next])
         # a lane in its tail writes slots that no pending update reads
         R[:, s_next] = reward
         b.G0 += reward * acting
         ended = acting & (terminated | truncated)
-        if ended.any():
+        if np.count_nonzero(ended):
             T[ended] = t[ended] + 1
             lane["terminal_T"][ended] = terminated[ended]
         choose = acting & ~terminated
@@ -104,15 +105,15 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         b_slot = (s_tau + m) % n1
         q_boot = Q[idx, b_slot]
         stale = update & bootstrap & (t >= T)  # w has changed since A_T was chosen
-        if stale.any():
+        if np.count_nonzero(stale):
             i = np.flatnonzero(stale)
-            q_boot[i] = np.sum(w[i, A[i, b_slot[i]]] * S[i, b_slot[i]], axis=-1)
+            q_boot[i] = np.add.reduce(w[i, A[i, b_slot[i]]] * S[b_slot[i], i], axis=-1)
         G = np.where(bootstrap, G + lane["gamma_powers"][idx, m] * q_boot, G)
-        a_tau, phi_tau = A[:, s_tau], S[:, s_tau]
+        a_tau, phi_tau = A[:, s_tau], S[s_tau]
         w_tau = w[idx, a_tau]
-        delta = G - np.sum(w_tau * phi_tau, axis=-1)
+        delta = G - np.add.reduce(w_tau * phi_tau, axis=-1)
         bad = update & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
-        if bad.any():
+        if np.count_nonzero(bad):
             i = np.flatnonzero(bad)
             b.diverge(i)
             b.keep_weights(i, w=w)
@@ -121,14 +122,14 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         w[idx, a_tau] = w_tau + (lane["alpha"] * delta[:, None]) * phi_tau
         finished = update & (t + 2 - n == T)  # τ = T − 1 was the last update
         t += 1
-        if finished.any():
+        if np.count_nonzero(finished):
             pos = np.flatnonzero(finished)
             going = b.record(pos, T[pos])
             b.keep_weights(pos[~b.active[pos]], w=w)
             if len(going):
                 start_episodes(going)
-            compacted = b.compact(lane)
+            compacted = b.compact(lane, ring)
             if compacted is not None:
-                lane = compacted
+                lane, ring = compacted
         g += 1
     return b

@@ -276,7 +276,7 @@ class UniformBuffer:
         u = self.buf[self._lanes, self.pos]
         self.pos += mask
         full = self.pos == self.buf.shape[1]
-        if full.any():
+        if np.count_nonzero(full):
             for i in np.flatnonzero(full):
                 self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
                 self.pos[i] = 0
