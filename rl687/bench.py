@@ -152,10 +152,75 @@ def measure(quick: bool = False) -> list[dict]:
     return rows
 
 
+def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 1) -> list[dict]:
+    """µs per step against the number of features: actor-critic on Acrobot-v1, order by order.
+
+    The reference loop runs one lane for the same episodes; the engine and floor
+    run ``lanes`` lanes.
+    """
+    rows = []
+    for order in orders:
+        c = rl687.make_config(
+            "actor-critic",
+            env_id="Acrobot-v1",
+            order=order,
+            alpha_w=0.001,
+            alpha_theta=0.001,
+            episodes=episodes,
+        )
+        w = Workload(f"order {order}", [(c, run) for run in range(lanes)], 1, episodes)
+        engine, steps = time_engine(w)
+        rows.append(
+            {
+                "order": order,
+                "features": (order + 1) ** 6,
+                "lanes": lanes,
+                "reference_us": time_reference(w),
+                "engine_us": engine,
+                "floor_us": time_floor(w, steps),
+            }
+        )
+    return rows
+
+
+def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[dict]:
+    """µs per step against the number of lanes: SARSA on CartPole-v1, order 2, n 8."""
+    c = rl687.make_config(
+        "sarsa",
+        env_id="CartPole-v1",
+        order=2,
+        n=8,
+        alpha=0.001,
+        epsilon=0.9,
+        epsilon_decay=0.1,
+        decay_every=50,
+        episodes=episodes,
+    )
+    reference = time_reference(Workload("reference", [(c, 0)], 1, episodes))
+    rows = []
+    for count in counts:
+        w = Workload(f"{count} lanes", [(c, run) for run in range(count)], 1, episodes)
+        engine, steps = time_engine(w)
+        rows.append(
+            {
+                "lanes": count,
+                "reference_us": reference,
+                "engine_us": engine,
+                "floor_us": time_floor(w, steps),
+            }
+        )
+    return rows
+
+
+def default_cores() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
 def main(quick: bool = False, json_path: str | None = None) -> int:
     """Print the table of measurements (and write it as JSON if asked)."""
     gym.logger.min_level = 40
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    cores = default_cores()
     print(
         f"rl687 {rl687.__version__} bench on {cores} cores"
         f"{' (quick workloads)' if quick else ''}; µs per environment step"
