@@ -212,13 +212,69 @@ def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[d
     return rows
 
 
+def report_workload(workers: int) -> dict:
+    """Workload (d): every experiment of the report, cold, with ``workers`` processes.
+
+    Runs ``rl687 report --no-build`` into a fresh results cache and a scratch copy
+    of the generated notebooks; returns the wall time, the environment steps the
+    experiments took (summed over the cache it filled) and the peak memory of the
+    whole process tree.
+    """
+    import subprocess
+    import sys
+    import tempfile
+    import threading
+    from pathlib import Path
+
+    import psutil
+
+    from rl687.report import find_root
+
+    root = find_root()
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, RL687_CACHE_DIR=tmp, RL687_GENERATED_DIR=str(Path(tmp) / "gen"))
+        cmd = [sys.executable, "-m", "rl687", "report", "--no-build", "--workers", str(workers)]
+        start = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+        peak = [0]
+
+        def sample() -> None:
+            parent = psutil.Process(proc.pid)
+            while proc.poll() is None:
+                try:
+                    tree = [parent, *parent.children(recursive=True)]
+                    peak[0] = max(peak[0], sum(p.memory_info().rss for p in tree))
+                except psutil.Error:
+                    pass
+                time.sleep(0.2)
+
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
+        _, err = proc.communicate()
+        elapsed = time.perf_counter() - start
+        sampler.join()
+        if proc.returncode != 0:
+            raise RuntimeError(f"rl687 report failed:\n{err}")
+        steps = 0
+        for f in Path(tmp).glob("*.npz"):
+            with np.load(f, allow_pickle=False) as z:
+                steps += int(z["lengths"].sum())
+    return {"workers": workers, "seconds": elapsed, "steps": steps,
+            "us_per_step": elapsed / max(steps, 1) * 1e6, "peak_rss_gib": peak[0] / 2**30}
+
+
 def default_cores() -> int:
     """The cores this process may run on."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def main(quick: bool = False, json_path: str | None = None) -> int:
-    """Print the table of measurements (and write it as JSON if asked)."""
+def main(quick: bool = False, json_path: str | None = None, report: bool = False) -> int:
+    """Print the table of measurements (and write it as JSON if asked).
+
+    With ``report``, also time workload (d), the whole report cold, with one
+    worker and with all cores.
+    """
     gym.logger.min_level = 40
     cores = default_cores()
     print(

@@ -86,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="time the batched engine against the reference loop")
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
+    bench.add_argument("--report", action="store_true",
+                       help="also time (d): the whole report's experiments, cold, 1 and all workers")
     report = sub.add_parser(
         "report", help="execute every notebook of report.yml and build the book"
     )
@@ -147,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "bench":
             from rl687.bench import main as bench_main
 
-            return bench_main(quick=args.quick, json_path=args.json)
+            return bench_main(quick=args.quick, json_path=args.json, report=args.report)
         from rl687.report import main as report_main
 
         return report_main(

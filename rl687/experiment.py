@@ -106,10 +106,7 @@ def compute(
             out[i] = hit
             continue
         todo.setdefault(batch_key(c), []).extend((c, run, i) for run in range(c.runs))
-    chunks = []
-    for lanes in todo.values():
-        parts = min(workers, len(lanes))
-        chunks += [lanes[p::parts] for p in range(parts)]
+    chunks = split_batches(list(todo.values()), workers)
     partial: dict[int, dict[int, Episodes]] = {}
     steps = 0
     if chunks:
@@ -132,6 +129,23 @@ def compute(
     if stats is not None:
         stats.update(steps=steps, lanes=sum(len(ch) for ch in chunks))
     return out
+
+
+def split_batches(groups: list[list], workers: int) -> list[list]:
+    """Chunks of lanes to run, each within one group, largest first.
+
+    Lanes per numpy call are what make the engine fast, so groups stay whole
+    while there are at least as many as workers; otherwise the largest are halved
+    until every worker has a chunk.
+    """
+    chunks = [g for g in groups if g]
+    while len(chunks) < workers:
+        chunks.sort(key=len, reverse=True)
+        if len(chunks[0]) < 2:
+            break
+        big = chunks.pop(0)
+        chunks += [big[0::2], big[1::2]]
+    return sorted(chunks, key=len, reverse=True)
 
 
 def _context():

@@ -64,12 +64,12 @@ def sample_categorical(pi: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def n_step_return(rewards: np.ndarray, gamma_powers: np.ndarray) -> np.ndarray:
-    """G = Σ_{k=0}^{n−1} γ^k R_{τ+1+k} over a window of n rewards (zeros past T).
+    """G = Σ_{k=0}^{n−1} γ^k R_{τ+1+k} over a window of rewards (zeros past T).
 
-    The window always has width n, padded with zeros, so the summation order is
-    the same for every lane and every τ.
+    The terms are added in order, k = 0, 1, …, so a window padded with zeros to
+    any width gives the same G, whatever n the other lanes of a batch use.
     """
-    return np.add.reduce(gamma_powers * rewards, axis=-1)
+    return np.cumsum(gamma_powers * rewards, axis=-1)[..., -1]
 
 
 def actor_step(pi: np.ndarray, action, coef, sigma) -> np.ndarray:

@@ -23,8 +23,7 @@ BLOCK = 4096
 
 def batch_key(config) -> tuple:
     """Lanes whose configurations share this key can step in one batch."""
-    key = (config.algo, config.env_id, config.features, config.order, config.bounds)
-    return key + ((config.n,) if config.algo == "sarsa" else ())
+    return (config.algo, config.env_id, config.features, config.order, config.bounds)
 
 
 class LaneBatch:

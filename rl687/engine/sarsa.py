@@ -5,11 +5,11 @@ lane whose episode has ended (t >= T) spends its next n − 1 iterations on the
 remaining updates τ = T − n + 1, …, T − 1 without stepping its environment, then
 starts its next episode. Per-lane Python runs only at episode boundaries.
 
-The stores of S_t, A_t, R_t are rings of n + 1 slots indexed by the batch's
-iteration count g rather than by each lane's own t: a lane at time t in
-iteration g keeps time u in slot (g − t + u) mod (n + 1). Then S_{t+1} goes to
-slot g + 1 and S_τ (τ = t − n + 1) is read from slot g + 2 in every lane at once,
-with plain slices instead of per-lane gathers.
+Lanes may differ in n. The stores of S_t, A_t, R_t are rings of N + 1 slots
+(N the largest n) indexed by the batch's iteration count g rather than by each
+lane's own t: a lane at time t in iteration g keeps time u in slot
+(g − t + u) mod (N + 1). Then S_{t+1} goes to slot g + 1 in every lane at once,
+and S_τ (τ = t − n + 1) is read from slot g + 1 − n of each lane.
 """
 
 from __future__ import annotations
@@ -32,14 +32,16 @@ SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
 def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     """Run every (SarsaConfig, run) lane of ``lanes`` to its last episode."""
     b = LaneBatch(lanes, draws_per_decision=2)
-    L, F, n, nA = b.L, b.F, b.configs[0].n, b.n_actions
-    n1 = n + 1
+    L, F, nA = b.L, b.F, b.n_actions
+    N = max(c.n for c in b.configs)
+    n1 = N + 1
     scaled = any(c.alpha_scaling for c in b.configs)
     # per-feature step sizes only when scaled: otherwise α·δ is one number per lane
     alpha = b.step_sizes("alpha") if scaled else np.array([c.alpha for c in b.configs])[:, None]
     lane = {
         "alpha": alpha,
         "gamma_powers": b.gamma[:, None] ** np.arange(n1),
+        "n": np.array([c.n for c in b.configs]),
         "w": np.zeros((L, nA, F)),
         "A": np.zeros((L, n1), dtype=np.int64),  # A_u
         "R": np.zeros((L, n1)),  # R_u
@@ -53,7 +55,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     }
     # φ(S_u), slot first so that one slot is a contiguous (L, F) block
     ring = {"S": np.zeros((n1, L, F))}
-    k = np.arange(n)
+    k = np.arange(N)
     g = 0
 
     def start_episodes(pos: np.ndarray) -> None:
@@ -76,7 +78,9 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     while np.count_nonzero(b.active):
         w, S, A, R, Q = lane["w"], ring["S"], lane["A"], lane["R"], lane["Q"]
         t, T, idx = lane["t"], lane["T"], b.idx
-        s_next, s_tau = (g + 1) % n1, (g + 2) % n1
+        n = lane["n"]
+        s_next = (g + 1) % n1
+        s_tau = (g + 1 - n) % n1
         active = b.active
         acting = active & (t < T)
         obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
@@ -99,9 +103,9 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         # the update of time τ = t − n + 1, with m = min(τ + n, T) − τ rewards in G
         update = active & (t >= n - 1)
         m = np.maximum(np.minimum(T - t + n - 1, n), 0)  # (0 for lanes no longer active)
-        window = np.where(k < m[:, None], R[:, (s_tau + 1 + k) % n1], 0.0)
-        G = n_step_return(window, lane["gamma_powers"][:, :n])
-        bootstrap = (m == n) & (t + 1 < T) | ~lane["terminal_T"]
+        window = np.where(k < m[:, None], R[idx[:, None], (s_tau[:, None] + 1 + k) % n1], 0.0)
+        G = n_step_return(window, lane["gamma_powers"][:, :N])
+        bootstrap = (t + 1 < T) | ~lane["terminal_T"]
         b_slot = (s_tau + m) % n1
         q_boot = Q[idx, b_slot]
         stale = update & bootstrap & (t >= T)  # w has changed since A_T was chosen
@@ -109,7 +113,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
             i = np.flatnonzero(stale)
             q_boot[i] = np.add.reduce(w[i, A[i, b_slot[i]]] * S[b_slot[i], i], axis=-1)
         G = np.where(bootstrap, G + lane["gamma_powers"][idx, m] * q_boot, G)
-        a_tau, phi_tau = A[:, s_tau], S[s_tau]
+        a_tau, phi_tau = A[idx, s_tau], S[s_tau, idx]
         w_tau = w[idx, a_tau]
         delta = G - np.add.reduce(w_tau * phi_tau, axis=-1)
         bad = update & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
