@@ -235,8 +235,9 @@ def report_workload(workers: int) -> dict:
         env = dict(os.environ, RL687_CACHE_DIR=tmp, RL687_GENERATED_DIR=str(Path(tmp) / "gen"))
         cmd = [sys.executable, "-m", "rl687", "report", "--no-build", "--workers", str(workers)]
         start = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(
+            cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+        )
         peak = [0]
 
         def sample() -> None:
@@ -260,8 +261,13 @@ def report_workload(workers: int) -> dict:
         for f in Path(tmp).glob("*.npz"):
             with np.load(f, allow_pickle=False) as z:
                 steps += int(z["lengths"].sum())
-    return {"workers": workers, "seconds": elapsed, "steps": steps,
-            "us_per_step": elapsed / max(steps, 1) * 1e6, "peak_rss_gib": peak[0] / 2**30}
+    return {
+        "workers": workers,
+        "seconds": elapsed,
+        "steps": steps,
+        "us_per_step": elapsed / max(steps, 1) * 1e6,
+        "peak_rss_gib": peak[0] / 2**30,
+    }
 
 
 def default_cores() -> int:

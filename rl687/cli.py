@@ -86,8 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="time the batched engine against the reference loop")
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
-    bench.add_argument("--report", action="store_true",
-                       help="also time (d): the whole report's experiments, cold, 1 and all workers")
+    bench.add_argument(
+        "--report",
+        action="store_true",
+        help="also time (d): the report's experiments, cold, on 1 and on all cores",
+    )
     report = sub.add_parser(
         "report", help="execute every notebook of report.yml and build the book"
     )

@@ -273,15 +273,13 @@ def _new_axes(ax):
     return ax
 
 
-def _finish(ax, title: str | None, xlabel: str, ylabel: str, n_runs: int, legend: bool) -> None:
+def _finish(ax, title: str | None, xlabel: str, ylabel: str, n_runs: int) -> None:
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title, fontsize="medium")
-    if legend:
-        ax.legend(
-            fontsize="small", title=f"mean of {n_runs} runs, 95% interval", title_fontsize="small"
-        )
+    legend_title = f"mean of {n_runs} runs, 95% interval"
+    ax.legend(fontsize="small", title=legend_title, title_fontsize="small")
     ax.grid(alpha=0.3)
     ax.figure.tight_layout()
 
@@ -309,7 +307,6 @@ def _episode_curves(df, hue, ax, title, value_of, ylabel):
     ax = _new_axes(ax)
     keys = _keys(hue)
     n_runs = int(df["run"].nunique())
-    any_diverged = False
     for i, (values, sub) in enumerate(_groups(df, keys)):
         color = f"C{i % 10}"
         frame = sub.assign(_y=value_of(sub))
@@ -320,10 +317,9 @@ def _episode_curves(df, hue, ax, title, value_of, ylabel):
         ax.plot(x, stats["mean"], color=color, lw=1.2, label=name + note)
         ax.fill_between(x, stats["low"], stats["high"], color=color, alpha=0.2, lw=0)
         if first is not None:
-            any_diverged = True
             last = float(stats["mean"].iloc[-1]) if len(stats) else None
             _mark_divergence(ax, first + 1, last, color)
-    _finish(ax, title, "episode", ylabel, n_runs, legend=bool(keys) or any_diverged)
+    _finish(ax, title, "episode", ylabel, n_runs)
     return ax
 
 
@@ -424,7 +420,6 @@ def plot_learning_curve(
     ax = _new_axes(ax)
     keys = _keys(hue)
     n_runs = int(df["run"].nunique())
-    any_diverged = False
     for i, (values, sub) in enumerate(_groups(df, keys)):
         color = f"C{i % 10}"
         frame = sub.assign(_x=_cumsum_per_run(sub, "length"))
@@ -435,15 +430,12 @@ def plot_learning_curve(
         ax.plot(stats["mean"], y, color=color, lw=1.2, label=name + note)
         ax.fill_betweenx(y, stats["low"], stats["high"], color=color, alpha=0.2, lw=0)
         if first is not None:
-            any_diverged = True
             if len(stats):
                 _mark_divergence(ax, float(stats["mean"].iloc[-1]), float(y[-1]), color)
             else:
                 _mark_divergence(ax, 0.0, 0.0, color)
     ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
-    _finish(
-        ax, title, "actions taken", "episodes completed", n_runs, legend=bool(keys) or any_diverged
-    )
+    _finish(ax, title, "actions taken", "episodes completed", n_runs)
     return ax
 
 
@@ -586,7 +578,6 @@ def plot_sensitivity(
         param_text(param) + " (log scale)",
         f"mean return, first {first_n} episodes",
         n_runs,
-        legend=bool(keys) or any_diverged,
     )
     return ax
 

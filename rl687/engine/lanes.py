@@ -68,8 +68,9 @@ class LaneBatch:
         """Drop lanes that are no longer active, when enough are, from the batch and arrays.
 
         Returns the compacted ``arrays`` (indexed by lane on their first axis) and
-        ``rings`` (on their second), or None when nothing was dropped. Lanes keep their order, their streams
-        and their state, so no number changes; only the work of dead lanes stops.
+        ``rings`` (on their second), or None when nothing was dropped. Lanes keep
+        their order, their streams and their state, so no number changes; only the
+        work of dead lanes stops.
         """
         dead = self.L - int(self.active.sum())
         if dead == 0 or dead < self.L // 4 or not hasattr(self.env, "compact"):
