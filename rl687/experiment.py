@@ -10,12 +10,14 @@ or spread changes no number. One row of the result is one episode::
 
 Results are cached per setting in ``RL687_CACHE_DIR`` (default ``.rl687-cache`` in
 the working directory) as ``.npz`` files, read without pickle, keyed by a hash of
-the full configuration and the library version.
+the full configuration, the library version and the source of the modules that
+compute results.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -38,10 +40,28 @@ def cache_dir() -> Path:
     return Path(os.environ.get("RL687_CACHE_DIR", ".rl687-cache"))
 
 
+#: The modules whose code decides a result; the cache key hashes their source too.
+RESULT_MODULES = ("agents", "engine", "envs", "features.py", "config.py")
+
+
+@functools.cache
+def code_digest() -> str:
+    """A hash of the source of `RESULT_MODULES`, so that changed code never reads stale results."""
+    root = Path(__file__).parent
+    h = hashlib.sha256()
+    for name in RESULT_MODULES:
+        path = root / name
+        for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            h.update(f.relative_to(root).as_posix().encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def config_key(config) -> str:
-    """A hash of every field of ``config`` and the library version."""
+    """A hash of every field of ``config``, the library version and `code_digest`."""
     fields = dataclasses.asdict(config)
-    text = json.dumps({"version": __version__, **fields}, sort_keys=True, default=str)
+    text = json.dumps({"version": __version__, "code": code_digest(), **fields},
+                      sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
