@@ -159,7 +159,7 @@ def split_batches(groups: list[list], workers: int) -> list[list]:
     until every worker has a chunk.
     """
     chunks = [g for g in groups if g]
-    while len(chunks) < workers:
+    while chunks and len(chunks) < workers:
         chunks.sort(key=len, reverse=True)
         if len(chunks[0]) < 2:
             break
