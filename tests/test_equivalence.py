@@ -75,8 +75,9 @@ def test_engine_equals_reference(algo, env_id):
 
 @pytest.mark.parametrize("env_id,gamma", [("CartPole-v1", 1.0), ("rl687/GridWorld687-v0", 0.9)])
 def test_lanes_with_different_n_share_a_batch(env_id, gamma):
-    base = rl687.make_config("sarsa", env_id=env_id, alpha=0.01, order=1, epsilon=0.3,
-                             gamma=gamma, episodes=20)
+    base = rl687.make_config(
+        "sarsa", env_id=env_id, alpha=0.01, order=1, epsilon=0.3, gamma=gamma, episodes=20
+    )
     lanes = [(base.replace(n=n), run) for n in (1, 2, 5, 8) for run in (0, 1)]
     for (c, run), got in zip(lanes, run_lanes(lanes).results, strict=True):
         _assert_same(got, sarsa_reference(c, run))

@@ -18,8 +18,10 @@ def test_phasor_form_equals_the_direct_formula(order, d):
 def test_direct_formula_by_hand():
     basis = FourierBasis(2, [(0.0, 1.0)] * 3)
     x = np.array([0.1, 0.7, 0.35])
-    want = [math.cos(math.pi * (a * x[0] + b * x[1] + c * x[2]))
-            for a, b, c in itertools.product(range(3), repeat=3)]
+    want = [
+        math.cos(math.pi * (a * x[0] + b * x[1] + c * x[2]))
+        for a, b, c in itertools.product(range(3), repeat=3)
+    ]
     np.testing.assert_allclose(basis(x), want, atol=1e-15)
     assert basis.n_features == 27
     assert basis(x)[0] == 1.0  # c = 0 is the constant feature

@@ -42,8 +42,11 @@ def test_bad_parameters_are_refused_with_the_parameter_named(change, message):
 
 
 def test_actor_critic_parameters_are_checked():
-    for bad, name in [(dict(alpha_w=0.0), "alpha_w"), (dict(alpha_theta=-1.0), "alpha_theta"),
-                      (dict(sigma=0.0), "sigma")]:
+    for bad, name in [
+        (dict(alpha_w=0.0), "alpha_w"),
+        (dict(alpha_theta=-1.0), "alpha_theta"),
+        (dict(sigma=0.0), "sigma"),
+    ]:
         with pytest.raises(rl687.ConfigError, match=name):
             rl687.make_config("actor-critic", **bad)
     with pytest.raises(rl687.ConfigError, match="unknown parameter.*alpha"):
@@ -54,19 +57,36 @@ def test_run_returns_one_tidy_row_per_episode(tmp_path, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
     df = rl687.run("sarsa", "CartPole-v1", alpha=0.01, order=1, n=2, episodes=7, runs=3)
     assert len(df) == 21
-    for col in ["algo", "env_id", "alpha", "n", "order", "gamma", "epsilon", "epsilon_decay",
-                "decay_every", "seed", "run", "episode", "return", "length", "diverged"]:
+    for col in [
+        "algo",
+        "env_id",
+        "alpha",
+        "n",
+        "order",
+        "gamma",
+        "epsilon",
+        "epsilon_decay",
+        "decay_every",
+        "seed",
+        "run",
+        "episode",
+        "return",
+        "length",
+        "diverged",
+    ]:
         assert col in df.columns
     assert (df.algo == "sarsa").all() and (df.alpha == 0.01).all()
     assert sorted(df.run.unique()) == [0, 1, 2] and df.episode.max() == 6
     # CartPole pays +1 per step: the return is the length
     np.testing.assert_array_equal(df["return"].to_numpy(), df["length"].to_numpy())
     # cached: the second call reads the file and gives the same frame
-    config = rl687.make_config("sarsa", env_id="CartPole-v1", alpha=0.01, order=1, n=2,
-                               episodes=7, runs=3)
+    config = rl687.make_config(
+        "sarsa", env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=7, runs=3
+    )
     assert (cache_dir() / f"{config_key(config)}.npz").exists()
-    pd.testing.assert_frame_equal(df, rl687.run("sarsa", "CartPole-v1", alpha=0.01, order=1,
-                                                n=2, episodes=7, runs=3))
+    pd.testing.assert_frame_equal(
+        df, rl687.run("sarsa", "CartPole-v1", alpha=0.01, order=1, n=2, episodes=7, runs=3)
+    )
 
 
 def test_the_cache_key_covers_every_field():
@@ -78,14 +98,33 @@ def test_the_cache_key_covers_every_field():
 
 def test_sweep_is_the_product_of_its_lists(tmp_path, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
-    df = rl687.sweep("actor-critic", rl687.GRIDWORLD_ID, alpha_w=[0.01, 0.1],
-                     alpha_theta=[0.01, 0.1], gamma=0.9, episodes=4, runs=2)
+    df = rl687.sweep(
+        "actor-critic",
+        rl687.GRIDWORLD_ID,
+        alpha_w=[0.01, 0.1],
+        alpha_theta=[0.01, 0.1],
+        gamma=0.9,
+        episodes=4,
+        runs=2,
+    )
     assert len(df) == 2 * 2 * 4 * 2
     assert set(zip(df.alpha_w, df.alpha_theta, strict=True)) == {
-        (0.01, 0.01), (0.01, 0.1), (0.1, 0.01), (0.1, 0.1)}
+        (0.01, 0.01),
+        (0.01, 0.1),
+        (0.1, 0.01),
+        (0.1, 0.1),
+    }
     # every lane of the sweep equals the same setting run on its own
-    alone = rl687.run("actor-critic", rl687.GRIDWORLD_ID, alpha_w=0.1, alpha_theta=0.01,
-                      gamma=0.9, episodes=4, runs=2, cache=False)
+    alone = rl687.run(
+        "actor-critic",
+        rl687.GRIDWORLD_ID,
+        alpha_w=0.1,
+        alpha_theta=0.01,
+        gamma=0.9,
+        episodes=4,
+        runs=2,
+        cache=False,
+    )
     part = df[(df.alpha_w == 0.1) & (df.alpha_theta == 0.01)].reset_index(drop=True)
     pd.testing.assert_frame_equal(part, alone)
 
@@ -93,10 +132,37 @@ def test_sweep_is_the_product_of_its_lists(tmp_path, monkeypatch):
 def test_cli_run_writes_the_dataframe_columns(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
     out = tmp_path / "r.csv"
-    code = main(["run", "--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "0.001",
-                 "--order", "2", "--n", "8", "--epsilon", "0.9", "--epsilon-decay", "0.1",
-                 "--decay-every", "50", "--gamma", "1", "--episodes", "5", "--runs", "2",
-                 "--seed", "0", "--out", str(out)])
+    code = main(
+        [
+            "run",
+            "--algo",
+            "sarsa",
+            "--env",
+            "CartPole-v1",
+            "--alpha",
+            "0.001",
+            "--order",
+            "2",
+            "--n",
+            "8",
+            "--epsilon",
+            "0.9",
+            "--epsilon-decay",
+            "0.1",
+            "--decay-every",
+            "50",
+            "--gamma",
+            "1",
+            "--episodes",
+            "5",
+            "--runs",
+            "2",
+            "--seed",
+            "0",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     df = pd.read_csv(out)
     assert len(df) == 10 and {"return", "length", "diverged", "alpha", "n"} <= set(df.columns)
@@ -106,28 +172,54 @@ def test_cli_run_writes_the_dataframe_columns(tmp_path, capsys, monkeypatch):
 def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
     out = tmp_path / "s.csv"
-    code = main(["sweep", "--algo", "actor-critic", "--env", "rl687/GridWorld687-v0",
-                 "--alpha-w", "0.001,0.01", "--alpha-theta", "0.01", "--sigma", "1",
-                 "--order", "1", "--gamma", "0.9", "--episodes", "3", "--runs", "2",
-                 "--no-cache", "--out", str(out)])
+    code = main(
+        [
+            "sweep",
+            "--algo",
+            "actor-critic",
+            "--env",
+            "rl687/GridWorld687-v0",
+            "--alpha-w",
+            "0.001,0.01",
+            "--alpha-theta",
+            "0.01",
+            "--sigma",
+            "1",
+            "--order",
+            "1",
+            "--gamma",
+            "0.9",
+            "--episodes",
+            "3",
+            "--runs",
+            "2",
+            "--no-cache",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     assert sorted(pd.read_csv(out).alpha_w.unique()) == [0.001, 0.01]
     assert not any(tmp_path.glob("*.npz"))  # --no-cache wrote nothing
 
 
-@pytest.mark.parametrize("args,message", [
-    (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1"], "alpha must be"),
-    (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "abc"], "--alpha must be a number"),
-    (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "0.1,0.2"], "use 'rl687 sweep'"),
-    (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
-    (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
-    (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
-    (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
-    (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1"], "alpha must be"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "abc"], "--alpha must be a number"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "0.1,0.2"], "use 'rl687 sweep'"),
+        (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
+        (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
+        (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
+    ],
+)
 def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
-    proc = subprocess.run([sys.executable, "-m", "rl687", "run", *args],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl687", "run", *args], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert message in proc.stderr
     assert "Traceback" not in proc.stderr
