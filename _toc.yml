@@ -18,7 +18,7 @@ chapters:
       - file: book/_generated/ac_acrobot
       - file: book/_generated/ac_gridworld
   - file: book/_generated/comparison
-  - file: book/audit
+  - file: book/_generated/audit
   - file: book/_generated/performance
   - file: book/reproduce
   - file: book/api
