@@ -60,8 +60,9 @@ def code_digest() -> str:
 def config_key(config) -> str:
     """A hash of every field of ``config``, the library version and `code_digest`."""
     fields = dataclasses.asdict(config)
-    text = json.dumps({"version": __version__, "code": code_digest(), **fields},
-                      sort_keys=True, default=str)
+    text = json.dumps(
+        {"version": __version__, "code": code_digest(), **fields}, sort_keys=True, default=str
+    )
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 

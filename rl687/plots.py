@@ -229,10 +229,12 @@ def divergence(df: pd.DataFrame, by: str | Sequence[str] | None = None) -> pd.Da
 
 def _divergence_note(sub: pd.DataFrame) -> str:
     d = divergence(sub)
-    k, runs, last = int(d["diverged"].iloc[0]), int(d["runs"].iloc[0]), d["last"].iloc[0]
+    k, runs = int(d["diverged"].iloc[0]), int(d["runs"].iloc[0])
     if k == 0:
         return ""
-    return f" (diverged in {k}/{runs} runs by episode {int(last)})"
+    first, last = int(d["first"].iloc[0]), int(d["last"].iloc[0])
+    since = "" if first == last else f", the first at {first}"
+    return f" (diverged in {k}/{runs} runs by episode {last}{since})"
 
 
 def _cumsum_per_run(df: pd.DataFrame, column: str) -> pd.Series:
@@ -811,12 +813,23 @@ def describe(
         lines.append(f"- **{name}**: " + "; ".join(parts) + ".")
     ranked = summary[np.isfinite(summary["last_mean"].to_numpy(dtype=float))]
     if keys and len(ranked) > 1:
-        best = ranked.loc[ranked["last_mean"].idxmax()]
+        # Compared as shown: settings that print the same mean share the first place.
+        shown = ranked["last_mean"].round(digits)
+        top = ranked[shown == shown.max()]
+        names = [f"**{setting_name(keys, [row[k] for k in keys])}**" for _, row in top.iterrows()]
         lines.append("")
-        lines.append(
-            f"The highest mean return over the last episodes is that of "
-            f"**{setting_name(keys, [best[k] for k in keys])}**."
-        )
+        if len(top) == len(ranked):
+            some = "" if len(ranked) == len(summary) else " without a diverged run"
+            which = f"Every setting{some}"
+            lines.append(f"{which} ends with the same mean return over the last episodes.")
+        elif len(top) > 1:
+            lines.append(
+                "The highest mean return over the last episodes is shared by "
+                + ", ".join(names[:-1])
+                + f" and {names[-1]}."
+            )
+        else:
+            lines.append(f"The highest mean return over the last episodes is that of {names[0]}.")
     return "\n".join(lines)
 
 

@@ -38,6 +38,7 @@ import re
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from multiprocessing import get_context
@@ -101,7 +102,36 @@ class Execution:
 
     def output(self, root: Path) -> Path:
         """Return the path of the executed notebook."""
-        return root / OUTPUT_DIR / f"{self.name}.ipynb"
+        return output_dir(root) / f"{self.name}.ipynb"
+
+
+def output_dir(root: Path) -> Path:
+    """Where executed notebooks go: ``$RL687_GENERATED_DIR``, or ``book/_generated``."""
+    return Path(os.environ.get("RL687_GENERATED_DIR") or root / OUTPUT_DIR)
+
+
+def write_timing(root: Path, timings: dict[str, float], total: float, since: float) -> None:
+    """Record how long the executions took, and the environment steps they computed.
+
+    The steps are those of the results cached since ``since`` (a time stamp): the
+    runs that were computed rather than read back. The performance page shows it.
+    """
+    import numpy as np
+
+    from rl687.experiment import cache_dir
+
+    steps = 0
+    for f in cache_dir().glob("*.npz"):
+        if f.stat().st_mtime >= since:
+            with np.load(f, allow_pickle=False) as z:
+                steps += int(z["lengths"].sum())
+    record = {
+        "notebook seconds": {k: round(v, 1) for k, v in timings.items()},
+        "total seconds": round(total, 1),
+        "environment steps computed": steps,
+    }
+    path = output_dir(root) / "report_timing.json"
+    path.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
 
 def find_root(start: Path | None = None) -> Path:
@@ -360,6 +390,7 @@ def execute(
     workers: int,
     cache: bool,
     force: bool,
+    on_done: Callable[[str, float], None] | None = None,
 ) -> list[tuple[str, str]]:
     """Execute the stale executions, up to ``workers`` processes in all.
 
@@ -374,7 +405,7 @@ def execute(
             print(f"  {e.name}: up to date ({e.output(root).relative_to(root)})")
     if not todo:
         return []
-    (root / OUTPUT_DIR).mkdir(parents=True, exist_ok=True)
+    output_dir(root).mkdir(parents=True, exist_ok=True)
     at_once = max(1, min(workers, len(todo)))
     env = {WORKERS_ENV: str(max(1, workers // at_once))}
     if not cache:
@@ -411,6 +442,8 @@ def execute(
                 e = running.pop(future)
                 pending.discard(e.name)
                 name, ok, seconds, message = future.result()
+                if on_done is not None:
+                    on_done(name, seconds)
                 if ok:
                     print(f"  {name}: done in {seconds:.0f} s", flush=True)
                 else:
@@ -460,19 +493,30 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     executions = apply_overrides(executions, parsed, root)
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
-    start = time.perf_counter()
+    start, since = time.perf_counter(), time.time()
+    timings: dict[str, float] = {}
+
+    def done(name: str, seconds: float) -> None:
+        # written as each notebook ends, so the performance page (last) sees the others
+        timings[name] = seconds
+        write_timing(root, timings, time.perf_counter() - start, since)
+
     failures = execute(
         executions,
         root,
         workers=workers or default_workers(),
         cache=cache,
         force=bool(parsed) or not cache,
+        on_done=done,
     )
     executed = time.perf_counter() - start
     print(f"notebooks: {executed:.0f} s")
     if failures:
         for name, message in failures:
-            print(f"{name} failed ({OUTPUT_DIR / (name + '.ipynb')}): {message}", file=sys.stderr)
+            print(
+                f"{name} failed ({output_dir(root) / (name + '.ipynb')}): {message}",
+                file=sys.stderr,
+            )
         print(f"{len(failures)} notebook(s) failed; the book was not built", file=sys.stderr)
         return 1
     if not build:
