@@ -92,7 +92,9 @@ def test_override_applies_only_where_the_parameter_exists() -> None:
     executions = load_report(ROOT)
     changed = apply_overrides(executions, parse_overrides(["runs=2", "alphas=[0.1]"]), ROOT)
     by_name = {e.name: e for e in changed}
-    assert all(e.parameters["runs"] == 2 for e in changed if e.name != "gridworld_dp")
+    for e in changed:
+        has_runs = "runs" in notebook_parameters(ROOT / e.notebook)
+        assert (e.parameters.get("runs") == 2) == has_runs, e.name
     assert "runs" not in by_name["gridworld_dp"].parameters
     assert by_name["sarsa_cartpole"].parameters["alphas"] == [0.1]
     assert "alphas" not in by_name["ac_cartpole"].parameters
