@@ -14,6 +14,13 @@ exclude_patterns:
   - tests
   - tests/**
   - README.md
+  # tool caches that hold stray markdown (pytest writes .pytest_cache/README.md)
+  - .pytest_cache
+  - .pytest_cache/**
+  - .ruff_cache
+  - .ruff_cache/**
+  - .rl687-cache
+  - .rl687-cache/**
   - "**.ipynb_checkpoints"
 
 execute:
