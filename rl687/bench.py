@@ -42,10 +42,9 @@ class Workload:
     reference_episodes: int
 
 
-def workloads(quick: bool = False) -> list[Workload]:
-    """The fixed workloads: (a) SARSA CartPole, (b) actor-critic Acrobot, (c) SARSA GridWorld."""
-    ep = 20 if quick else None
-    sarsa = rl687.make_config(
+def _sarsa_cartpole(episodes: int, **params):
+    """SARSA on CartPole-v1 with the study's order, n and ε schedule."""
+    return rl687.make_config(
         "sarsa",
         env_id="CartPole-v1",
         order=2,
@@ -54,8 +53,15 @@ def workloads(quick: bool = False) -> list[Workload]:
         epsilon_decay=0.1,
         decay_every=50,
         gamma=1.0,
-        episodes=ep or 200,
+        episodes=episodes,
+        **params,
     )
+
+
+def workloads(quick: bool = False) -> list[Workload]:
+    """The fixed workloads: (a) SARSA CartPole, (b) actor-critic Acrobot, (c) SARSA GridWorld."""
+    ep = 20 if quick else None
+    sarsa = _sarsa_cartpole(ep or 200)
     a = [
         (sarsa.replace(alpha=alpha), run)
         for alpha in (0.0001, 0.0005, 0.001, 0.002)
@@ -185,17 +191,7 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
 
 def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[dict]:
     """µs per step against the number of lanes: SARSA on CartPole-v1, order 2, n 8."""
-    c = rl687.make_config(
-        "sarsa",
-        env_id="CartPole-v1",
-        order=2,
-        n=8,
-        alpha=0.001,
-        epsilon=0.9,
-        epsilon_decay=0.1,
-        decay_every=50,
-        episodes=episodes,
-    )
+    c = _sarsa_cartpole(episodes, alpha=0.001)
     reference = time_reference(Workload("reference", [(c, 0)], 1, episodes))
     rows = []
     for count in counts:

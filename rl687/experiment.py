@@ -130,19 +130,11 @@ def compute(
     chunks = split_batches(list(todo.values()), workers)
     partial: dict[int, dict[int, Episodes]] = {}
     steps = 0
-    if chunks:
-        lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
-        if workers == 1 or len(chunks) == 1:
-            results = map(_run_chunk, lane_lists)
-        else:
-            pool = ProcessPoolExecutor(min(workers, len(chunks)), mp_context=_context())
-            results = pool.map(_run_chunk, lane_lists)
-        for ch, (episodes, n_steps) in zip(chunks, results, strict=True):
-            steps += n_steps
-            for (_, run, i), ep in zip(ch, episodes, strict=True):
-                partial.setdefault(i, {})[run] = ep
-        if workers > 1 and len(chunks) > 1:
-            pool.shutdown()
+    lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
+    for ch, (episodes, n_steps) in zip(chunks, _map_chunks(lane_lists, workers), strict=True):
+        steps += n_steps
+        for (_, run, i), ep in zip(ch, episodes, strict=True):
+            partial.setdefault(i, {})[run] = ep
     for i, runs in partial.items():
         out[i] = [runs[r] for r in range(configs[i].runs)]
         if cache:
@@ -150,6 +142,14 @@ def compute(
     if stats is not None:
         stats.update(steps=steps, lanes=sum(len(ch) for ch in chunks))
     return out
+
+
+def _map_chunks(lane_lists: list[list], workers: int) -> list:
+    """Run each chunk of lanes, in this process or over a pool of ``workers``."""
+    if workers == 1 or len(lane_lists) <= 1:
+        return [_run_chunk(lanes) for lanes in lane_lists]
+    with ProcessPoolExecutor(min(workers, len(lane_lists)), mp_context=_context()) as pool:
+        return list(pool.map(_run_chunk, lane_lists))
 
 
 def split_batches(groups: list[list], workers: int) -> list[list]:

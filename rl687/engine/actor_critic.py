@@ -23,19 +23,9 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     """Run every (ActorCriticConfig, run) lane of ``lanes`` to its last episode."""
     b = LaneBatch(lanes, draws_per_decision=1)
     L, F, nA = b.L, b.F, b.n_actions
-    scaled = any(c.alpha_scaling for c in b.configs)
-
-    def step_sizes(name: str) -> np.ndarray:
-        # α ⊙ φ needs a per-feature α only when scaled; otherwise α is one number per lane
-        return (
-            b.step_sizes(name)
-            if scaled
-            else np.array([getattr(c, name) for c in b.configs])[:, None]
-        )
-
     lane = {
-        "alpha_w": step_sizes("alpha_w"),
-        "alpha_theta": step_sizes("alpha_theta"),
+        "alpha_w": b.step_sizes("alpha_w"),
+        "alpha_theta": b.step_sizes("alpha_theta"),
         "sigma": np.array([c.sigma for c in b.configs]),
         "w": np.zeros((L, F)),
         "theta": np.zeros((L, nA, F)),

@@ -86,7 +86,13 @@ class LaneBatch:
         return {k: v[keep] for k, v in arrays.items()}, {k: v[:, keep] for k, v in rings.items()}
 
     def step_sizes(self, name: str) -> np.ndarray:
-        """Per-lane, per-feature step sizes (L, F) from config field ``name``."""
+        """Per-lane step sizes from config field ``name``: (L, F), or (L, 1) when none is scaled.
+
+        Unscaled, every feature of a lane has the same α, so α ⊙ φ needs one number
+        per lane and gives the same values as the per-feature vector.
+        """
+        if not any(c.alpha_scaling for c in self.configs):
+            return np.array([getattr(c, name) for c in self.configs], dtype=float)[:, None]
         return np.stack(
             [step_sizes(self.features, getattr(c, name), c.alpha_scaling) for c in self.configs]
         )

@@ -35,9 +35,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     L, F, nA = b.L, b.F, b.n_actions
     N = max(c.n for c in b.configs)
     n1 = N + 1
-    scaled = any(c.alpha_scaling for c in b.configs)
-    # per-feature step sizes only when scaled: otherwise α·δ is one number per lane
-    alpha = b.step_sizes("alpha") if scaled else np.array([c.alpha for c in b.configs])[:, None]
+    alpha = b.step_sizes("alpha")
     lane = {
         "alpha": alpha,
         "gamma_powers": b.gamma[:, None] ** np.arange(n1),
