@@ -360,6 +360,11 @@ def is_fresh(execution: Execution, root: Path) -> bool:
     return _canonical(meta.get("parameters", {})) == _canonical(execution.parameters)
 
 
+#: Attempts at starting a notebook's kernel: two kernels started at the same moment
+#: can pick the same free TCP port, and the loser dies before it runs a cell.
+KERNEL_STARTS = 3
+
+
 def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict, cwd: str):
     """Execute one notebook (in a worker process); return (name, ok, seconds, message)."""
     os.environ.update(env)
@@ -367,20 +372,28 @@ def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict,
     from papermill.exceptions import PapermillExecutionError
 
     start = time.perf_counter()
-    try:
-        papermill.execute_notebook(
-            notebook,
-            output,
-            parameters=parameters,
-            kernel_name="python3",
-            cwd=cwd,
-            progress_bar=False,
-        )
-    except PapermillExecutionError as err:
-        return name, False, time.perf_counter() - start, f"{err.ename}: {err.evalue}"
-    except Exception as err:  # reported; the other notebooks go on
-        return name, False, time.perf_counter() - start, f"{type(err).__name__}: {err}"
-    return name, True, time.perf_counter() - start, ""
+    for attempt in range(1, KERNEL_STARTS + 1):
+        try:
+            papermill.execute_notebook(
+                notebook,
+                output,
+                parameters=parameters,
+                kernel_name="python3",
+                cwd=cwd,
+                progress_bar=False,
+            )
+        except PapermillExecutionError as err:
+            return name, False, time.perf_counter() - start, f"{err.ename}: {err.evalue}"
+        except RuntimeError as err:
+            # no cell has run yet when the kernel dies at start-up: starting again is safe
+            if "Kernel died before replying to kernel_info" in str(err) and attempt < KERNEL_STARTS:
+                time.sleep(attempt)
+                continue
+            return name, False, time.perf_counter() - start, f"RuntimeError: {err}"
+        except Exception as err:  # reported; the other notebooks go on
+            return name, False, time.perf_counter() - start, f"{type(err).__name__}: {err}"
+        return name, True, time.perf_counter() - start, ""
+    raise AssertionError("unreachable")
 
 
 def execute(
