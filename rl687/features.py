@@ -23,6 +23,9 @@ import math
 
 import gymnasium as gym
 import numpy as np
+from numba import njit
+
+from rl687.jit import JIT
 
 #: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇).
 CARTPOLE_BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
@@ -107,7 +110,6 @@ class FourierBasis:
         self._pi_C = math.pi * self.C.astype(float)
         self._pi_m = math.pi * np.arange(order + 1, dtype=float)
         self.method = "phasor" if self.n_features >= PHASOR_MIN_FEATURES else "direct"
-        self._buffers: dict = {}
 
     def scale(self, s: np.ndarray) -> np.ndarray:
         """Map states to x ∈ [0, 1]^d: x = clip((s − low) / (high − low), 0, 1)."""
@@ -117,64 +119,28 @@ class FourierBasis:
     def __call__(self, s: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """Return φ(s), shape (..., n_features), for states of shape (..., d).
 
-        ``out``, if given, receives the features (it may be a strided view, such
-        as one slot of a ring buffer); scratch space is kept between calls, so a
-        loop that passes ``out`` allocates no feature-sized array.
+        ``out``, if given, receives the features (a C-contiguous array, such as one
+        slot of a ring buffer), so a loop that passes it allocates nothing.
         """
-        x = self.scale(s)
+        return self.phasor(s, out) if self.method == "phasor" else self.direct(s, out)
+
+    def _rows(self, s: np.ndarray, out: np.ndarray | None):
+        s = np.asarray(s)
+        lead = s.shape[:-1]
         if out is None:
-            out = np.empty(x.shape[:-1] + (self.n_features,))
-        return self.phasor(x, out) if self.method == "phasor" else self.direct(x, out)
+            out = np.empty(lead + (self.n_features,))
+        return s.reshape(-1, self.d), out.reshape(-1, self.n_features), out
 
-    def _scratch(self, name: str, shape: tuple) -> np.ndarray:
-        key = (name, shape)
-        buf = self._buffers.get(key)
-        if buf is None:
-            buf = self._buffers[key] = np.empty(shape)
-        return buf
-
-    def direct(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    def direct(self, s: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """φ_c = cos(π c·x) evaluated as written, one cosine per feature."""
-        out = np.empty(x.shape[:-1] + (self.n_features,)) if out is None else out
-        tmp = self._scratch("direct", out.shape)
-        np.multiply(x[..., 0, None], self._pi_C[:, 0], out=out)
-        for j in range(1, self.d):
-            np.multiply(x[..., j, None], self._pi_C[:, j], out=tmp)
-            out += tmp
-        return np.cos(out, out=out)
+        rows, flat, out = self._rows(s, out)
+        _fourier_direct(rows, self.low, self.width, self._pi_C, flat)
+        return out
 
-    def phasor(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """φ_c = Re ∏_j exp(iπ c_j x_j), from (k + 1)·d cosines and sines.
-
-        The product is built from the last dimension to the first: after
-        dimension j the partial products of coordinates j..d−1 lie along one axis,
-        c_j varying slowest, which is the order of `C`.
-        """
-        lead = x.shape[:-1]
-        out = np.empty(lead + (self.n_features,)) if out is None else out
-        angle = x[..., :, None] * self._pi_m  # (..., d, k + 1)
-        re, im = np.cos(angle), np.sin(angle)
-        K, d = self.order + 1, self.d
-        a_re, a_im = re[..., d - 1, :], im[..., d - 1, :]
-        if d == 1:
-            out[...] = a_re
-            return out
-        for j in range(d - 2, -1, -1):
-            size = K ** (d - j - 1)
-            b_re, b_im = re[..., j, :, None], im[..., j, :, None]
-            new_re = self._scratch(f"re{j}", lead + (K, size))
-            tmp = self._scratch(f"tmp{j}", lead + (K, size))
-            np.multiply(b_re, a_re[..., None, :], out=new_re)
-            np.multiply(b_im, a_im[..., None, :], out=tmp)
-            new_re -= tmp
-            if j == 0:
-                out[...] = new_re.reshape(lead + (K * size,))
-                return out
-            new_im = self._scratch(f"im{j}", lead + (K, size))
-            np.multiply(b_re, a_im[..., None, :], out=new_im)
-            np.multiply(b_im, a_re[..., None, :], out=tmp)
-            new_im += tmp
-            a_re, a_im = new_re.reshape(lead + (K * size,)), new_im.reshape(lead + (K * size,))
+    def phasor(self, s: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """φ_c = Re ∏_j exp(iπ c_j x_j), from (k + 1)·d cosines and sines."""
+        rows, flat, out = self._rows(s, out)
+        _fourier_phasor(rows, self.low, self.width, self._pi_m, flat)
         return out
 
     def step_sizes(self, alpha: float, scaled: bool) -> np.ndarray:
@@ -183,6 +149,69 @@ class FourierBasis:
         if not scaled:
             return np.full(self.n_features, float(alpha))
         return float(alpha) / np.where(norms == 0, 1.0, norms)
+
+
+@njit(**JIT)
+def _scaled(s, low, width, x):
+    """Scale one state: x = clip((s − low) / (high − low), 0, 1), NaN staying NaN."""
+    for j in range(x.shape[0]):
+        v = (np.float64(s[j]) - low[j]) / width[j]
+        if v < 0.0:
+            v = 0.0
+        if v > 1.0:
+            v = 1.0
+        x[j] = v
+    return x
+
+
+@njit(**JIT)
+def _fourier_direct(states, low, width, pi_C, out):
+    """out[i, c] = cos(π c·x_i), the products summed over j = 0, 1, … in order."""
+    F, d = pi_C.shape
+    x = np.empty(d)
+    for i in range(states.shape[0]):
+        _scaled(states[i], low, width, x)
+        for c in range(F):
+            z = x[0] * pi_C[c, 0]
+            for j in range(1, d):
+                z += x[j] * pi_C[c, j]
+            out[i, c] = math.cos(z)
+    return out
+
+
+@njit(**JIT)
+def _fourier_phasor(states, low, width, pi_m, out):
+    """out[i, c] = Re ∏_j exp(iπ c_j x_j), built from the last dimension to the first.
+
+    After dimension j the partial products of coordinates j..d−1 lie along one
+    axis, c_j varying slowest, which is the order of `FourierBasis.C`.
+    """
+    d, K = low.shape[0], pi_m.shape[0]
+    F = out.shape[1]
+    x = np.empty(d)
+    re, im = np.empty((d, K)), np.empty((d, K))
+    a_re, a_im = np.empty(F), np.empty(F)
+    b_re, b_im = np.empty(F), np.empty(F)
+    for i in range(states.shape[0]):
+        _scaled(states[i], low, width, x)
+        for j in range(d):
+            for m in range(K):
+                angle = x[j] * pi_m[m]
+                re[j, m], im[j, m] = math.cos(angle), math.sin(angle)
+        size = K
+        a_re[:K], a_im[:K] = re[d - 1], im[d - 1]
+        for j in range(d - 2, -1, -1):
+            for m in range(K):
+                cr, ci = re[j, m], im[j, m]
+                base = m * size
+                for k in range(size):
+                    b_re[base + k] = cr * a_re[k] - ci * a_im[k]
+                    b_im[base + k] = cr * a_im[k] + ci * a_re[k]
+            size *= K
+            a_re, b_re = b_re, a_re
+            a_im, b_im = b_im, a_im
+        out[i, :] = a_re[:F]
+    return out
 
 
 class TabularFeatures:

@@ -19,6 +19,7 @@ from rl687.agents.common import Episodes, setup
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
     actor_step,
+    dot,
     lane_seeds,
     linear_values,
     sample_categorical,
@@ -48,8 +49,8 @@ def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
             A = int(sample_categorical(pi, rng.random()))
             obs, R, terminated, truncated, _ = env.step(A)
             phi_next = features(obs)
-            v_next = 0.0 if terminated else np.sum(w * phi_next)
-            delta = R + gamma * v_next - np.sum(w * phi)
+            v_next = 0.0 if terminated else dot(w, phi_next)
+            delta = R + gamma * v_next - dot(w, phi)
             if not abs(delta) <= DIVERGENCE_THRESHOLD:
                 out.mark_diverged(episode)
                 out.weights = {"w": w, "theta": theta}

@@ -1,10 +1,13 @@
-"""Action selection and the small update formulas shared by the reference loops and the engine.
+"""Action selection and the small formulas shared by the reference loops and the engine.
 
-Every function works on arrays with any leading (lane) axes, so the single-run
-reference loops and the batched engine compute each number with the same
-floating-point operations in the same order. Reductions use numpy's pairwise
-``sum`` along the last axis, never BLAS, whose summation order depends on the CPU:
-that is what makes a result the same bit for bit on any machine.
+Each formula is written once, as a compiled function of one lane (`numba`), and
+called from both the single-run reference loops (through the array wrappers at
+the end of this module) and the batched kernels of `rl687.engine`. So every
+number is computed by the same floating-point operations in the same order,
+whichever loop asks for it. Dot products are summed in a fixed order (eight
+interleaved partial sums, then combined pairwise), never by BLAS, whose order
+depends on the CPU: that is what makes a result the same bit for bit on any
+machine.
 
 Randomness comes in as uniforms drawn by the caller from the lane's generator:
 ε-greedy takes two per decision, the softmax policy one.
@@ -12,7 +15,12 @@ Randomness comes in as uniforms drawn by the caller from the lane's generator:
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
+
+from rl687.jit import JIT
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -33,49 +41,150 @@ def epsilon_at(episode, epsilon, decay, every, floor):
     return np.maximum(floor, epsilon - decay * (episode // every))
 
 
+# --- the compiled formulas of one lane -------------------------------------------
+
+
+@njit(**JIT)
+def dot(a, b):
+    """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise."""
+    n = a.shape[0]
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+    i = 0
+    while i + 8 <= n:
+        s0 += a[i] * b[i]
+        s1 += a[i + 1] * b[i + 1]
+        s2 += a[i + 2] * b[i + 2]
+        s3 += a[i + 3] * b[i + 3]
+        s4 += a[i + 4] * b[i + 4]
+        s5 += a[i + 5] * b[i + 5]
+        s6 += a[i + 6] * b[i + 6]
+        s7 += a[i + 7] * b[i + 7]
+        i += 8
+    s = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+    while i < n:
+        s += a[i] * b[i]
+        i += 1
+    return s
+
+
+@njit(**JIT)
+def q_values(w, phi, out):
+    """q̂(s, a, w) = w_a·φ(s) for every action a, into ``out`` (w of shape (|A|, d))."""
+    for a in range(w.shape[0]):
+        out[a] = dot(w[a], phi)
+    return out
+
+
+@njit(**JIT)
+def epsilon_greedy_action(q, u0, u1, epsilon):
+    """ε-greedy from two uniforms: ⌊u₁·|A|⌋ if u₀ < ε, else argmax_a q(a) (lowest index on ties)."""
+    n_actions = q.shape[0]
+    if u0 < epsilon:
+        return min(int(u1 * n_actions), n_actions - 1)
+    best = 0
+    for a in range(1, n_actions):
+        if q[a] > q[best]:
+            best = a
+    return best
+
+
+@njit(**JIT)
+def softmax_into(h, sigma, out):
+    """π(a|s) = exp((h_a − max h) / σ) / Σ_b exp((h_b − max h) / σ), into ``out``."""
+    top = h[0]
+    for a in range(1, h.shape[0]):
+        top = max(top, h[a])
+    total = 0.0
+    for a in range(h.shape[0]):
+        out[a] = math.exp((h[a] - top) / sigma)
+        total += out[a]
+    for a in range(h.shape[0]):
+        out[a] = out[a] / total
+    return out
+
+
+@njit(**JIT)
+def sample_action(pi, u):
+    """Invert the CDF: the first a with u < Σ_{b <= a} π(b) (the last action at worst)."""
+    cdf = 0.0
+    a = 0
+    for b in range(pi.shape[0] - 1):
+        cdf += pi[b]
+        if u >= cdf:
+            a += 1
+    return a
+
+
+@njit(**JIT)
+def discounted_sum(rewards, gamma_powers, m):
+    """G = Σ_{k=0}^{m−1} γ^k R_{τ+1+k}, the terms added in order k = 0, 1, …."""
+    G = 0.0
+    for k in range(m):
+        G += gamma_powers[k] * rewards[k]
+    return G
+
+
+# --- array versions, for the reference loops and the notebooks -------------------
+
+
+@njit(**JIT)
+def _dots(a, b, out):
+    for i in range(a.shape[0]):
+        out[i] = dot(a[i], b[i])
+    return out
+
+
+@njit(**JIT)
+def _softmax_rows(h, sigma, out):
+    for i in range(h.shape[0]):
+        softmax_into(h[i], sigma[i], out[i])
+    return out
+
+
+def _rows(x: np.ndarray, width: int) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=float).reshape(-1, width)
+
+
 def linear_values(w: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """Linear values w·φ along the last axis: q̂(s, ·, w) for w of shape (..., |A|, d)."""
-    return np.add.reduce(w * phi[..., None, :] if w.ndim > phi.ndim else w * phi, axis=-1)
+    w, phi = np.asarray(w, dtype=float), np.asarray(phi, dtype=float)
+    if w.ndim > phi.ndim:
+        phi = phi[..., None, :]
+    w, phi = np.broadcast_arrays(w, phi)
+    d = w.shape[-1]
+    return _dots(_rows(w, d), _rows(phi, d), np.empty(w.size // d)).reshape(w.shape[:-1])
 
 
 def epsilon_greedy(q: np.ndarray, u: np.ndarray, epsilon) -> np.ndarray:
-    """ε-greedy action from q (..., |A|) and two uniforms u (..., 2).
-
-    With probability ε (u₀ < ε) the action is ⌊u₁·|A|⌋, uniform over actions;
-    otherwise argmax_a q(a), ties to the lowest index.
-    """
-    n_actions = q.shape[-1]
-    explore = u[..., 0] < epsilon
-    random_action = np.minimum((u[..., 1] * n_actions).astype(np.int64), n_actions - 1)
-    return np.where(explore, random_action, np.argmax(q, axis=-1))
+    """ε-greedy actions from q (..., |A|) and two uniforms u (..., 2) per decision."""
+    q, u = np.asarray(q, dtype=float), np.asarray(u, dtype=float)
+    eps = np.broadcast_to(epsilon, q.shape[:-1]).ravel()
+    rows, us = _rows(q, q.shape[-1]), _rows(u, 2)
+    actions = [epsilon_greedy_action(rows[i], us[i, 0], us[i, 1], eps[i]) for i in range(len(rows))]
+    return np.array(actions, dtype=np.int64).reshape(q.shape[:-1])
 
 
 def softmax(h: np.ndarray, sigma) -> np.ndarray:
-    """π(a|s) = exp(h_a / σ) / Σ_b exp(h_b / σ), computed from h − max h for stability."""
-    sigma = np.asarray(sigma)[..., None]
-    z = np.exp((h - np.max(h, axis=-1, keepdims=True)) / sigma)
-    return z / np.sum(z, axis=-1, keepdims=True)
+    """The softmax policy π(·|s) of preferences h (..., |A|) at temperature σ."""
+    h = np.asarray(h, dtype=float)
+    sig = np.ascontiguousarray(np.broadcast_to(sigma, h.shape[:-1]), dtype=float).ravel()
+    rows = _rows(h, h.shape[-1])
+    return _softmax_rows(rows, sig, np.empty_like(rows)).reshape(h.shape)
 
 
-def sample_categorical(pi: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Invert the CDF: the first a with u < Σ_{b <= a} π(b) (the last action at worst)."""
-    cdf = np.cumsum(pi, axis=-1)[..., :-1]
-    return np.sum(np.asarray(u)[..., None] >= cdf, axis=-1)
-
-
-def n_step_return(rewards: np.ndarray, gamma_powers: np.ndarray) -> np.ndarray:
-    """G = Σ_{k=0}^{n−1} γ^k R_{τ+1+k} over a window of rewards (zeros past T).
-
-    The terms are added in order, k = 0, 1, …, so a window padded with zeros to
-    any width gives the same G, whatever n the other lanes of a batch use.
-    """
-    return np.cumsum(gamma_powers * rewards, axis=-1)[..., -1]
+def sample_categorical(pi: np.ndarray, u) -> np.ndarray:
+    """Actions sampled from π (..., |A|), one uniform u (...) each, by inverting the CDF."""
+    pi = np.asarray(pi, dtype=float)
+    us = np.broadcast_to(u, pi.shape[:-1]).ravel()
+    rows = _rows(pi, pi.shape[-1])
+    actions = [sample_action(rows[i], float(us[i])) for i in range(len(rows))]
+    return np.array(actions, dtype=np.int64).reshape(pi.shape[:-1])
 
 
 def actor_step(pi: np.ndarray, action, coef, sigma) -> np.ndarray:
     """The actor's step direction per action, c (e_A − π) / σ, for ∇ ln π = (e_A − π) φᵀ / σ.
 
-    With c = α^θ-free factor I·δ, the actor update of one-step actor-critic is
+    With c = I·δ, the actor update of one-step actor-critic is
     θ ← θ + [I δ (e_A − π) / σ] (α^θ ⊙ φ)ᵀ.
     """
     onehot = np.arange(pi.shape[-1]) == np.asarray(action)[..., None]

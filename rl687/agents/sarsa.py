@@ -19,11 +19,12 @@ import numpy as np
 from rl687.agents.common import Episodes, setup
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    discounted_sum,
+    dot,
     epsilon_at,
     epsilon_greedy,
     lane_seeds,
     linear_values,
-    n_step_return,
 )
 from rl687.config import SarsaConfig
 
@@ -65,14 +66,13 @@ def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
             tau = t - n + 1
             if tau >= 0:
                 end = min(tau + n, T)
-                window = np.zeros(n)
-                window[: end - tau] = [R[i % (n + 1)] for i in range(tau + 1, end + 1)]
-                G = n_step_return(window, gamma_powers[:n])
+                window = np.array([R[i % (n + 1)] for i in range(tau + 1, end + 1)])
+                G = discounted_sum(window, gamma_powers, end - tau)
                 if not (end == T and terminated):
                     b = end % (n + 1)
-                    G = G + gamma_powers[end - tau] * np.sum(w[A[b]] * S[b])
+                    G = G + gamma_powers[end - tau] * dot(w[A[b]], S[b])
                 phi, a = S[tau % (n + 1)], A[tau % (n + 1)]
-                delta = G - np.sum(w[a] * phi)
+                delta = G - dot(w[a], phi)
                 if not abs(delta) <= DIVERGENCE_THRESHOLD:
                     out.mark_diverged(episode)
                     out.weights = {"w": w}

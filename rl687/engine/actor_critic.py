@@ -2,21 +2,98 @@
 
 The loop of `rl687.agents.actor_critic.actor_critic_reference`, run for many
 lanes at once; a lane whose episode ends starts the next one in the same
-iteration. Per-lane Python runs only at episode boundaries.
+iteration. Each iteration is the batched environment's step, the features of
+every lane and `_actor_critic_iteration`, a compiled loop over the lanes; Python
+runs per lane only at episode boundaries.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
-    actor_step,
-    linear_values,
-    sample_categorical,
-    softmax,
+    dot,
+    q_values,
+    sample_action,
+    softmax_into,
 )
-from rl687.engine.lanes import LaneBatch
+from rl687.engine.lanes import BAD, FINISHED, REFILL, LaneBatch
+from rl687.jit import JIT
+
+
+@njit(**JIT)
+def _act(i, theta, phi, sigma, ubuf, upos, h, pi, A):
+    """A ~ π(·|S, θ) in lane i, from its next uniform; returns REFILL if its block ran out."""
+    q_values(theta[i], phi[i], h)
+    softmax_into(h, sigma[i], pi[i])
+    k = upos[i]
+    A[i] = sample_action(pi[i], ubuf[i, k, 0])
+    upos[i] = k + 1
+    return REFILL if k + 1 == ubuf.shape[1] else 0
+
+
+@njit(**JIT)
+def _act_lanes(lanes, theta, phi, sigma, ubuf, upos, pi, A):
+    """`_act` in each of ``lanes``."""
+    h = np.empty(theta.shape[1])
+    status = 0
+    for i in lanes:
+        status |= _act(i, theta, phi, sigma, ubuf, upos, h, pi, A)
+    return status
+
+
+@njit(**JIT)
+def _actor_critic_iteration(
+    alpha_w, alpha_theta, gamma, sigma, w, theta, phi, phi_next, pi, A, I, t, G0,
+    active, R, terminated, truncated, ubuf, upos, ended, bad,
+):  # fmt: skip
+    """One step of one-step actor-critic in every active lane, after its environment stepped.
+
+    In each lane:
+
+        δ ← R + γ v̂(S', w) − v̂(S, w)       (v̂(S', w) = 0 if S' is terminal)
+        w ← w + α^w δ φ(S)
+        θ ← θ + α^θ I δ (e_A − π(·|S)) φ(S)ᵀ / σ
+        I ← γ I,
+
+    refused (``bad``) when |δ| exceeds the divergence threshold; then, unless the
+    episode ended, the next action is chosen in S'. Returns the bits of what
+    needs Python (an ended episode, a diverged lane, used-up uniforms).
+    """
+    L, n_actions, F = theta.shape
+    per_w, per_theta = alpha_w.shape[1] > 1, alpha_theta.shape[1] > 1
+    h = np.empty(n_actions)
+    status = 0
+    for i in range(L):
+        if not active[i]:
+            continue
+        wi, phi_i = w[i], phi[i]
+        v_next = 0.0 if terminated[i] else dot(wi, phi_next[i])
+        delta = R[i] + gamma[i] * v_next - dot(wi, phi_i)
+        if not abs(delta) <= DIVERGENCE_THRESHOLD:
+            bad[i] = True
+            status |= BAD
+            continue
+        for f in range(F):
+            wi[f] = wi[f] + (alpha_w[i, f if per_w else 0] * delta) * phi_i[f]
+        coef = I[i] * delta
+        for a in range(n_actions):
+            e_a = 1.0 if a == A[i] else 0.0
+            step = (coef * (e_a - pi[i, a])) / sigma[i]
+            th = theta[i, a]
+            for f in range(F):
+                th[f] = th[f] + step * (alpha_theta[i, f if per_theta else 0] * phi_i[f])
+        I[i] = gamma[i] * I[i]
+        G0[i] += R[i]
+        t[i] += 1
+        if terminated[i] or truncated[i]:
+            ended[i] = True
+            status |= FINISHED
+        else:
+            status |= _act(i, theta, phi_next, sigma, ubuf, upos, h, pi, A)
+    return status
 
 
 def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
@@ -26,51 +103,63 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     lane = {
         "alpha_w": b.step_sizes("alpha_w"),
         "alpha_theta": b.step_sizes("alpha_theta"),
-        "sigma": np.array([c.sigma for c in b.configs]),
+        "sigma": np.array([c.sigma for c in b.configs], dtype=float),
         "w": np.zeros((L, F)),
         "theta": np.zeros((L, nA, F)),
         "I": np.ones(L),
         "t": np.zeros(L, dtype=np.int64),
         "phi": b.features(b.env.reset_lanes(b.idx)),
         "phi_next": np.zeros((L, F)),
+        "pi": np.zeros((L, nA)),  # π(·|S_t, θ) of the action taken
+        "A": np.zeros(L, dtype=np.int64),
     }
+    _act_lanes(
+        b.idx, lane["theta"], lane["phi"], lane["sigma"], b.u.buf, b.u.pos, lane["pi"], lane["A"]
+    )
+    b.u.refill()
+    ended, bad = np.zeros(L, dtype=bool), np.zeros(L, dtype=bool)
 
     while np.count_nonzero(b.active):
-        w, theta, phi, sigma, I = lane["w"], lane["theta"], lane["phi"], lane["sigma"], lane["I"]
         active = b.active
-        pi = softmax(linear_values(theta, phi), sigma)
-        A = sample_categorical(pi, b.u.take(active)[:, 0])
-        obs, R, terminated, truncated = b.env.step(A, active)
         b.steps += int(np.count_nonzero(active))
-        phi_next = b.features(obs, out=lane["phi_next"])
-        v_next = np.where(terminated, 0.0, np.add.reduce(w * phi_next, axis=-1))
-        delta = R + b.gamma * v_next - np.add.reduce(w * phi, axis=-1)
-        bad = active & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
-        if np.count_nonzero(bad):
+        obs, R, terminated, truncated = b.env.step(lane["A"], active)
+        b.features(obs, out=lane["phi_next"])
+        status = _actor_critic_iteration(
+            lane["alpha_w"], lane["alpha_theta"], b.gamma, lane["sigma"], lane["w"],
+            lane["theta"], lane["phi"], lane["phi_next"], lane["pi"], lane["A"], lane["I"],
+            lane["t"], b.G0, active, R, terminated, truncated, b.u.buf, b.u.pos, ended, bad,
+        )  # fmt: skip
+        if status & REFILL:
+            b.u.refill()
+        if status & BAD:
             i = np.flatnonzero(bad)
+            bad[i] = False
             b.diverge(i)
-            b.keep_weights(i, w=w, theta=theta)
-        delta = np.where(b.active, delta, 0.0)
-        w += (lane["alpha_w"] * delta[:, None]) * phi
-        theta += (
-            actor_step(pi, A, I * delta, sigma)[:, :, None]
-            * (lane["alpha_theta"] * phi)[:, None, :]
-        )
-        lane["I"] = b.gamma * I
-        b.G0 += R * b.active
-        lane["t"] += 1
+            b.keep_weights(i, w=lane["w"], theta=lane["theta"])
         # S ← S': swap the two feature buffers
-        lane["phi"], lane["phi_next"] = phi_next, phi
-        ended = b.active & (terminated | truncated)
-        if np.count_nonzero(ended):
+        lane["phi"], lane["phi_next"] = lane["phi_next"], lane["phi"]
+        if status & FINISHED:
             pos = np.flatnonzero(ended)
+            ended[pos] = False
             going = b.record(pos, lane["t"][pos])
-            b.keep_weights(pos[~b.active[pos]], w=w, theta=theta)
+            b.keep_weights(pos[~b.active[pos]], w=lane["w"], theta=lane["theta"])
             if len(going):
                 obs = b.env.reset_lanes(going)
                 lane["phi"][going] = b.features(obs[going])
                 lane["I"][going], lane["t"][going] = 1.0, 0
+                _act_lanes(
+                    going,
+                    lane["theta"],
+                    lane["phi"],
+                    lane["sigma"],
+                    b.u.buf,
+                    b.u.pos,
+                    lane["pi"],
+                    lane["A"],
+                )
+                b.u.refill()
             compacted = b.compact(lane, {})
             if compacted is not None:
                 lane, _ = compacted
+                ended, bad = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
     return b

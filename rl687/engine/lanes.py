@@ -20,6 +20,10 @@ from rl687.features import make_features, step_sizes
 #: Uniforms drawn ahead per lane for the agent's decisions.
 BLOCK = 4096
 
+#: What a compiled iteration reports back, as bits of its return value: an
+#: episode finished, a lane diverged, a lane's block of uniforms ran out.
+FINISHED, BAD, REFILL = 1, 2, 4
+
 
 def batch_key(config) -> tuple:
     """Lanes whose configurations share this key can step in one batch."""

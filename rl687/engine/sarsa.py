@@ -3,7 +3,12 @@
 The loop of `rl687.agents.sarsa.sarsa_reference`, run for many lanes at once. A
 lane whose episode has ended (t >= T) spends its next n − 1 iterations on the
 remaining updates τ = T − n + 1, …, T − 1 without stepping its environment, then
-starts its next episode. Per-lane Python runs only at episode boundaries.
+starts its next episode.
+
+Each iteration is three calls: the batched environment's step, the features of
+every lane, and `_sarsa_iteration`, a compiled loop over the lanes that does the
+rest of the iteration of the book's algorithm for each of them. Python runs per
+lane only at episode boundaries.
 
 Lanes may differ in n. The stores of S_t, A_t, R_t are rings of N + 1 slots
 (N the largest n) indexed by the batch's iteration count g rather than by each
@@ -15,18 +20,92 @@ and S_τ (τ = t − n + 1) is read from slot g + 1 − n of each lane.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    dot,
     epsilon_at,
     epsilon_greedy,
+    epsilon_greedy_action,
     linear_values,
-    n_step_return,
+    q_values,
 )
-from rl687.engine.lanes import LaneBatch
+from rl687.engine.lanes import BAD, FINISHED, REFILL, LaneBatch
+from rl687.jit import JIT
 
 NEVER = np.iinfo(np.int64).max // 4
 SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
+
+
+@njit(**JIT)
+def _sarsa_iteration(
+    g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps,
+    active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad,
+):  # fmt: skip
+    """One iteration of n-step SARSA in every lane, after its environment has stepped.
+
+    For a lane that acted: store R_{t+1} (S_{t+1} is in slot g + 1 already), note
+    T = t + 1 if the episode ended, and choose A_{t+1} ε-greedily unless S_{t+1} is
+    terminal. Then, if τ = t − n + 1 >= 0, the update of time τ:
+
+        G = Σ_{i=τ+1}^{min(τ+n,T)} γ^{i−τ−1} R_i (+ γ^n q̂(S_{τ+n}, A_{τ+n}, w) unless terminal)
+        w_{A_τ} ← w_{A_τ} + α [G − q̂(S_τ, A_τ, w)] φ(S_τ),
+
+    refused (``bad``) when |G − q̂| exceeds the divergence threshold. Returns a
+    bit set of what needs Python: a finished episode, a diverged lane, a lane's
+    uniforms used up.
+    """
+    L, n_actions, F = w.shape
+    n1 = S.shape[0]
+    s_next = (g + 1) % n1
+    per_feature = alpha.shape[1] > 1
+    q = np.empty(n_actions)
+    status = 0
+    for i in range(L):
+        if not active[i]:
+            continue
+        if acting[i]:
+            R[i, s_next] = reward[i]
+            G0[i] += reward[i]
+            if terminated[i] or truncated[i]:
+                T[i], terminal_T[i] = t[i] + 1, terminated[i]
+            if not terminated[i]:
+                q_values(w[i], S[s_next, i], q)
+                k = upos[i]
+                a = epsilon_greedy_action(q, ubuf[i, k, 0], ubuf[i, k, 1], eps[i])
+                upos[i] = k + 1
+                if k + 1 == ubuf.shape[1]:
+                    status |= REFILL
+                A[i, s_next], Q[i, s_next], action[i] = a, q[a], a
+        ni = n[i]
+        if t[i] >= ni - 1:
+            s_tau = (g + 1 - ni) % n1
+            m = max(min(T[i] - t[i] + ni - 1, ni), 0)
+            G = 0.0
+            for k in range(m):
+                G += gamma_powers[i, k] * R[i, (s_tau + 1 + k) % n1]
+            if t[i] + 1 < T[i] or not terminal_T[i]:
+                b = (s_tau + m) % n1
+                # after T, w has changed since A_T was chosen: q̂ is computed afresh
+                q_boot = dot(w[i, A[i, b]], S[b, i]) if t[i] >= T[i] else Q[i, b]
+                G = G + gamma_powers[i, m] * q_boot
+            a_tau = A[i, s_tau]
+            w_a, phi = w[i, a_tau], S[s_tau, i]
+            delta = G - dot(w_a, phi)
+            if not abs(delta) <= DIVERGENCE_THRESHOLD:
+                bad[i] = True
+                acting[i] = False
+                status |= BAD
+                continue
+            for f in range(F):
+                w_a[f] = w_a[f] + (alpha[i, f if per_feature else 0] * delta) * phi[f]
+            if t[i] + 2 - ni == T[i]:  # τ = T − 1 was the last update
+                finished[i] = True
+                status |= FINISHED
+        t[i] += 1
+        acting[i] = t[i] < T[i]
+    return status
 
 
 def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
@@ -48,12 +127,12 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         "T": np.full(L, NEVER),
         "terminal_T": np.zeros(L, dtype=bool),  # did the episode end by termination
         "action": np.zeros(L, dtype=np.int64),  # A_t, the next action to take
+        "acting": np.zeros(L, dtype=bool),  # steps its environment this iteration (t < T)
         "eps": np.zeros(L),  # ε of the lane's current episode
         **{k: np.array([getattr(c, k) for c in b.configs]) for k in SCHEDULE},
     }
     # φ(S_u), slot first so that one slot is a contiguous (L, F) block
     ring = {"S": np.zeros((n1, L, F))}
-    k = np.arange(N)
     g = 0
 
     def start_episodes(pos: np.ndarray) -> None:
@@ -70,68 +149,41 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         ring["S"][s, pos], lane["A"][pos, s] = phi0, a0
         lane["Q"][pos, s] = q0[np.arange(len(pos)), a0]
         lane["action"][pos], lane["t"][pos], lane["T"][pos] = a0, 0, NEVER
+        lane["acting"][pos] = True
 
     start_episodes(b.idx)
     g = 1
+    finished, bad = np.zeros(L, dtype=bool), np.zeros(L, dtype=bool)
     while np.count_nonzero(b.active):
-        w, S, A, R, Q = lane["w"], ring["S"], lane["A"], lane["R"], lane["Q"]
-        t, T, idx = lane["t"], lane["T"], b.idx
-        n = lane["n"]
-        s_next = (g + 1) % n1
-        s_tau = (g + 1 - n) % n1
-        active = b.active
-        acting = active & (t < T)
-        obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
+        acting = lane["acting"]
         b.steps += int(np.count_nonzero(acting))
-        phi = b.features(obs, out=S[s_next])
-        # a lane in its tail writes slots that no pending update reads
-        R[:, s_next] = reward
-        b.G0 += reward * acting
-        ended = acting & (terminated | truncated)
-        if np.count_nonzero(ended):
-            T[ended] = t[ended] + 1
-            lane["terminal_T"][ended] = terminated[ended]
-        choose = acting & ~terminated
-        q = linear_values(w, phi)
-        a_next = epsilon_greedy(q, b.u.take(choose), lane["eps"])
-        A[:, s_next] = a_next
-        Q[:, s_next] = q[idx, a_next]
-        lane["action"] = a_next
-
-        # the update of time τ = t − n + 1, with m = min(τ + n, T) − τ rewards in G
-        update = active & (t >= n - 1)
-        m = np.maximum(np.minimum(T - t + n - 1, n), 0)  # (0 for lanes no longer active)
-        window = np.where(k < m[:, None], R[idx[:, None], (s_tau[:, None] + 1 + k) % n1], 0.0)
-        G = n_step_return(window, lane["gamma_powers"][:, :N])
-        bootstrap = (t + 1 < T) | ~lane["terminal_T"]
-        b_slot = (s_tau + m) % n1
-        q_boot = Q[idx, b_slot]
-        stale = update & bootstrap & (t >= T)  # w has changed since A_T was chosen
-        if np.count_nonzero(stale):
-            i = np.flatnonzero(stale)
-            q_boot[i] = np.add.reduce(w[i, A[i, b_slot[i]]] * S[b_slot[i], i], axis=-1)
-        G = np.where(bootstrap, G + lane["gamma_powers"][idx, m] * q_boot, G)
-        a_tau, phi_tau = A[idx, s_tau], S[s_tau, idx]
-        w_tau = w[idx, a_tau]
-        delta = G - np.add.reduce(w_tau * phi_tau, axis=-1)
-        bad = update & ~(np.abs(delta) <= DIVERGENCE_THRESHOLD)
-        if np.count_nonzero(bad):
+        obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
+        S = ring["S"]
+        b.features(obs, out=S[(g + 1) % n1])
+        status = _sarsa_iteration(
+            g, lane["n"], lane["alpha"], lane["gamma_powers"], lane["w"], S,
+            lane["A"], lane["R"], lane["Q"], lane["t"], lane["T"], lane["terminal_T"],
+            lane["action"], lane["eps"], b.active, acting, reward, terminated, truncated,
+            b.u.buf, b.u.pos, b.G0, finished, bad,
+        )  # fmt: skip
+        if status & REFILL:
+            b.u.refill()
+        if status & BAD:
             i = np.flatnonzero(bad)
+            bad[i] = False
             b.diverge(i)
-            b.keep_weights(i, w=w)
-            update &= ~bad
-        delta = np.where(update, delta, 0.0)
-        w[idx, a_tau] = w_tau + (lane["alpha"] * delta[:, None]) * phi_tau
-        finished = update & (t + 2 - n == T)  # τ = T − 1 was the last update
-        t += 1
-        if np.count_nonzero(finished):
+            b.keep_weights(i, w=lane["w"])
+        if status & FINISHED:
             pos = np.flatnonzero(finished)
-            going = b.record(pos, T[pos])
-            b.keep_weights(pos[~b.active[pos]], w=w)
+            finished[pos] = False
+            going = b.record(pos, lane["T"][pos])
+            b.keep_weights(pos[~b.active[pos]], w=lane["w"])
+            lane["acting"][pos] = False
             if len(going):
                 start_episodes(going)
             compacted = b.compact(lane, ring)
             if compacted is not None:
                 lane, ring = compacted
+                finished, bad = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
         g += 1
     return b

@@ -24,8 +24,10 @@ import math
 
 import gymnasium as gym
 import numpy as np
+from numba import njit
 
 from rl687.envs.gridworld import GridWorld687Env
+from rl687.jit import JIT
 
 
 class BatchedCartPole:
@@ -51,7 +53,8 @@ class BatchedCartPole:
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self.obs = np.zeros((self.n_lanes, 4), dtype=np.float32)
         self.reward = np.ones(self.n_lanes)
-        self._force = np.array([-self.force_mag, self.force_mag])
+        self.terminated = np.zeros(self.n_lanes, dtype=bool)
+        self.truncated = np.zeros(self.n_lanes, dtype=bool)
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Draw s_0 ~ U(−0.05, 0.05)^4 from each lane's generator."""
@@ -63,35 +66,19 @@ class BatchedCartPole:
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one Euler step under force ±10 N (``mask`` is not needed)."""
-        x, x_dot, theta, theta_dot = self.state
-        force = self._force[actions]
-        costheta = np.cos(theta)
-        sintheta = np.sin(theta)
-        temp = (force + self.polemass_length * np.square(theta_dot) * sintheta) / self.total_mass
-        thetaacc = (self.gravity * sintheta - costheta * temp) / (
-            self.length * (4.0 / 3.0 - self.masspole * np.square(costheta) / self.total_mass)
-        )
-        xacc = temp - self.polemass_length * thetaacc * costheta / self.total_mass
-        new = np.empty_like(self.state)
-        np.add(x, self.tau * x_dot, out=new[0])
-        np.add(x_dot, self.tau * xacc, out=new[1])
-        np.add(theta, self.tau * theta_dot, out=new[2])
-        np.add(theta_dot, self.tau * thetaacc, out=new[3])
-        self.state = new
-        terminated = (np.abs(new[0]) > self.x_threshold) | (
-            np.abs(new[2]) > self.theta_threshold_radians
-        )
-        self.elapsed += 1
-        truncated = self.elapsed >= self.max_episode_steps
-        self.obs[:] = new.T
-        return self.obs, self.reward, terminated, truncated
+        _cartpole_step(
+            self.state, actions, self.elapsed, self.max_episode_steps,
+            self.obs, self.terminated, self.truncated,
+        )  # fmt: skip
+        return self.obs, self.reward, self.terminated, self.truncated
 
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
         self.rngs = [self.rngs[i] for i in keep]
         self.n_lanes = len(keep)
-        self.state, self.elapsed = self.state[:, keep], self.elapsed[keep]
+        self.state, self.elapsed = np.ascontiguousarray(self.state[:, keep]), self.elapsed[keep]
         self.obs, self.reward = self.obs[keep], self.reward[keep]
+        self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
 
 
 class BatchedAcrobot:
@@ -117,8 +104,9 @@ class BatchedAcrobot:
         self.state = np.zeros((self.n_lanes, 5))  # θ₁, θ₂, θ̇₁, θ̇₂ and the torque
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self.obs = np.zeros((self.n_lanes, 6), dtype=np.float32)
-        # gymnasium squares scalars with ``x**2``, i.e. pow(); so does an array exponent
-        self._two = np.full(self.n_lanes, 2.0)
+        self.reward = np.zeros(self.n_lanes)
+        self.terminated = np.zeros(self.n_lanes, dtype=bool)
+        self.truncated = np.zeros(self.n_lanes, dtype=bool)
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Draw s_0 ~ U(−0.1, 0.1)^4 in float32 from each lane's generator."""
@@ -130,81 +118,131 @@ class BatchedAcrobot:
             self.obs[i] = (np.cos(s[0]), np.sin(s[0]), np.cos(s[1]), np.sin(s[1]), s[2], s[3])
         return self.obs
 
-    def _dsdt(self, s: np.ndarray):
-        m1, m2 = self.LINK_MASS_1, self.LINK_MASS_2
-        l1 = self.LINK_LENGTH_1
-        lc1, lc2 = self.LINK_COM_POS_1, self.LINK_COM_POS_2
-        I1 = I2 = self.LINK_MOI
-        g = 9.8
-        pi = math.pi
-        cos, sin, two = np.cos, np.sin, self._two
-        a = s[:, 4]
-        theta1, theta2, dtheta1, dtheta2 = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
-        d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * cos(theta2)) + I1 + I2
-        d2 = m2 * (lc2**2 + l1 * lc2 * cos(theta2)) + I2
-        phi2 = m2 * lc2 * g * cos(theta1 + theta2 - pi / 2.0)
-        phi1 = (
-            -m2 * l1 * lc2 * np.power(dtheta2, two) * sin(theta2)
-            - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin(theta2)
-            + (m1 * lc1 + m2 * l1) * g * cos(theta1 - pi / 2)
-            + phi2
-        )
-        ddtheta2 = (
-            a + d2 / d1 * phi1 - m2 * l1 * lc2 * np.power(dtheta1, two) * sin(theta2) - phi2
-        ) / (m2 * lc2**2 + I2 - np.power(d2, two) / d1)
-        ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
-        out = np.empty_like(s)
-        out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4] = (
-            dtheta1,
-            dtheta2,
-            ddtheta1,
-            ddtheta2,
-            0.0,
-        )
-        return out
-
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one RK4 step (gymnasium's ``rk4`` over [0, dt])."""
-        y0 = self.state
-        y0[:, 4] = self.AVAIL_TORQUE[actions]
-        dt = self.dt
-        dt2 = dt / 2.0
-        k1 = self._dsdt(y0)
-        k2 = self._dsdt(y0 + dt2 * k1)
-        k3 = self._dsdt(y0 + dt2 * k2)
-        k4 = self._dsdt(y0 + dt * k3)
-        ns = y0 + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        for j in (0, 1):
-            ns[:, j] = _wrap(ns[:, j], -math.pi, math.pi)
-        ns[:, 2] = np.minimum(np.maximum(ns[:, 2], -self.MAX_VEL_1), self.MAX_VEL_1)
-        ns[:, 3] = np.minimum(np.maximum(ns[:, 3], -self.MAX_VEL_2), self.MAX_VEL_2)
-        self.state = ns
-        th1, th2 = ns[:, 0], ns[:, 1]
-        terminated = -np.cos(th1) - np.cos(th2 + th1) > 1.0
-        obs = self.obs
-        obs[:, 0], obs[:, 1] = np.cos(th1), np.sin(th1)
-        obs[:, 2], obs[:, 3] = np.cos(th2), np.sin(th2)
-        obs[:, 4], obs[:, 5] = ns[:, 2], ns[:, 3]
-        self.elapsed += 1
-        truncated = self.elapsed >= self.max_episode_steps
-        return obs, np.where(terminated, 0.0, -1.0), terminated, truncated
+        _acrobot_step(
+            self.state, actions, self.elapsed, self.max_episode_steps, 2.0,
+            self.obs, self.reward, self.terminated, self.truncated,
+        )  # fmt: skip
+        return self.obs, self.reward, self.terminated, self.truncated
 
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
         self.rngs = [self.rngs[i] for i in keep]
         self.n_lanes = len(keep)
         self.state, self.elapsed = self.state[keep], self.elapsed[keep]
-        self.obs, self._two = self.obs[keep], self._two[keep]
+        self.obs, self.reward = self.obs[keep], self.reward[keep]
+        self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
 
 
-def _wrap(x: np.ndarray, m: float, M: float) -> np.ndarray:
+# Physical constants, as gymnasium's classes define them.
+_CP = BatchedCartPole
+_CP_GRAVITY, _CP_MASSPOLE, _CP_TOTAL_MASS = _CP.gravity, _CP.masspole, _CP.total_mass
+_CP_LENGTH, _CP_POLEMASS_LENGTH = _CP.length, _CP.polemass_length
+_CP_FORCE_MAG, _CP_TAU = _CP.force_mag, _CP.tau
+_CP_THETA_LIMIT, _CP_X_LIMIT = _CP.theta_threshold_radians, _CP.x_threshold
+
+
+@njit(**JIT)
+def _cartpole_step(state, actions, elapsed, max_steps, obs, terminated, truncated):
+    """Gymnasium's ``CartPoleEnv.step`` (Euler) lane by lane, operation for operation."""
+    for i in range(state.shape[1]):
+        x, x_dot, theta, theta_dot = state[0, i], state[1, i], state[2, i], state[3, i]
+        force = _CP_FORCE_MAG if actions[i] == 1 else -_CP_FORCE_MAG
+        costheta = math.cos(theta)
+        sintheta = math.sin(theta)
+        temp = (force + _CP_POLEMASS_LENGTH * (theta_dot * theta_dot) * sintheta) / _CP_TOTAL_MASS
+        thetaacc = (_CP_GRAVITY * sintheta - costheta * temp) / (
+            _CP_LENGTH * (4.0 / 3.0 - _CP_MASSPOLE * (costheta * costheta) / _CP_TOTAL_MASS)
+        )
+        xacc = temp - _CP_POLEMASS_LENGTH * thetaacc * costheta / _CP_TOTAL_MASS
+        x = x + _CP_TAU * x_dot
+        x_dot = x_dot + _CP_TAU * xacc
+        theta = theta + _CP_TAU * theta_dot
+        theta_dot = theta_dot + _CP_TAU * thetaacc
+        state[0, i], state[1, i], state[2, i], state[3, i] = x, x_dot, theta, theta_dot
+        obs[i, 0], obs[i, 1], obs[i, 2], obs[i, 3] = x, x_dot, theta, theta_dot
+        terminated[i] = abs(x) > _CP_X_LIMIT or abs(theta) > _CP_THETA_LIMIT
+        elapsed[i] += 1
+        truncated[i] = elapsed[i] >= max_steps
+
+
+_AB = BatchedAcrobot
+_AB_DT, _AB_MAX_VEL_1, _AB_MAX_VEL_2 = _AB.dt, _AB.MAX_VEL_1, _AB.MAX_VEL_2
+
+
+@njit(**JIT)
+def _acrobot_dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
+    """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
+    m1 = m2 = l1 = I1 = I2 = 1.0
+    lc1 = lc2 = 0.5
+    g = 9.8
+    pi = math.pi
+    cos, sin = math.cos, math.sin
+    d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * cos(theta2)) + I1 + I2
+    d2 = m2 * (lc2**2 + l1 * lc2 * cos(theta2)) + I2
+    phi2 = m2 * lc2 * g * cos(theta1 + theta2 - pi / 2.0)
+    phi1 = (
+        -m2 * l1 * lc2 * dtheta2**two * sin(theta2)
+        - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin(theta2)
+        + (m1 * lc1 + m2 * l1) * g * cos(theta1 - pi / 2)
+        + phi2
+    )
+    ddtheta2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * dtheta1**two * sin(theta2) - phi2) / (
+        m2 * lc2**2 + I2 - d2**two / d1
+    )
+    ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
+    return dtheta1, dtheta2, ddtheta1, ddtheta2
+
+
+@njit(**JIT)
+def _wrap(x, m, M):
     """Gymnasium's ``wrap``: add or subtract M − m until m <= x <= M."""
     diff = M - m
-    while np.any(x > M):
-        x = np.where(x > M, x - diff, x)
-    while np.any(x < m):
-        x = np.where(x < m, x + diff, x)
+    while x > M:
+        x = x - diff
+    while x < m:
+        x = x + diff
     return x
+
+
+@njit(**JIT)
+def _acrobot_step(state, actions, elapsed, max_steps, two, obs, reward, terminated, truncated):
+    """Gymnasium's ``AcrobotEnv.step`` (``rk4`` over [0, dt], wrap, bound) lane by lane."""
+    dt = _AB_DT
+    dt2 = dt / 2.0
+    for i in range(state.shape[0]):
+        a = -1.0 if actions[i] == 0 else (0.0 if actions[i] == 1 else 1.0)
+        y0, y1, y2, y3 = state[i, 0], state[i, 1], state[i, 2], state[i, 3]
+        k1 = _acrobot_dsdt(y0, y1, y2, y3, a, two)
+        k2 = _acrobot_dsdt(
+            y0 + dt2 * k1[0], y1 + dt2 * k1[1], y2 + dt2 * k1[2], y3 + dt2 * k1[3], a, two
+        )
+        k3 = _acrobot_dsdt(
+            y0 + dt2 * k2[0], y1 + dt2 * k2[1], y2 + dt2 * k2[2], y3 + dt2 * k2[3], a, two
+        )
+        k4 = _acrobot_dsdt(
+            y0 + dt * k3[0], y1 + dt * k3[1], y2 + dt * k3[2], y3 + dt * k3[3], a, two
+        )
+        ns = np.empty(4)
+        for j, yj in enumerate((y0, y1, y2, y3)):
+            ns[j] = yj + dt / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
+        ns[0] = _wrap(ns[0], -math.pi, math.pi)
+        ns[1] = _wrap(ns[1], -math.pi, math.pi)
+        ns[2] = min(max(ns[2], -_AB_MAX_VEL_1), _AB_MAX_VEL_1)
+        ns[3] = min(max(ns[3], -_AB_MAX_VEL_2), _AB_MAX_VEL_2)
+        for j in range(4):
+            state[i, j] = ns[j]
+        state[i, 4] = a
+        th1, th2 = ns[0], ns[1]
+        done = -math.cos(th1) - math.cos(th2 + th1) > 1.0
+        obs[i, 0], obs[i, 1] = math.cos(th1), math.sin(th1)
+        obs[i, 2], obs[i, 3] = math.cos(th2), math.sin(th2)
+        obs[i, 4], obs[i, 5] = ns[2], ns[3]
+        terminated[i] = done
+        reward[i] = 0.0 if done else -1.0
+        elapsed[i] += 1
+        truncated[i] = elapsed[i] >= max_steps
 
 
 class BatchedGridWorld:
@@ -281,6 +319,12 @@ class UniformBuffer:
                 self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
                 self.pos[i] = 0
         return u
+
+    def refill(self) -> None:
+        """Draw the next block for every lane whose block is used up (``pos`` at its end)."""
+        for i in np.flatnonzero(self.pos == self.buf.shape[1]):
+            self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
+            self.pos[i] = 0
 
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
