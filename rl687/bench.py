@@ -10,6 +10,9 @@ floor
     what no implementation can avoid: stepping the batched environment and
     computing every lane's features, with a fixed random policy and no learning.
 
+Before the timings, each loop runs one short episode, so that compiling (or
+loading the compiled functions from numba's cache) is not counted.
+
 Each is reported in microseconds per environment step, with the ratios
 reference/engine (the speed-up) and engine/floor (what learning adds).
 """
@@ -98,6 +101,17 @@ def workloads(quick: bool = False) -> list[Workload]:
     ]
 
 
+def warm_up(w: Workload) -> None:
+    """Run one short episode of ``w`` in each loop, so that no timing includes compiling.
+
+    The compiled functions are built (or loaded from numba's cache) on first use.
+    """
+    short = [(c.replace(episodes=1), run) for c, run in w.lanes[:2]]
+    run_lanes(short)
+    time_floor(Workload(w.name, short, 1, 1), steps=20)
+    REFERENCE[short[0][0].algo](short[0][0], 0)
+
+
 def time_reference(w: Workload) -> float:
     """µs per environment step of the reference loop on the first lanes of ``w``."""
     steps, start = 0, time.perf_counter()
@@ -141,6 +155,7 @@ def measure(quick: bool = False) -> list[dict]:
     """Run every workload; return one row of measurements per workload."""
     rows = []
     for w in workloads(quick):
+        warm_up(w)
         engine, steps = time_engine(w)
         floor = time_floor(w, steps)
         reference = time_reference(w)

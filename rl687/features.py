@@ -200,7 +200,7 @@ def _fourier_phasor(states, low, width, pi_m, out):
                 re[j, m], im[j, m] = math.cos(angle), math.sin(angle)
         size = K
         a_re[:K], a_im[:K] = re[d - 1], im[d - 1]
-        for j in range(d - 2, -1, -1):
+        for j in range(d - 2, 0, -1):
             for m in range(K):
                 cr, ci = re[j, m], im[j, m]
                 base = m * size
@@ -210,7 +210,15 @@ def _fourier_phasor(states, low, width, pi_m, out):
             size *= K
             a_re, b_re = b_re, a_re
             a_im, b_im = b_im, a_im
-        out[i, :] = a_re[:F]
+        if d == 1:
+            out[i, :] = a_re[:F]
+            continue
+        row = out[i]
+        for m in range(K):  # the first dimension: only the real part is needed
+            cr, ci = re[0, m], im[0, m]
+            base = m * size
+            for k in range(size):
+                row[base + k] = cr * a_re[k] - ci * a_im[k]
     return out
 
 

@@ -19,6 +19,7 @@ from rl687.agents.common import Episodes, setup
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
     actor_step,
+    add_scaled,
     dot,
     lane_seeds,
     linear_values,
@@ -55,8 +56,9 @@ def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
                 out.mark_diverged(episode)
                 out.weights = {"w": w, "theta": theta}
                 return out
-            w += (alpha_w * delta) * phi
-            theta += actor_step(pi, A, I * delta, sigma)[:, None] * (alpha_theta * phi)
+            add_scaled(w, delta, alpha_w, phi)
+            for a, step in enumerate(actor_step(pi, A, I * delta, sigma)):
+                add_scaled(theta[a], step, alpha_theta, phi)
             I = gamma * I
             phi = phi_next
             G0 += R

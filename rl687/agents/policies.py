@@ -68,6 +68,19 @@ def dot(a, b):
 
 
 @njit(**JIT)
+def add_scaled(x, c, alpha, phi):
+    """Add (α c) φ to x in place; α has one entry per feature, or one for all."""
+    if alpha.shape[0] == 1:
+        step = alpha[0] * c
+        for f in range(x.shape[0]):
+            x[f] = x[f] + step * phi[f]
+    else:
+        for f in range(x.shape[0]):
+            x[f] = x[f] + (alpha[f] * c) * phi[f]
+    return x
+
+
+@njit(**JIT)
 def q_values(w, phi, out):
     """q̂(s, a, w) = w_a·φ(s) for every action a, into ``out`` (w of shape (|A|, d))."""
     for a in range(w.shape[0]):

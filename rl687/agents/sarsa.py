@@ -19,6 +19,7 @@ import numpy as np
 from rl687.agents.common import Episodes, setup
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    add_scaled,
     discounted_sum,
     dot,
     epsilon_at,
@@ -77,7 +78,7 @@ def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
                     out.mark_diverged(episode)
                     out.weights = {"w": w}
                     return out
-                w[a] += (alpha * delta) * phi
+                add_scaled(w[a], delta, alpha, phi)
             if tau == T - 1:
                 break
             t += 1

@@ -14,6 +14,7 @@ from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    add_scaled,
     dot,
     q_values,
     sample_action,
@@ -63,7 +64,6 @@ def _actor_critic_iteration(
     needs Python (an ended episode, a diverged lane, used-up uniforms).
     """
     L, n_actions, F = theta.shape
-    per_w, per_theta = alpha_w.shape[1] > 1, alpha_theta.shape[1] > 1
     h = np.empty(n_actions)
     status = 0
     for i in range(L):
@@ -76,15 +76,11 @@ def _actor_critic_iteration(
             bad[i] = True
             status |= BAD
             continue
-        for f in range(F):
-            wi[f] = wi[f] + (alpha_w[i, f if per_w else 0] * delta) * phi_i[f]
+        add_scaled(wi, delta, alpha_w[i], phi_i)
         coef = I[i] * delta
         for a in range(n_actions):
             e_a = 1.0 if a == A[i] else 0.0
-            step = (coef * (e_a - pi[i, a])) / sigma[i]
-            th = theta[i, a]
-            for f in range(F):
-                th[f] = th[f] + step * (alpha_theta[i, f if per_theta else 0] * phi_i[f])
+            add_scaled(theta[i, a], (coef * (e_a - pi[i, a])) / sigma[i], alpha_theta[i], phi_i)
         I[i] = gamma[i] * I[i]
         G0[i] += R[i]
         t[i] += 1

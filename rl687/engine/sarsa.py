@@ -24,6 +24,7 @@ from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    add_scaled,
     dot,
     epsilon_at,
     epsilon_greedy,
@@ -59,7 +60,6 @@ def _sarsa_iteration(
     L, n_actions, F = w.shape
     n1 = S.shape[0]
     s_next = (g + 1) % n1
-    per_feature = alpha.shape[1] > 1
     q = np.empty(n_actions)
     status = 0
     for i in range(L):
@@ -98,8 +98,7 @@ def _sarsa_iteration(
                 acting[i] = False
                 status |= BAD
                 continue
-            for f in range(F):
-                w_a[f] = w_a[f] + (alpha[i, f if per_feature else 0] * delta) * phi[f]
+            add_scaled(w_a, delta, alpha[i], phi)
             if t[i] + 2 - ni == T[i]:  # τ = T − 1 was the last update
                 finished[i] = True
                 status |= FINISHED
