@@ -34,7 +34,7 @@ CARTPOLE_BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
 GRIDWORLD_BOUNDS = ((0.0, 4.0), (0.0, 4.0))
 
 #: Use the phasor form from this many features on (measured with ``rl687 bench``).
-PHASOR_MIN_FEATURES = 256
+PHASOR_MIN_FEATURES = 16
 
 
 def check_bounds(bounds, obs_space: gym.Space) -> None:

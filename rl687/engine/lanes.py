@@ -60,7 +60,15 @@ class LaneBatch:
         )
         self.gamma = np.array([c.gamma for c in configs])
         self.episodes = np.array([c.episodes for c in configs])
-        self.results = [Episodes.empty(c.episodes) for c in configs]
+        # one row per lane; each lane's `Episodes` holds views of its row
+        longest = int(self.episodes.max())
+        self._returns = np.full((self.L, longest), np.nan)
+        self._lengths = np.zeros((self.L, longest), dtype=np.int64)
+        self._diverged = np.zeros((self.L, longest), dtype=bool)
+        self.results = [
+            Episodes(self._returns[i, :E], self._lengths[i, :E], self._diverged[i, :E])
+            for i, E in enumerate(self.episodes)
+        ]
         self.episode = np.zeros(self.L, dtype=np.int64)
         self.active = np.ones(self.L, dtype=bool)
         self.G0 = np.zeros(self.L)
@@ -103,10 +111,9 @@ class LaneBatch:
 
     def record(self, lanes: np.ndarray, lengths: np.ndarray) -> np.ndarray:
         """Store the finished episode of ``lanes``; return those with episodes left."""
-        for i, T in zip(lanes, lengths, strict=True):
-            e = self.episode[i]
-            self.results[self.ids[i]].returns[e] = self.G0[i]
-            self.results[self.ids[i]].lengths[e] = T
+        rows, e = self.ids[lanes], self.episode[lanes]
+        self._returns[rows, e] = self.G0[lanes]
+        self._lengths[rows, e] = lengths
         self.episode[lanes] += 1
         self.G0[lanes] = 0.0
         done = lanes[self.episode[lanes] >= self.episodes[lanes]]

@@ -26,10 +26,7 @@ from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
     add_scaled,
     dot,
-    epsilon_at,
-    epsilon_greedy,
     epsilon_greedy_action,
-    linear_values,
     q_values,
 )
 from rl687.engine.lanes import BAD, FINISHED, REFILL, LaneBatch
@@ -107,6 +104,27 @@ def _sarsa_iteration(
     return status
 
 
+@njit(**JIT)
+def _sarsa_start(
+    lanes, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
+    acting, ubuf, upos,
+):  # fmt: skip
+    """Start the next episode of each of ``lanes``, whose φ(S_0) is in ring slot s.
+
+    ε of the episode follows the lane's schedule (`rl687.agents.policies.epsilon_at`);
+    A_0 is ε-greedy in S_0; t = 0 and T = ∞.
+    """
+    q = np.empty(w.shape[1])
+    for i in lanes:
+        eps[i] = max(floor[i], epsilon[i] - decay[i] * (episode[i] // every[i]))
+        q_values(w[i], S[i], q)
+        k = upos[i]
+        a = epsilon_greedy_action(q, ubuf[i, k, 0], ubuf[i, k, 1], eps[i])
+        upos[i] = k + 1
+        A[i, s], Q[i, s], action[i] = a, q[a], a
+        t[i], T[i], acting[i] = 0, NEVER, True
+
+
 def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     """Run every (SarsaConfig, run) lane of ``lanes`` to its last episode."""
     b = LaneBatch(lanes, draws_per_decision=2)
@@ -137,18 +155,14 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     def start_episodes(pos: np.ndarray) -> None:
         """Begin the next episode of lanes ``pos``: S_0 and A_0 go to slot g + 1."""
         obs = b.env.reset_lanes(pos)
-        eps = lane["eps"]
-        eps[pos] = epsilon_at(b.episode[pos], *(lane[k][pos] for k in SCHEDULE))
-        phi0 = b.features(obs[pos])
-        mask = np.zeros(b.L, dtype=bool)
-        mask[pos] = True
-        q0 = linear_values(lane["w"][pos], phi0)
-        a0 = epsilon_greedy(q0, b.u.take(mask)[pos], eps[pos])
-        s = (g + 1) % n1
-        ring["S"][s, pos], lane["A"][pos, s] = phi0, a0
-        lane["Q"][pos, s] = q0[np.arange(len(pos)), a0]
-        lane["action"][pos], lane["t"][pos], lane["T"][pos] = a0, 0, NEVER
-        lane["acting"][pos] = True
+        S = ring["S"][(g + 1) % n1]
+        S[pos] = b.features(obs[pos])
+        _sarsa_start(
+            pos, (g + 1) % n1, b.episode, lane["epsilon"], lane["epsilon_decay"],
+            lane["decay_every"], lane["epsilon_min"], lane["eps"], lane["w"], S, lane["A"],
+            lane["Q"], lane["action"], lane["t"], lane["T"], lane["acting"], b.u.buf, b.u.pos,
+        )  # fmt: skip
+        b.u.refill()
 
     start_episodes(b.idx)
     g = 1

@@ -55,13 +55,15 @@ class BatchedCartPole:
         self.reward = np.ones(self.n_lanes)
         self.terminated = np.zeros(self.n_lanes, dtype=bool)
         self.truncated = np.zeros(self.n_lanes, dtype=bool)
+        self._starts = StartBuffer(rngs, lambda rng, k: rng.uniform(-0.05, 0.05, size=(k, 4)))
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Draw s_0 ~ U(−0.05, 0.05)^4 from each lane's generator."""
-        for i in lanes:
-            self.state[:, i] = self.rngs[i].uniform(low=-0.05, high=0.05, size=(4,))
-            self.elapsed[i] = 0
-            self.obs[i] = self.state[:, i]
+        lanes = np.asarray(lanes, dtype=np.int64)
+        s0 = self._starts.take(lanes)
+        self.state[:, lanes] = s0.T
+        self.elapsed[lanes] = 0
+        self.obs[lanes] = s0
         return self.obs
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
@@ -77,6 +79,7 @@ class BatchedCartPole:
         self.rngs = [self.rngs[i] for i in keep]
         self.n_lanes = len(keep)
         self.state, self.elapsed = np.ascontiguousarray(self.state[:, keep]), self.elapsed[keep]
+        self._starts.compact(keep)
         self.obs, self.reward = self.obs[keep], self.reward[keep]
         self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
 
@@ -107,16 +110,27 @@ class BatchedAcrobot:
         self.reward = np.zeros(self.n_lanes)
         self.terminated = np.zeros(self.n_lanes, dtype=bool)
         self.truncated = np.zeros(self.n_lanes, dtype=bool)
+        self._starts = StartBuffer(rngs, self._draw_starts)
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Draw s_0 ~ U(−0.1, 0.1)^4 in float32 from each lane's generator."""
-        for i in lanes:
-            s = self.rngs[i].uniform(low=-0.1, high=0.1, size=(4,)).astype(np.float32)
-            self.state[i, :4] = s
-            self.elapsed[i] = 0
-            # the first observation is computed in float32, from the float32 state
-            self.obs[i] = (np.cos(s[0]), np.sin(s[0]), np.cos(s[1]), np.sin(s[1]), s[2], s[3])
+        lanes = np.asarray(lanes, dtype=np.int64)
+        start = self._starts.take(lanes)
+        self.state[lanes, :4] = start[:, :4]
+        self.elapsed[lanes] = 0
+        self.obs[lanes] = start[:, 4:]
         return self.obs
+
+    @staticmethod
+    def _draw_starts(rng: np.random.Generator, k: int) -> np.ndarray:
+        """K start states and their first observations, (k, 4 + 6): all float32 as gymnasium's.
+
+        The first observation is computed in float32, from the float32 state.
+        """
+        s = rng.uniform(low=-0.1, high=0.1, size=(k, 4)).astype(np.float32)
+        c, si = np.cos(s[:, :2]), np.sin(s[:, :2])
+        obs = np.stack([c[:, 0], si[:, 0], c[:, 1], si[:, 1], s[:, 2], s[:, 3]], axis=1)
+        return np.concatenate([s, obs], axis=1)
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
         """Advance every lane by one RK4 step (gymnasium's ``rk4`` over [0, dt])."""
@@ -132,6 +146,7 @@ class BatchedAcrobot:
         self.n_lanes = len(keep)
         self.state, self.elapsed = self.state[keep], self.elapsed[keep]
         self.obs, self.reward = self.obs[keep], self.reward[keep]
+        self._starts.compact(keep)
         self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
 
 
@@ -331,6 +346,35 @@ class UniformBuffer:
         self.rngs = [self.rngs[i] for i in keep]
         self.buf, self.pos = self.buf[keep], self.pos[keep]
         self._lanes = np.arange(len(keep))
+
+
+class StartBuffer:
+    """Per-lane blocks of start states, drawn ahead from each lane's env generator.
+
+    The env generator of CartPole and Acrobot is used for nothing but the start
+    states, and ``draw(rng, k)`` makes one call for k of them that returns what k
+    calls for one each would (numpy fills a sized draw in order). So a lane's
+    episodes start where gymnasium's would, with Python only when a block runs out.
+    """
+
+    def __init__(self, rngs: list[np.random.Generator], draw, block: int = 64) -> None:
+        self.rngs, self.draw, self.block = rngs, draw, block
+        self.buf = np.stack([draw(r, block) for r in rngs])
+        self.pos = np.zeros(len(rngs), dtype=np.int64)
+
+    def take(self, lanes: np.ndarray) -> np.ndarray:
+        """The next start of each of ``lanes`` (distinct), one row each."""
+        out = self.buf[lanes, self.pos[lanes]]
+        self.pos[lanes] += 1
+        for i in lanes[self.pos[lanes] == self.block]:
+            self.buf[i] = self.draw(self.rngs[i], self.block)
+            self.pos[i] = 0
+        return out
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.buf, self.pos = self.buf[keep], self.pos[keep]
 
 
 class BatchedGymVector:
