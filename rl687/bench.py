@@ -309,9 +309,22 @@ def main(quick: bool = False, json_path: str | None = None, report: bool = False
             f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['speedup']:7.1f}x "
             f"{r['engine_over_floor']:8.2f}x"
         )
+    result = {"cores": cores, "version": rl687.__version__, "workloads": rows}
+    if report:
+        print("(d) the report's experiments, cold (rl687 report --no-build, empty cache)")
+        print(f"{'workers':>8} {'seconds':>8} {'steps':>10} {'µs/step':>8} {'peak GiB':>9}")
+        runs = []
+        for workers in sorted({1, cores}):
+            r = report_workload(workers)
+            runs.append(r)
+            print(
+                f"{r['workers']:8d} {r['seconds']:8.1f} {r['steps']:10d} "
+                f"{r['us_per_step']:8.2f} {r['peak_rss_gib']:9.2f}"
+            )
+        if len(runs) == 2:
+            print(f"{cores} workers against 1: {runs[0]['seconds'] / runs[1]['seconds']:.2f}x")
+        result["report"] = runs
     if json_path:
         with open(json_path, "w") as f:
-            json.dump(
-                {"cores": cores, "version": rl687.__version__, "workloads": rows}, f, indent=2
-            )
+            json.dump(result, f, indent=2)
     return 0

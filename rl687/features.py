@@ -124,6 +124,17 @@ class FourierBasis:
         """
         return self.phasor(s, out) if self.method == "phasor" else self.direct(s, out)
 
+    def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """φ of a batch of states (L, d) into ``out`` (L, n_features, C-contiguous)."""
+        kernel = _fourier_phasor if self.method == "phasor" else _fourier_direct
+        return kernel(
+            states,
+            self.low,
+            self.width,
+            self._pi_m if kernel is _fourier_phasor else self._pi_C,
+            out,
+        )
+
     def _rows(self, s: np.ndarray, out: np.ndarray | None):
         s = np.asarray(s)
         lead = s.shape[:-1]
@@ -242,6 +253,10 @@ class TabularFeatures:
             return phi
         out[...] = phi
         return out
+
+    def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """φ of a batch of integer states (L,) into ``out`` (L, n_features)."""
+        return np.take(self.table, states, axis=0, out=out)
 
 
 def make_features(config, obs_space: gym.Space):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import rl687
-from rl687.features import CARTPOLE_BOUNDS, FourierBasis, make_features
+from rl687.features import CARTPOLE_BOUNDS, PHASOR_MIN_FEATURES, FourierBasis, make_features
 
 
 @pytest.mark.parametrize("order,d", [(0, 3), (1, 2), (2, 4), (3, 6), (10, 4), (4, 6), (5, 1)])
@@ -34,7 +34,8 @@ def test_states_are_scaled_by_bounds_and_clipped():
 
 
 def test_the_faster_form_is_chosen_by_size_and_gives_the_same_row_alone_or_in_a_batch():
-    small, large = FourierBasis(1, [(0, 1)] * 4), FourierBasis(3, [(0, 1)] * 6)
+    small, large = FourierBasis(1, [(0, 1)] * 3), FourierBasis(3, [(0, 1)] * 6)
+    assert small.n_features < PHASOR_MIN_FEATURES <= large.n_features
     assert (small.method, large.method) == ("direct", "phasor")
     x = np.random.default_rng(0).random((5, 6))
     batch = large(x)
@@ -43,6 +44,9 @@ def test_the_faster_form_is_chosen_by_size_and_gives_the_same_row_alone_or_in_a_
     out = np.empty((5, large.n_features))
     assert large(x, out=out) is out
     np.testing.assert_array_equal(out, batch)
+    into = np.empty_like(out)
+    large.batch(x, into)
+    np.testing.assert_array_equal(into, batch)
 
 
 def test_scaled_step_sizes():

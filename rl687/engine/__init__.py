@@ -1,4 +1,4 @@
-"""The batched engine: many lanes of one algorithm stepped together as numpy arrays."""
+"""The batched engine: many lanes of one algorithm stepped together in compiled loops."""
 
 from rl687.engine.actor_critic import run_actor_critic_batch
 from rl687.engine.lanes import LaneBatch, batch_key

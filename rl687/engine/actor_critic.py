@@ -47,8 +47,8 @@ def _act_lanes(lanes, theta, phi, sigma, ubuf, upos, pi, A):
 
 @njit(**JIT)
 def _actor_critic_iteration(
-    alpha_w, alpha_theta, gamma, sigma, w, theta, phi, phi_next, pi, A, I, t, G0,
-    active, R, terminated, truncated, ubuf, upos, ended, bad,
+    alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
+    phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
 ):  # fmt: skip
     """One step of one-step actor-critic in every active lane, after its environment stepped.
 
@@ -69,6 +69,7 @@ def _actor_critic_iteration(
     for i in range(L):
         if not active[i]:
             continue
+        steps[0] += 1
         wi, phi_i = w[i], phi[i]
         v_next = 0.0 if terminated[i] else dot(wi, phi_next[i])
         delta = R[i] + gamma[i] * v_next - dot(wi, phi_i)
@@ -109,22 +110,37 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         "pi": np.zeros((L, nA)),  # π(·|S_t, θ) of the action taken
         "A": np.zeros(L, dtype=np.int64),
     }
-    _act_lanes(
-        b.idx, lane["theta"], lane["phi"], lane["sigma"], b.u.buf, b.u.pos, lane["pi"], lane["A"]
-    )
-    b.u.refill()
-    ended, bad = np.zeros(L, dtype=bool), np.zeros(L, dtype=bool)
 
-    while np.count_nonzero(b.active):
-        active = b.active
-        b.steps += int(np.count_nonzero(active))
-        obs, R, terminated, truncated = b.env.step(lane["A"], active)
-        b.features(obs, out=lane["phi_next"])
-        status = _actor_critic_iteration(
-            lane["alpha_w"], lane["alpha_theta"], b.gamma, lane["sigma"], lane["w"],
-            lane["theta"], lane["phi"], lane["phi_next"], lane["pi"], lane["A"], lane["I"],
-            lane["t"], b.G0, active, R, terminated, truncated, b.u.buf, b.u.pos, ended, bad,
+    def start_episodes(lanes: np.ndarray) -> None:
+        """A_0 ~ π(·|S_0, θ) in each of ``lanes``, whose φ(S_0) is in place."""
+        _act_lanes(
+            lanes, lane["theta"], lane["phi"], lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
+            lane["A"],
         )  # fmt: skip
+        b.u.refill()
+
+    start_episodes(b.idx)
+
+    def kernel_arguments() -> tuple[tuple, tuple]:
+        """The arrays `_actor_critic_iteration` takes before and after the step's results."""
+        before = (
+            lane["alpha_w"], lane["alpha_theta"], b.gamma, lane["sigma"], lane["w"],
+            lane["theta"], lane["pi"], lane["A"], lane["I"], lane["t"], b.G0, b.active,
+        )  # fmt: skip
+        flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
+        return before, (b.u.buf, b.u.pos, *flags, steps)
+
+    steps = np.zeros(1, dtype=np.int64)
+    before, after = kernel_arguments()
+    ended, bad = after[2], after[3]
+    features, env = b.features.batch, b.env
+    running = True
+    while running:
+        obs, R, terminated, truncated = env.step(lane["A"], b.active)
+        features(obs, lane["phi_next"])
+        status = _actor_critic_iteration(
+            *before, lane["phi"], lane["phi_next"], R, terminated, truncated, *after
+        )
         if status & REFILL:
             b.u.refill()
         if status & BAD:
@@ -143,19 +159,13 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
                 obs = b.env.reset_lanes(going)
                 lane["phi"][going] = b.features(obs[going])
                 lane["I"][going], lane["t"][going] = 1.0, 0
-                _act_lanes(
-                    going,
-                    lane["theta"],
-                    lane["phi"],
-                    lane["sigma"],
-                    b.u.buf,
-                    b.u.pos,
-                    lane["pi"],
-                    lane["A"],
-                )
-                b.u.refill()
+                start_episodes(going)
             compacted = b.compact(lane, {})
             if compacted is not None:
                 lane, _ = compacted
-                ended, bad = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
+                before, after = kernel_arguments()
+                ended, bad = after[2], after[3]
+        if status & (BAD | FINISHED):
+            running = bool(np.count_nonzero(b.active))
+    b.steps += int(steps[0])
     return b

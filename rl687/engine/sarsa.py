@@ -39,7 +39,7 @@ SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
 @njit(**JIT)
 def _sarsa_iteration(
     g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps,
-    active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad,
+    active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
 ):  # fmt: skip
     """One iteration of n-step SARSA in every lane, after its environment has stepped.
 
@@ -63,6 +63,7 @@ def _sarsa_iteration(
         if not active[i]:
             continue
         if acting[i]:
+            steps[0] += 1
             R[i, s_next] = reward[i]
             G0[i] += reward[i]
             if terminated[i] or truncated[i]:
@@ -166,19 +167,26 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
 
     start_episodes(b.idx)
     g = 1
-    finished, bad = np.zeros(L, dtype=bool), np.zeros(L, dtype=bool)
-    while np.count_nonzero(b.active):
-        acting = lane["acting"]
-        b.steps += int(np.count_nonzero(acting))
-        obs, reward, terminated, truncated = b.env.step(lane["action"], acting)
-        S = ring["S"]
-        b.features(obs, out=S[(g + 1) % n1])
-        status = _sarsa_iteration(
-            g, lane["n"], lane["alpha"], lane["gamma_powers"], lane["w"], S,
-            lane["A"], lane["R"], lane["Q"], lane["t"], lane["T"], lane["terminal_T"],
-            lane["action"], lane["eps"], b.active, acting, reward, terminated, truncated,
-            b.u.buf, b.u.pos, b.G0, finished, bad,
+
+    def kernel_arguments() -> tuple[tuple, tuple]:
+        """The arrays `_sarsa_iteration` takes before and after the environment's step."""
+        before = (
+            lane["n"], lane["alpha"], lane["gamma_powers"], lane["w"], ring["S"], lane["A"],
+            lane["R"], lane["Q"], lane["t"], lane["T"], lane["terminal_T"], lane["action"],
+            lane["eps"], b.active, lane["acting"],
         )  # fmt: skip
+        flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
+        return before, (b.u.buf, b.u.pos, b.G0, *flags, steps)
+
+    steps = np.zeros(1, dtype=np.int64)
+    before, after = kernel_arguments()
+    finished, bad = after[3], after[4]
+    features, env = b.features.batch, b.env
+    running = True
+    while running:
+        obs, reward, terminated, truncated = env.step(lane["action"], lane["acting"])
+        features(obs, ring["S"][(g + 1) % n1])
+        status = _sarsa_iteration(g, *before, reward, terminated, truncated, *after)
         if status & REFILL:
             b.u.refill()
         if status & BAD:
@@ -197,6 +205,10 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
             compacted = b.compact(lane, ring)
             if compacted is not None:
                 lane, ring = compacted
-                finished, bad = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
+                before, after = kernel_arguments()
+                finished, bad = after[3], after[4]
+        if status & (BAD | FINISHED):
+            running = bool(np.count_nonzero(b.active))
         g += 1
+    b.steps += int(steps[0])
     return b
