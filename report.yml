@@ -63,10 +63,46 @@ settings:
     episodes: 1000
 
 executions:
-  - name: gridworld_dp
-    notebook: notebooks/gridworld_dp.ipynb
+  # Started in this order as cores come free (an `after:` entry waits for those it
+  # names), so the longest executions come first and the short ones fill in.
+  - name: ac_acrobot
+    notebook: notebooks/actor_critic.ipynb
     parameters:
-      gamma: 0.9
+      env_id: Acrobot-v1
+      <<: *ac_acrobot
+      runs: 5
+      seed: 0
+      alpha_pairs: [[0.0001, 0.0001], [0.001, 0.001], [0.01, 0.01], [0.1, 0.1], [8.0, 8.0]]
+      # Described, never plotted.
+      orders: [1, 3]
+      target: -100
+      curves: [reward, learning]
+      figures:
+        base_reward: 24
+        base_learning: 25
+        alpha_reward: 26
+
+  - name: sarsa_acrobot
+    notebook: notebooks/sarsa.ipynb
+    parameters:
+      env_id: Acrobot-v1
+      <<: *sarsa_acrobot
+      runs: 5
+      seed: 0
+      alphas: [0.0001, 0.001, 0.01, 0.1, 1.0]
+      ns: [1, 2, 4, 8]
+      orders: [1, 2, 3, 4]
+      sensitivity_episodes: 100
+      # "Near optimal (-100)", in the study's words.
+      target: -100
+      curves: [reward, learning]
+      figures:
+        base_reward: 8
+        base_learning: 9
+        alpha_reward: 10
+        alpha_learning: 11
+        n_reward: 12
+        n_learning: 13
 
   - name: sarsa_cartpole
     notebook: notebooks/sarsa.ipynb
@@ -91,27 +127,40 @@ executions:
         n_reward: 6
         n_learning: 7
 
-  - name: sarsa_acrobot
-    notebook: notebooks/sarsa.ipynb
+  - name: ac_gridworld
+    notebook: notebooks/actor_critic.ipynb
     parameters:
-      env_id: Acrobot-v1
-      <<: *sarsa_acrobot
+      env_id: rl687/GridWorld687-v0
+      <<: *ac_gridworld
       runs: 5
       seed: 0
-      alphas: [0.0001, 0.001, 0.01, 0.1, 1.0]
-      ns: [1, 2, 4, 8]
-      orders: [1, 2, 3, 4]
-      sensitivity_episodes: 100
-      # "Near optimal (-100)", in the study's words.
-      target: -100
+      # The study's lists are garbled; alpha_w and alpha_theta paired element by element.
+      alpha_pairs: [[0.0001, 0.001], [0.001, 0.01], [0.01, 0.8], [0.1, 8.0]]
+      orders: []
+      target: null
+      curves: [reward, cumulative]
+      figures:
+        base_reward: 27
+        base_cumulative: 28
+        alpha_reward: 29
+
+  - name: ac_cartpole
+    notebook: notebooks/actor_critic.ipynb
+    parameters:
+      env_id: CartPole-v1
+      <<: *ac_cartpole
+      runs: 5
+      seed: 0
+      alpha_pairs: [[0.001, 0.001], [0.01, 0.01], [0.8, 0.8], [8.0, 8.0]]
+      orders: [1, 3, 5, 10]
+      target: 500
       curves: [reward, learning]
       figures:
-        base_reward: 8
-        base_learning: 9
-        alpha_reward: 10
-        alpha_learning: 11
-        n_reward: 12
-        n_learning: 13
+        base_reward: 19
+        base_learning: 20
+        alpha_reward: 21
+        order_reward: 22
+        order_learning: 23
 
   - name: sarsa_gridworld
     notebook: notebooks/sarsa.ipynb
@@ -134,57 +183,10 @@ executions:
         alpha_reward: 14 and 16
         alpha_cumulative: 15 and 17
 
-  - name: ac_cartpole
-    notebook: notebooks/actor_critic.ipynb
+  - name: gridworld_dp
+    notebook: notebooks/gridworld_dp.ipynb
     parameters:
-      env_id: CartPole-v1
-      <<: *ac_cartpole
-      runs: 5
-      seed: 0
-      alpha_pairs: [[0.001, 0.001], [0.01, 0.01], [0.8, 0.8], [8.0, 8.0]]
-      orders: [1, 3, 5, 10]
-      target: 500
-      curves: [reward, learning]
-      figures:
-        base_reward: 19
-        base_learning: 20
-        alpha_reward: 21
-        order_reward: 22
-        order_learning: 23
-
-  - name: ac_acrobot
-    notebook: notebooks/actor_critic.ipynb
-    parameters:
-      env_id: Acrobot-v1
-      <<: *ac_acrobot
-      runs: 5
-      seed: 0
-      alpha_pairs: [[0.0001, 0.0001], [0.001, 0.001], [0.01, 0.01], [0.1, 0.1], [8.0, 8.0]]
-      # Described, never plotted.
-      orders: [1, 3]
-      target: -100
-      curves: [reward, learning]
-      figures:
-        base_reward: 24
-        base_learning: 25
-        alpha_reward: 26
-
-  - name: ac_gridworld
-    notebook: notebooks/actor_critic.ipynb
-    parameters:
-      env_id: rl687/GridWorld687-v0
-      <<: *ac_gridworld
-      runs: 5
-      seed: 0
-      # The study's lists are garbled; alpha_w and alpha_theta paired element by element.
-      alpha_pairs: [[0.0001, 0.001], [0.001, 0.01], [0.01, 0.8], [0.1, 8.0]]
-      orders: []
-      target: null
-      curves: [reward, cumulative]
-      figures:
-        base_reward: 27
-        base_cumulative: 28
-        alpha_reward: 29
+      gamma: 0.9
 
   - name: comparison
     notebook: notebooks/comparison.ipynb

@@ -26,6 +26,7 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pandas as pd
 
@@ -127,7 +128,9 @@ def compute(
             out[i] = hit
             continue
         todo.setdefault(batch_key(c), []).extend((c, run, i) for run in range(c.runs))
-    chunks = split_batches(list(todo.values()), workers)
+    chunks = split_batches(
+        list(todo.values()), workers, cost=lambda ch: sum(lane_cost(lane) for lane in ch)
+    )
     partial: dict[int, dict[int, Episodes]] = {}
     steps = 0
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
@@ -152,21 +155,36 @@ def _map_chunks(lane_lists: list[list], workers: int) -> list:
         return list(pool.map(_run_chunk, lane_lists))
 
 
-def split_batches(groups: list[list], workers: int) -> list[list]:
-    """Chunks of lanes to run, each within one group, largest first.
+@functools.cache
+def _n_features(env_id: str, features: str, order: int) -> int:
+    space = gym.make(env_id).observation_space
+    if isinstance(space, gym.spaces.Discrete):
+        return int(space.n) if features == "onehot" else (order + 1) ** 2
+    return (order + 1) ** space.shape[0]
 
-    Lanes per numpy call are what make the engine fast, so groups stay whole
-    while there are at least as many as workers; otherwise the largest are halved
-    until every worker has a chunk.
+
+def lane_cost(lane: tuple) -> int:
+    """A lane's expected work, for sharing it out: episodes × features of its config."""
+    c = lane[0]
+    return c.episodes * _n_features(c.env_id, c.features, c.order)
+
+
+def split_batches(groups: list[list], workers: int, cost=len) -> list[list]:
+    """Chunks of lanes to run, each within one group, costliest first.
+
+    The costliest chunk is halved while there are fewer chunks than workers, or
+    while it alone costs more than a worker's share, so that no worker is left
+    with one long batch at the end. ``cost(chunk)`` is a chunk's expected work.
     """
     chunks = [g for g in groups if g]
-    while chunks and len(chunks) < workers:
-        chunks.sort(key=len, reverse=True)
-        if len(chunks[0]) < 2:
+    share = sum(cost(g) for g in chunks) / workers
+    while chunks:
+        chunks.sort(key=cost, reverse=True)
+        big = chunks[0]
+        if len(big) < 2 or (len(chunks) >= workers and cost(big) <= share):
             break
-        big = chunks.pop(0)
-        chunks += [big[0::2], big[1::2]]
-    return sorted(chunks, key=len, reverse=True)
+        chunks = chunks[1:] + [big[0::2], big[1::2]]
+    return sorted(chunks, key=cost, reverse=True)
 
 
 def _context():

@@ -419,8 +419,10 @@ def execute(
     if not todo:
         return []
     output_dir(root).mkdir(parents=True, exist_ok=True)
+    # each notebook may use every core for its runs: when one runs alone (the last
+    # and longest), it has them all; when two run, the OS shares the cores
     at_once = max(1, min(workers, len(todo)))
-    env = {WORKERS_ENV: str(max(1, workers // at_once))}
+    env = {WORKERS_ENV: str(workers)}
     if not cache:
         env[NO_CACHE_ENV] = "1"
     print(
@@ -484,7 +486,7 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     cache : bool
         Use the results cache (False sets ``RL687_NO_CACHE=1`` for the notebooks).
     workers : int, optional
-        Processes in all, notebooks and engine workers; default all cores.
+        Notebooks executed at once, and engine workers per notebook; default all cores.
 
     Returns
     -------

@@ -283,6 +283,9 @@ class BatchedGridWorld:
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self._u = UniformBuffer(rngs, block, draws_per_step=1)
         self._all = np.ones(self.n_lanes, dtype=bool)
+        self.reward = np.zeros(self.n_lanes)
+        self.terminated = np.zeros(self.n_lanes, dtype=bool)
+        self.truncated = np.zeros(self.n_lanes, dtype=bool)
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Put each of ``lanes`` on the start cell (no random draw, as the env)."""
@@ -292,20 +295,56 @@ class BatchedGridWorld:
         return self.s
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
-        """Sample s' ~ P(· | s, a) in every lane; only lanes in ``mask`` use up a uniform."""
-        u = self._u.take(self._all if mask is None else mask)[:, 0]
-        cdf = self.P_cumsum[self.s, actions]
-        self.s = np.argmax(cdf > u[:, None], axis=1)
-        self.elapsed += 1
-        truncated = self.elapsed >= self.max_episode_steps
-        return self.s, self.R[self.s], self.terminal[self.s], truncated
+        """Sample s' ~ P(· | s, a) in each lane of ``mask`` (all by default), one uniform each."""
+        u = self._u
+        refill = _gridworld_step(
+            self.s, actions, self._all if mask is None else mask, self.P_cumsum, self.R,
+            self.terminal, u.buf, u.pos, self.elapsed, self.max_episode_steps,
+            self.reward, self.terminated, self.truncated,
+        )  # fmt: skip
+        if refill:
+            u.refill()
+        return self.s, self.reward, self.terminated, self.truncated
 
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
         self.rngs = [self.rngs[i] for i in keep]
         self.n_lanes = len(keep)
         self.s, self.elapsed, self._all = self.s[keep], self.elapsed[keep], self._all[keep]
+        self.reward, self.terminated = self.reward[keep], self.terminated[keep]
+        self.truncated = self.truncated[keep]
         self._u.compact(keep)
+
+
+@njit(**JIT)
+def _gridworld_step(
+    s, actions, mask, P_cumsum, R, terminal, ubuf, upos, elapsed, max_steps,
+    reward, terminated, truncated,
+):  # fmt: skip
+    """`GridWorld687Env.step` in each lane of ``mask``: s' = the first cell with u < cdf(s').
+
+    As the env (``argmax`` of ``cdf > u``), cell 0 if there is none. Returns True
+    when some lane's block of uniforms is used up.
+    """
+    refill = False
+    for i in range(s.shape[0]):
+        if not mask[i]:
+            continue
+        k = upos[i]
+        u = ubuf[i, k, 0]
+        upos[i] = k + 1
+        refill |= k + 1 == ubuf.shape[1]
+        cdf = P_cumsum[s[i], actions[i]]
+        nxt = 0
+        for x in range(cdf.shape[0]):
+            if cdf[x] > u:
+                nxt = x
+                break
+        s[i] = nxt
+        reward[i], terminated[i] = R[nxt], terminal[nxt]
+        elapsed[i] += 1
+        truncated[i] = elapsed[i] >= max_steps
+    return refill
 
 
 class UniformBuffer:
