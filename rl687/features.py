@@ -124,6 +124,11 @@ class FourierBasis:
         """
         return self.phasor(s, out) if self.method == "phasor" else self.direct(s, out)
 
+    def kernel_args(self) -> tuple:
+        """The basis in the layout of `features_into`."""
+        kind = PHASOR if self.method == "phasor" else DIRECT
+        return (kind, self.low, self.width, self._pi_C, self._pi_m, np.zeros((1, 1)))
+
     def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
         """φ of a batch of states (L, d) into ``out`` (L, n_features, C-contiguous)."""
         kernel = _fourier_phasor if self.method == "phasor" else _fourier_direct
@@ -233,6 +238,27 @@ def _fourier_phasor(states, low, width, pi_m, out):
     return out
 
 
+#: Kinds of feature map, the first field of `kernel_args`.
+DIRECT, PHASOR, TABULAR = 0, 1, 2
+
+
+@njit(**JIT)
+def features_into(feat, states, cells, out):
+    """φ of every lane into ``out``, from a feature map's `kernel_args` tuple ``feat``.
+
+    A Fourier basis reads the states (L, d); a table, the integer cells (L,).
+    """
+    kind, low, width, pi_C, pi_m, table = feat
+    if kind == DIRECT:
+        _fourier_direct(states, low, width, pi_C, out)
+    elif kind == PHASOR:
+        _fourier_phasor(states, low, width, pi_m, out)
+    else:
+        for i in range(cells.shape[0]):
+            out[i, :] = table[cells[i]]
+    return out
+
+
 class TabularFeatures:
     """Features of a ``Discrete`` environment, precomputed per state: φ(s) = table[s].
 
@@ -253,6 +279,11 @@ class TabularFeatures:
             return phi
         out[...] = phi
         return out
+
+    def kernel_args(self) -> tuple:
+        """The table in the layout of `features_into`."""
+        none = np.zeros(1)
+        return (TABULAR, none, none, np.zeros((1, 1)), none, self.table)
 
     def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
         """φ of a batch of integer states (L,) into ``out`` (L, n_features)."""

@@ -20,7 +20,9 @@ from rl687.agents.policies import (
     sample_action,
     softmax_into,
 )
-from rl687.engine.lanes import BAD, FINISHED, REFILL, LaneBatch
+from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, LaneBatch
+from rl687.envs.batched import step_native
+from rl687.features import features_into
 from rl687.jit import JIT
 
 
@@ -93,6 +95,34 @@ def _actor_critic_iteration(
     return status
 
 
+@njit(**JIT)
+def _actor_critic_run(
+    iterations, p, env, feat, alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0,
+    active, phis, ubuf, upos, ended, bad, steps,
+):  # fmt: skip
+    """Steps of a natively batched environment until one needs Python.
+
+    Each is the environment's step (`rl687.envs.batched.step_native`), the
+    features of S' into ``phis[1 − p]`` (those of S are in ``phis[p]``) and
+    `_actor_critic_iteration`; then S ← S' (p ← 1 − p). Returns the status bits
+    of the last step run and p.
+    """
+    cells, obs, R, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
+    for _ in range(iterations):
+        env_refill = step_native(env, A, active)
+        features_into(feat, obs, cells, phis[1 - p])
+        status = _actor_critic_iteration(
+            alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
+            phis[p], phis[1 - p], R, terminated, truncated, ubuf, upos, ended, bad, steps,
+        )  # fmt: skip
+        p = 1 - p
+        if env_refill:
+            status |= ENV_REFILL
+        if status:
+            return status, p
+    return 0, p
+
+
 def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     """Run every (ActorCriticConfig, run) lane of ``lanes`` to its last episode."""
     b = LaneBatch(lanes, draws_per_decision=1)
@@ -105,16 +135,18 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         "theta": np.zeros((L, nA, F)),
         "I": np.ones(L),
         "t": np.zeros(L, dtype=np.int64),
-        "phi": b.features(b.env.reset_lanes(b.idx)),
-        "phi_next": np.zeros((L, F)),
         "pi": np.zeros((L, nA)),  # π(·|S_t, θ) of the action taken
         "A": np.zeros(L, dtype=np.int64),
     }
+    # φ(S) and φ(S'), swapped at each step: φ(S) is phis[p]
+    ring = {"phis": np.zeros((2, L, F))}
+    p = 0
+    b.features(b.env.reset_lanes(b.idx), out=ring["phis"][p])
 
     def start_episodes(lanes: np.ndarray) -> None:
         """A_0 ~ π(·|S_0, θ) in each of ``lanes``, whose φ(S_0) is in place."""
         _act_lanes(
-            lanes, lane["theta"], lane["phi"], lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
+            lanes, lane["theta"], ring["phis"][p], lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
             lane["A"],
         )  # fmt: skip
         b.u.refill()
@@ -130,26 +162,35 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
         return before, (b.u.buf, b.u.pos, *flags, steps)
 
+    def advance(p: int) -> tuple[int, int]:
+        """Run steps until one needs Python; return its status and the new p."""
+        phis = ring["phis"]
+        if native:
+            return _actor_critic_run(FOREVER, p, env_args, feat, *before, phis, *after)
+        obs, R, terminated, truncated = env.step(lane["A"], b.active)
+        b.features.batch(obs, phis[1 - p])
+        status = _actor_critic_iteration(
+            *before, phis[p], phis[1 - p], R, terminated, truncated, *after
+        )
+        return status, 1 - p
+
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     ended, bad = after[2], after[3]
-    features, env = b.features.batch, b.env
+    env, native = b.env, hasattr(b.env, "kernel_args")
+    env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
     while running:
-        obs, R, terminated, truncated = env.step(lane["A"], b.active)
-        features(obs, lane["phi_next"])
-        status = _actor_critic_iteration(
-            *before, lane["phi"], lane["phi_next"], R, terminated, truncated, *after
-        )
+        status, p = advance(p)
         if status & REFILL:
             b.u.refill()
+        if status & ENV_REFILL:
+            env.refill()
         if status & BAD:
             i = np.flatnonzero(bad)
             bad[i] = False
             b.diverge(i)
             b.keep_weights(i, w=lane["w"], theta=lane["theta"])
-        # S ← S': swap the two feature buffers
-        lane["phi"], lane["phi_next"] = lane["phi_next"], lane["phi"]
         if status & FINISHED:
             pos = np.flatnonzero(ended)
             ended[pos] = False
@@ -157,14 +198,15 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
             b.keep_weights(pos[~b.active[pos]], w=lane["w"], theta=lane["theta"])
             if len(going):
                 obs = b.env.reset_lanes(going)
-                lane["phi"][going] = b.features(obs[going])
+                ring["phis"][p][going] = b.features(obs[going])
                 lane["I"][going], lane["t"][going] = 1.0, 0
                 start_episodes(going)
-            compacted = b.compact(lane, {})
+            compacted = b.compact(lane, ring)
             if compacted is not None:
-                lane, _ = compacted
+                lane, ring = compacted
                 before, after = kernel_arguments()
                 ended, bad = after[2], after[3]
+                env_args = env.kernel_args() if native else None
         if status & (BAD | FINISHED):
             running = bool(np.count_nonzero(b.active))
     b.steps += int(steps[0])

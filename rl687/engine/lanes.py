@@ -21,8 +21,12 @@ from rl687.features import make_features, step_sizes
 BLOCK = 4096
 
 #: What a compiled iteration reports back, as bits of its return value: an
-#: episode finished, a lane diverged, a lane's block of uniforms ran out.
-FINISHED, BAD, REFILL = 1, 2, 4
+#: episode finished, a lane diverged, a lane's block of the agent's uniforms ran
+#: out, or of the environment's.
+FINISHED, BAD, REFILL, ENV_REFILL = 1, 2, 4, 8
+
+#: Iterations a compiled run may go on for: until something needs Python.
+FOREVER = 1 << 62
 
 
 def batch_key(config) -> tuple:

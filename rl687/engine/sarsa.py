@@ -29,7 +29,9 @@ from rl687.agents.policies import (
     epsilon_greedy_action,
     q_values,
 )
-from rl687.engine.lanes import BAD, FINISHED, REFILL, LaneBatch
+from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, LaneBatch
+from rl687.envs.batched import step_native
+from rl687.features import features_into
 from rl687.jit import JIT
 
 NEVER = np.iinfo(np.int64).max // 4
@@ -106,6 +108,34 @@ def _sarsa_iteration(
 
 
 @njit(**JIT)
+def _sarsa_run(
+    iterations, g, env, feat, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T,
+    action, eps, active, acting, ubuf, upos, G0, finished, bad, steps,
+):  # fmt: skip
+    """Iterations g, g + 1, … of a natively batched environment, until one needs Python.
+
+    Each is the environment's step (`rl687.envs.batched.step_native`), the
+    features of every lane into ring slot g + 1 and `_sarsa_iteration`. Returns
+    the status bits of the last iteration run and its g.
+    """
+    cells, obs, reward, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
+    n1 = S.shape[0]
+    for _ in range(iterations):
+        env_refill = step_native(env, action, acting)
+        features_into(feat, obs, cells, S[(g + 1) % n1])
+        status = _sarsa_iteration(
+            g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps, active,
+            acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
+        )  # fmt: skip
+        if env_refill:
+            status |= ENV_REFILL
+        if status:
+            return status, g
+        g += 1
+    return 0, g - 1
+
+
+@njit(**JIT)
 def _sarsa_start(
     lanes, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
     acting, ubuf, upos,
@@ -178,17 +208,26 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
         return before, (b.u.buf, b.u.pos, b.G0, *flags, steps)
 
+    def advance(g: int) -> tuple[int, int]:
+        """Run iterations from g until one needs Python; return its status and g."""
+        if native:
+            return _sarsa_run(FOREVER, g, env_args, feat, *before, *after)
+        obs, reward, terminated, truncated = env.step(lane["action"], lane["acting"])
+        b.features.batch(obs, ring["S"][(g + 1) % n1])
+        return _sarsa_iteration(g, *before, reward, terminated, truncated, *after), g
+
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     finished, bad = after[3], after[4]
-    features, env = b.features.batch, b.env
+    env, native = b.env, hasattr(b.env, "kernel_args")
+    env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
     while running:
-        obs, reward, terminated, truncated = env.step(lane["action"], lane["acting"])
-        features(obs, ring["S"][(g + 1) % n1])
-        status = _sarsa_iteration(g, *before, reward, terminated, truncated, *after)
+        status, g = advance(g)
         if status & REFILL:
             b.u.refill()
+        if status & ENV_REFILL:
+            env.refill()
         if status & BAD:
             i = np.flatnonzero(bad)
             bad[i] = False
@@ -207,6 +246,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
                 lane, ring = compacted
                 before, after = kernel_arguments()
                 finished, bad = after[3], after[4]
+                env_args = env.kernel_args() if native else None
         if status & (BAD | FINISHED):
             running = bool(np.count_nonzero(b.active))
         g += 1

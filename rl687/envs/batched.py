@@ -49,7 +49,7 @@ class BatchedCartPole:
         self.n_lanes = len(rngs)
         self.n_actions = 2
         self.max_episode_steps = max_episode_steps
-        self.state = np.zeros((4, self.n_lanes))  # rows x, ẋ, θ, θ̇
+        self.state = np.zeros((self.n_lanes, 4))  # columns x, ẋ, θ, θ̇
         self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self.obs = np.zeros((self.n_lanes, 4), dtype=np.float32)
         self.reward = np.ones(self.n_lanes)
@@ -61,7 +61,7 @@ class BatchedCartPole:
         """Draw s_0 ~ U(−0.05, 0.05)^4 from each lane's generator."""
         lanes = np.asarray(lanes, dtype=np.int64)
         s0 = self._starts.take(lanes)
-        self.state[:, lanes] = s0.T
+        self.state[lanes] = s0
         self.elapsed[lanes] = 0
         self.obs[lanes] = s0
         return self.obs
@@ -74,11 +74,20 @@ class BatchedCartPole:
         )  # fmt: skip
         return self.obs, self.reward, self.terminated, self.truncated
 
+    def kernel_args(self) -> tuple:
+        """The batch's arrays in the layout of `step_native`."""
+        L = self.n_lanes
+        return (
+            CARTPOLE, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
+            self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
+            self.truncated,
+        )  # fmt: skip
+
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
         self.rngs = [self.rngs[i] for i in keep]
         self.n_lanes = len(keep)
-        self.state, self.elapsed = np.ascontiguousarray(self.state[:, keep]), self.elapsed[keep]
+        self.state, self.elapsed = self.state[keep], self.elapsed[keep]
         self._starts.compact(keep)
         self.obs, self.reward = self.obs[keep], self.reward[keep]
         self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
@@ -121,6 +130,15 @@ class BatchedAcrobot:
         self.obs[lanes] = start[:, 4:]
         return self.obs
 
+    def kernel_args(self) -> tuple:
+        """The batch's arrays in the layout of `step_native`."""
+        L = self.n_lanes
+        return (
+            ACROBOT, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
+            self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
+            self.truncated,
+        )  # fmt: skip
+
     @staticmethod
     def _draw_starts(rng: np.random.Generator, k: int) -> np.ndarray:
         """K start states and their first observations, (k, 4 + 6): all float32 as gymnasium's.
@@ -161,8 +179,8 @@ _CP_THETA_LIMIT, _CP_X_LIMIT = _CP.theta_threshold_radians, _CP.x_threshold
 @njit(**JIT)
 def _cartpole_step(state, actions, elapsed, max_steps, obs, terminated, truncated):
     """Gymnasium's ``CartPoleEnv.step`` (Euler) lane by lane, operation for operation."""
-    for i in range(state.shape[1]):
-        x, x_dot, theta, theta_dot = state[0, i], state[1, i], state[2, i], state[3, i]
+    for i in range(state.shape[0]):
+        x, x_dot, theta, theta_dot = state[i, 0], state[i, 1], state[i, 2], state[i, 3]
         force = _CP_FORCE_MAG if actions[i] == 1 else -_CP_FORCE_MAG
         costheta = math.cos(theta)
         sintheta = math.sin(theta)
@@ -175,7 +193,7 @@ def _cartpole_step(state, actions, elapsed, max_steps, obs, terminated, truncate
         x_dot = x_dot + _CP_TAU * xacc
         theta = theta + _CP_TAU * theta_dot
         theta_dot = theta_dot + _CP_TAU * thetaacc
-        state[0, i], state[1, i], state[2, i], state[3, i] = x, x_dot, theta, theta_dot
+        state[i, 0], state[i, 1], state[i, 2], state[i, 3] = x, x_dot, theta, theta_dot
         obs[i, 0], obs[i, 1], obs[i, 2], obs[i, 3] = x, x_dot, theta, theta_dot
         terminated[i] = abs(x) > _CP_X_LIMIT or abs(theta) > _CP_THETA_LIMIT
         elapsed[i] += 1
@@ -306,6 +324,20 @@ class BatchedGridWorld:
             u.refill()
         return self.s, self.reward, self.terminated, self.truncated
 
+    def kernel_args(self) -> tuple:
+        """The batch's arrays in the layout of `step_native`."""
+        u = self._u
+        return (
+            GRIDWORLD, np.zeros((self.n_lanes, 1)), self.s, self.elapsed,
+            self.max_episode_steps, self.P_cumsum, self.R, self.terminal, u.buf, u.pos, _TWO,
+            np.zeros((self.n_lanes, 1), dtype=np.float32), self.reward, self.terminated,
+            self.truncated,
+        )  # fmt: skip
+
+    def refill(self) -> None:
+        """Draw new blocks of uniforms for the lanes that have used theirs up."""
+        self._u.refill()
+
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
         self.rngs = [self.rngs[i] for i in keep]
@@ -314,6 +346,22 @@ class BatchedGridWorld:
         self.reward, self.terminated = self.reward[keep], self.terminated[keep]
         self.truncated = self.truncated[keep]
         self._u.compact(keep)
+
+
+#: Kinds of natively batched environment, the first field of `kernel_args`.
+CARTPOLE, ACROBOT, GRIDWORLD = 0, 1, 2
+
+#: 2.0 as data: Acrobot squares with pow(x, two), which a constant 2.0 would let
+#: the compiler turn into x·x (not always the same number as pow's).
+_TWO = np.array([2.0])
+
+
+def _no_model(L: int) -> tuple:
+    """The GridWorld fields of `kernel_args` for an environment without them."""
+    return (
+        np.zeros((1, 1, 1)), np.zeros(1), np.zeros(1, dtype=bool), np.zeros((L, 1, 1)),
+        np.zeros(L, dtype=np.int64), _TWO,
+    )  # fmt: skip
 
 
 @njit(**JIT)
@@ -345,6 +393,29 @@ def _gridworld_step(
         elapsed[i] += 1
         truncated[i] = elapsed[i] >= max_steps
     return refill
+
+
+@njit(**JIT)
+def step_native(env, actions, mask):
+    """Step a natively batched environment from its `kernel_args` tuple ``env``.
+
+    Every lane of CartPole and Acrobot steps; of the GridWorld, those in ``mask``.
+    Returns True when the GridWorld's uniforms of some lane are used up.
+    """
+    kind, fstate, istate, elapsed, max_steps, P, R, term, ubuf, upos, two = env[:11]
+    obs, reward, terminated, truncated = env[11:]
+    if kind == CARTPOLE:
+        _cartpole_step(fstate, actions, elapsed, max_steps, obs, terminated, truncated)
+        return False
+    if kind == ACROBOT:
+        _acrobot_step(
+            fstate, actions, elapsed, max_steps, two[0], obs, reward, terminated, truncated
+        )
+        return False
+    return _gridworld_step(
+        istate, actions, mask, P, R, term, ubuf, upos, elapsed, max_steps,
+        reward, terminated, truncated,
+    )  # fmt: skip
 
 
 class UniformBuffer:
