@@ -8,7 +8,9 @@ engine
     the batched engine on all lanes;
 floor
     what no implementation can avoid: stepping the batched environment and
-    computing every lane's features, with a fixed random policy and no learning.
+    computing every lane's features, in a compiled loop like the engine's, with
+    a fixed random policy and no learning; each lane replays the episode lengths
+    of its engine run, so the floor takes the same steps and the same resets.
 
 Before the timings, each loop runs one short episode, so that compiling (or
 loading the compiled functions from numba's cache) is not counted.
@@ -26,11 +28,15 @@ from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
+from numba import njit
 
 import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
 from rl687.engine import run_lanes
 from rl687.engine.lanes import LaneBatch
+from rl687.envs.batched import step_native
+from rl687.features import features_into
+from rl687.jit import JIT
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
 
@@ -107,8 +113,8 @@ def warm_up(w: Workload) -> None:
     The compiled functions are built (or loaded from numba's cache) on first use.
     """
     short = [(c.replace(episodes=1), run) for c, run in w.lanes[:2]]
-    run_lanes(short)
-    time_floor(Workload(w.name, short, 1, 1), steps=20)
+    _, _, lengths = time_engine(Workload(w.name, short, 1, 1))
+    time_floor(Workload(w.name, short, 1, 1), lengths)
     REFERENCE[short[0][0].algo](short[0][0], 0)
 
 
@@ -121,34 +127,74 @@ def time_reference(w: Workload) -> float:
     return (time.perf_counter() - start) / steps * 1e6
 
 
-def time_engine(w: Workload) -> tuple[float, int]:
-    """µs per environment step of the batched engine on all lanes of ``w``, and the steps."""
+def time_engine(w: Workload) -> tuple[float, int, list[np.ndarray]]:
+    """µs per environment step of the batched engine on all lanes of ``w``.
+
+    Also returns the steps it took and each lane's episode lengths.
+    """
     start = time.perf_counter()
     batch = run_lanes(w.lanes)
-    return (time.perf_counter() - start) / batch.steps * 1e6, batch.steps
+    elapsed = time.perf_counter() - start
+    return elapsed / batch.steps * 1e6, batch.steps, [r.lengths for r in batch.results]
 
 
-def time_floor(w: Workload, steps: int) -> float:
+@njit(**JIT)
+def _floor_run(env, feat, actions, k, left, acting, phi, steps):
+    """Step the lanes in ``acting`` and compute every lane's features, no learning.
+
+    Actions are ``actions[k mod K]``; runs until a lane's episode has had its
+    recorded length (``left`` steps to go) or the environment needs Python.
+    Returns the next k.
+    """
+    cells, obs = env[2], env[11]
+    K = actions.shape[0]
+    while True:
+        boundary = step_native(env, actions[k % K], acting)
+        features_into(feat, obs, cells, phi)
+        k += 1
+        for i in range(acting.shape[0]):
+            if acting[i]:
+                steps[0] += 1
+                left[i] -= 1
+                boundary |= left[i] == 0
+        if boundary:
+            return k
+
+
+def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     """µs per environment step of the batched env and the features alone, random actions.
 
-    As many iterations are timed as the engine needed per lane on average, with
-    all lanes stepping; ended episodes are reset, as in the engine.
+    Each lane replays the episode lengths the engine's run of it had (the same
+    steps and the same resets, in a compiled loop like the engine's), under a
+    fixed random policy and with no learning.
     """
     b = LaneBatch(w.lanes, draws_per_decision=1)
-    iterations = max(1, steps // b.L)
-    actions = np.random.default_rng(0).integers(b.n_actions, size=(iterations, b.L))
+    env, feat = b.env, b.features.kernel_args()
+    lengths = [ep[ep > 0] for ep in episode_lengths]
+    actions = np.random.default_rng(0).integers(b.n_actions, size=(4096, b.L))
     phi = np.zeros((b.L, b.F))
-    b.features(b.env.reset_lanes(b.idx), out=phi)
+    b.features(env.reset_lanes(b.idx), out=phi)
+    episode = np.zeros(b.L, dtype=np.int64)
+    left = np.array([ep[0] if len(ep) else 0 for ep in lengths], dtype=np.int64)
+    acting = left > 0
+    steps, k = np.zeros(1, dtype=np.int64), 0
     start = time.perf_counter()
-    for i in range(iterations):
-        obs, _, terminated, truncated = b.env.step(actions[i], b.active)
-        b.features(obs, out=phi)
-        ended = terminated | truncated
-        if ended.any():
-            pos = np.flatnonzero(ended)
-            obs = b.env.reset_lanes(pos)
-            phi[pos] = b.features(obs[pos])
-    return (time.perf_counter() - start) / (iterations * b.L) * 1e6
+    while np.count_nonzero(acting):
+        k = _floor_run(env.kernel_args(), feat, actions, k, left, acting, phi, steps)
+        if hasattr(env, "refill"):
+            env.refill()
+        going = []
+        for i in np.flatnonzero(acting & (left == 0)):
+            episode[i] += 1
+            if episode[i] < len(lengths[i]):
+                left[i] = lengths[i][episode[i]]
+                going.append(i)
+            else:
+                acting[i] = False
+        if going:
+            going = np.array(going)
+            phi[going] = b.features(env.reset_lanes(going)[going])
+    return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
 
 
 def measure(quick: bool = False) -> list[dict]:
@@ -156,8 +202,8 @@ def measure(quick: bool = False) -> list[dict]:
     rows = []
     for w in workloads(quick):
         warm_up(w)
-        engine, steps = time_engine(w)
-        floor = time_floor(w, steps)
+        engine, steps, lengths = time_engine(w)
+        floor = time_floor(w, lengths)
         reference = time_reference(w)
         rows.append(
             {
@@ -190,7 +236,7 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
             episodes=episodes,
         )
         w = Workload(f"order {order}", [(c, run) for run in range(lanes)], 1, episodes)
-        engine, steps = time_engine(w)
+        engine, steps, lengths = time_engine(w)
         rows.append(
             {
                 "order": order,
@@ -198,7 +244,7 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
                 "lanes": lanes,
                 "reference_us": time_reference(w),
                 "engine_us": engine,
-                "floor_us": time_floor(w, steps),
+                "floor_us": time_floor(w, lengths),
             }
         )
     return rows
@@ -211,13 +257,13 @@ def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[d
     rows = []
     for count in counts:
         w = Workload(f"{count} lanes", [(c, run) for run in range(count)], 1, episodes)
-        engine, steps = time_engine(w)
+        engine, steps, lengths = time_engine(w)
         rows.append(
             {
                 "lanes": count,
                 "reference_us": reference,
                 "engine_us": engine,
-                "floor_us": time_floor(w, steps),
+                "floor_us": time_floor(w, lengths),
             }
         )
     return rows

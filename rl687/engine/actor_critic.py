@@ -98,22 +98,23 @@ def _actor_critic_iteration(
 @njit(**JIT)
 def _actor_critic_run(
     iterations, p, env, feat, alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0,
-    active, phis, ubuf, upos, ended, bad, steps,
+    active, phi0, phi1, ubuf, upos, ended, bad, steps,
 ):  # fmt: skip
     """Steps of a natively batched environment until one needs Python.
 
     Each is the environment's step (`rl687.envs.batched.step_native`), the
-    features of S' into ``phis[1 − p]`` (those of S are in ``phis[p]``) and
-    `_actor_critic_iteration`; then S ← S' (p ← 1 − p). Returns the status bits
-    of the last step run and p.
+    features of S' into one of ``phi0, phi1`` (those of S are in ``phi0`` if p is
+    0, else in ``phi1``) and `_actor_critic_iteration`; then S ← S' (p ← 1 − p).
+    Returns the status bits of the last step run and p.
     """
     cells, obs, R, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
     for _ in range(iterations):
+        phi, phi_next = (phi0, phi1) if p == 0 else (phi1, phi0)
         env_refill = step_native(env, A, active)
-        features_into(feat, obs, cells, phis[1 - p])
+        features_into(feat, obs, cells, phi_next)
         status = _actor_critic_iteration(
             alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
-            phis[p], phis[1 - p], R, terminated, truncated, ubuf, upos, ended, bad, steps,
+            phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
         )  # fmt: skip
         p = 1 - p
         if env_refill:
@@ -138,15 +139,19 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         "pi": np.zeros((L, nA)),  # π(·|S_t, θ) of the action taken
         "A": np.zeros(L, dtype=np.int64),
     }
-    # φ(S) and φ(S'), swapped at each step: φ(S) is phis[p]
-    ring = {"phis": np.zeros((2, L, F))}
+    # φ(S) and φ(S'), swapped at each step: φ(S) is phi0 when p is 0, else phi1
+    # (two arrays, not two halves of one: their rows would lie a power of two apart)
+    lane["phi0"], lane["phi1"] = np.zeros((L, F)), np.zeros((L, F))
     p = 0
-    b.features(b.env.reset_lanes(b.idx), out=ring["phis"][p])
+    b.features(b.env.reset_lanes(b.idx), out=lane["phi0"])
+
+    def phi(p: int) -> np.ndarray:
+        return lane["phi0"] if p == 0 else lane["phi1"]
 
     def start_episodes(lanes: np.ndarray) -> None:
         """A_0 ~ π(·|S_0, θ) in each of ``lanes``, whose φ(S_0) is in place."""
         _act_lanes(
-            lanes, lane["theta"], ring["phis"][p], lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
+            lanes, lane["theta"], phi(p), lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
             lane["A"],
         )  # fmt: skip
         b.u.refill()
@@ -164,13 +169,14 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
 
     def advance(p: int) -> tuple[int, int]:
         """Run steps until one needs Python; return its status and the new p."""
-        phis = ring["phis"]
         if native:
-            return _actor_critic_run(FOREVER, p, env_args, feat, *before, phis, *after)
+            return _actor_critic_run(
+                FOREVER, p, env_args, feat, *before, lane["phi0"], lane["phi1"], *after
+            )
         obs, R, terminated, truncated = env.step(lane["A"], b.active)
-        b.features.batch(obs, phis[1 - p])
+        b.features.batch(obs, phi(1 - p))
         status = _actor_critic_iteration(
-            *before, phis[p], phis[1 - p], R, terminated, truncated, *after
+            *before, phi(p), phi(1 - p), R, terminated, truncated, *after
         )
         return status, 1 - p
 
@@ -198,12 +204,12 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
             b.keep_weights(pos[~b.active[pos]], w=lane["w"], theta=lane["theta"])
             if len(going):
                 obs = b.env.reset_lanes(going)
-                ring["phis"][p][going] = b.features(obs[going])
+                phi(p)[going] = b.features(obs[going])
                 lane["I"][going], lane["t"][going] = 1.0, 0
                 start_episodes(going)
-            compacted = b.compact(lane, ring)
+            compacted = b.compact(lane, {})
             if compacted is not None:
-                lane, ring = compacted
+                lane, _ = compacted
                 before, after = kernel_arguments()
                 ended, bad = after[2], after[3]
                 env_args = env.kernel_args() if native else None
