@@ -99,7 +99,9 @@ class LaneBatch:
             setattr(self, name, getattr(self, name)[keep])
         self.L = len(keep)
         self.idx = np.arange(self.L)
-        return {k: v[keep] for k, v in arrays.items()}, {k: v[:, keep] for k, v in rings.items()}
+        return {k: v[keep] for k, v in arrays.items()}, {
+            k: np.ascontiguousarray(v[:, keep]) for k, v in rings.items()
+        }
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane step sizes from config field ``name``: (L, F), or (L, 1) when none is scaled.

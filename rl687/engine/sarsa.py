@@ -83,8 +83,10 @@ def _sarsa_iteration(
             s_tau = (g + 1 - ni) % n1
             m = max(min(T[i] - t[i] + ni - 1, ni), 0)
             G = 0.0
-            for k in range(m):
-                G += gamma_powers[i, k] * R[i, (s_tau + 1 + k) % n1]
+            slot = s_tau
+            for k in range(m):  # slot = (s_tau + 1 + k) mod (N + 1), without a division
+                slot = slot + 1 if slot + 1 < n1 else 0
+                G += gamma_powers[i, k] * R[i, slot]
             if t[i] + 1 < T[i] or not terminal_T[i]:
                 b = (s_tau + m) % n1
                 # after T, w has changed since A_T was chosen: q̂ is computed afresh
