@@ -34,7 +34,7 @@ import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
 from rl687.engine import run_lanes
 from rl687.engine.lanes import LaneBatch
-from rl687.envs.batched import step_native
+from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
 from rl687.jit import JIT
 
@@ -139,25 +139,37 @@ def time_engine(w: Workload) -> tuple[float, int, list[np.ndarray]]:
 
 
 @njit(**JIT)
-def _floor_run(env, feat, actions, k, left, acting, phi, steps):
+def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps):
     """Step the lanes in ``acting`` and compute every lane's features, no learning.
 
-    Actions are ``actions[k mod K]``; runs until a lane's episode has had its
-    recorded length (``left`` steps to go) or the environment needs Python.
-    Returns the next k.
+    Actions are ``actions[k mod K]``. A lane whose episode has had its recorded
+    length (``lengths[i, episode[i]]``, ``left`` steps to go) is reset and its
+    features computed, as the engine does, until it has replayed all its
+    episodes. Runs until every lane has, or the environment needs Python;
+    returns the next k.
     """
     cells, obs = env[2], env[11]
     K = actions.shape[0]
     while True:
-        boundary = step_native(env, actions[k % K], acting)
+        refill = step_native(env, actions[k % K], acting)
         features_into(feat, obs, cells, phi)
         k += 1
+        running = False
         for i in range(acting.shape[0]):
-            if acting[i]:
-                steps[0] += 1
-                left[i] -= 1
-                boundary |= left[i] == 0
-        if boundary:
+            if not acting[i]:
+                continue
+            steps[0] += 1
+            left[i] -= 1
+            if left[i] == 0:
+                episode[i] += 1
+                if episode[i] < lengths.shape[1] and lengths[i, episode[i]] > 0:
+                    left[i] = lengths[i, episode[i]]
+                    refill |= reset_native(env, i)
+                    features_into(feat, obs[i : i + 1], cells[i : i + 1], phi[i : i + 1])
+                else:
+                    acting[i] = False
+            running |= acting[i]
+        if refill or not running:
             return k
 
 
@@ -170,30 +182,23 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     """
     b = LaneBatch(w.lanes, draws_per_decision=1)
     env, feat = b.env, b.features.kernel_args()
-    lengths = [ep[ep > 0] for ep in episode_lengths]
+    episodes = [ep[ep > 0] for ep in episode_lengths]
+    lengths = np.zeros((b.L, max(len(ep) for ep in episodes) + 1), dtype=np.int64)
+    for i, ep in enumerate(episodes):
+        lengths[i, : len(ep)] = ep
     actions = np.random.default_rng(0).integers(b.n_actions, size=(4096, b.L))
     phi = np.zeros((b.L, b.F))
     b.features(env.reset_lanes(b.idx), out=phi)
     episode = np.zeros(b.L, dtype=np.int64)
-    left = np.array([ep[0] if len(ep) else 0 for ep in lengths], dtype=np.int64)
+    left = lengths[:, 0].copy()
     acting = left > 0
     steps, k = np.zeros(1, dtype=np.int64), 0
     start = time.perf_counter()
     while np.count_nonzero(acting):
-        k = _floor_run(env.kernel_args(), feat, actions, k, left, acting, phi, steps)
-        if hasattr(env, "refill"):
-            env.refill()
-        going = []
-        for i in np.flatnonzero(acting & (left == 0)):
-            episode[i] += 1
-            if episode[i] < len(lengths[i]):
-                left[i] = lengths[i][episode[i]]
-                going.append(i)
-            else:
-                acting[i] = False
-        if going:
-            going = np.array(going)
-            phi[going] = b.features(env.reset_lanes(going)[going])
+        k = _floor_run(
+            env.kernel_args(), feat, actions, k, lengths, episode, left, acting, phi, steps
+        )
+        env.refill()
     return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
 
 

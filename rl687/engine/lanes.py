@@ -22,8 +22,8 @@ BLOCK = 4096
 
 #: What a compiled iteration reports back, as bits of its return value: an
 #: episode finished, a lane diverged, a lane's block of the agent's uniforms ran
-#: out, or of the environment's.
-FINISHED, BAD, REFILL, ENV_REFILL = 1, 2, 4, 8
+#: out, or of the environment's, an episode is left for Python to start.
+FINISHED, BAD, REFILL, ENV_REFILL, START = 1, 2, 4, 8, 16
 
 #: Iterations a compiled run may go on for: until something needs Python.
 FOREVER = 1 << 62

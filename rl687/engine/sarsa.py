@@ -29,8 +29,8 @@ from rl687.agents.policies import (
     epsilon_greedy_action,
     q_values,
 )
-from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, LaneBatch
-from rl687.envs.batched import step_native
+from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, START, LaneBatch
+from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
 from rl687.jit import JIT
 
@@ -111,14 +111,15 @@ def _sarsa_iteration(
 
 @njit(**JIT)
 def _sarsa_run(
-    iterations, g, env, feat, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T,
-    action, eps, active, acting, ubuf, upos, G0, finished, bad, steps,
+    iterations, g, env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q,
+    t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps,
 ):  # fmt: skip
     """Iterations g, g + 1, … of a natively batched environment, until one needs Python.
 
     Each is the environment's step (`rl687.envs.batched.step_native`), the
-    features of every lane into ring slot g + 1 and `_sarsa_iteration`. Returns
-    the status bits of the last iteration run and its g.
+    features of every lane into ring slot g + 1, `_sarsa_iteration`, and for the
+    lanes whose episode finished, `_sarsa_next_episodes`. Returns the status bits
+    of the last iteration run and its g.
     """
     cells, obs, reward, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
     n1 = S.shape[0]
@@ -129,6 +130,11 @@ def _sarsa_run(
             g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps, active,
             acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
         )  # fmt: skip
+        if status & FINISHED:
+            status = (status & ~FINISHED) | _sarsa_next_episodes(
+                g, env, feat, record, schedule, w, S, A, Q, t, T, action, eps, active,
+                acting, ubuf, upos, G0, finished, done,
+            )  # fmt: skip
         if env_refill:
             status |= ENV_REFILL
         if status:
@@ -138,24 +144,84 @@ def _sarsa_run(
 
 
 @njit(**JIT)
+def _sarsa_start_lane(
+    i, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
+    acting, ubuf, upos, q,
+):  # fmt: skip
+    """Start the next episode of lane i, whose φ(S_0) is in ring slot s (``S``).
+
+    ε of the episode follows the lane's schedule (`rl687.agents.policies.epsilon_at`);
+    A_0 is ε-greedy in S_0; t = 0 and T = ∞. Returns REFILL if its uniforms ran out.
+    """
+    eps[i] = max(floor[i], epsilon[i] - decay[i] * (episode[i] // every[i]))
+    q_values(w[i], S[i], q)
+    k = upos[i]
+    a = epsilon_greedy_action(q, ubuf[i, k, 0], ubuf[i, k, 1], eps[i])
+    upos[i] = k + 1
+    A[i, s], Q[i, s], action[i] = a, q[a], a
+    t[i], T[i], acting[i] = 0, NEVER, True
+    return REFILL if k + 1 == ubuf.shape[1] else 0
+
+
+@njit(**JIT)
 def _sarsa_start(
     lanes, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
     acting, ubuf, upos,
 ):  # fmt: skip
-    """Start the next episode of each of ``lanes``, whose φ(S_0) is in ring slot s.
-
-    ε of the episode follows the lane's schedule (`rl687.agents.policies.epsilon_at`);
-    A_0 is ε-greedy in S_0; t = 0 and T = ∞.
-    """
+    """`_sarsa_start_lane` for each of ``lanes``."""
     q = np.empty(w.shape[1])
+    status = 0
     for i in lanes:
-        eps[i] = max(floor[i], epsilon[i] - decay[i] * (episode[i] // every[i]))
-        q_values(w[i], S[i], q)
-        k = upos[i]
-        a = epsilon_greedy_action(q, ubuf[i, k, 0], ubuf[i, k, 1], eps[i])
-        upos[i] = k + 1
-        A[i, s], Q[i, s], action[i] = a, q[a], a
-        t[i], T[i], acting[i] = 0, NEVER, True
+        status |= _sarsa_start_lane(
+            i, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
+            acting, ubuf, upos, q,
+        )  # fmt: skip
+    return status
+
+
+@njit(**JIT)
+def _sarsa_next_episodes(
+    g, env, feat, record, schedule, w, S, A, Q, t, T, action, eps, active, acting,
+    ubuf, upos, G0, finished, done,
+):  # fmt: skip
+    """In compiled code, what Python does when episodes finish: record each, start the next.
+
+    A lane with no episodes left is marked ``done`` (and inactive) for Python to
+    collect its weights; so is a lane whose block of uniforms ran out in this very
+    iteration, for Python to start once it has drawn more. Returns the status bits
+    that still need Python.
+    """
+    episode, episodes, ids, returns, lengths = record
+    epsilon, decay, every, floor = schedule
+    cells, obs = env[2], env[11]
+    n1 = S.shape[0]
+    s = (g + 1) % n1
+    q = np.empty(w.shape[1])
+    status = 0
+    for i in range(finished.shape[0]):
+        if not finished[i]:
+            continue
+        finished[i] = False
+        returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], T[i]
+        episode[i] += 1
+        G0[i] = 0.0
+        acting[i] = False
+        if episode[i] >= episodes[i]:
+            active[i], done[i] = False, True
+            status |= FINISHED
+            continue
+        if upos[i] == ubuf.shape[1]:  # no uniform left for A_0: Python starts this one
+            done[i] = True
+            status |= START
+            continue
+        if reset_native(env, i):
+            status |= ENV_REFILL
+        features_into(feat, obs[i : i + 1], cells[i : i + 1], S[s, i : i + 1])
+        status |= _sarsa_start_lane(
+            i, s, episode, epsilon, decay, every, floor, eps, w, S[s], A, Q, action, t, T,
+            acting, ubuf, upos, q,
+        )  # fmt: skip
+    return status
 
 
 def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
@@ -213,7 +279,9 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     def advance(g: int) -> tuple[int, int]:
         """Run iterations from g until one needs Python; return its status and g."""
         if native:
-            return _sarsa_run(FOREVER, g, env_args, feat, *before, *after)
+            record = (b.episode, b.episodes, b.ids, b._returns, b._lengths)
+            schedule = tuple(lane[k] for k in SCHEDULE)
+            return _sarsa_run(FOREVER, g, env_args, feat, record, schedule, done, *before, *after)
         obs, reward, terminated, truncated = env.step(lane["action"], lane["acting"])
         b.features.batch(obs, ring["S"][(g + 1) % n1])
         return _sarsa_iteration(g, *before, reward, terminated, truncated, *after), g
@@ -221,6 +289,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     finished, bad = after[3], after[4]
+    done = np.zeros(L, dtype=bool)  # lanes whose last episode was recorded in compiled code
     env, native = b.env, hasattr(b.env, "kernel_args")
     env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
@@ -235,21 +304,29 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
             bad[i] = False
             b.diverge(i)
             b.keep_weights(i, w=lane["w"])
-        if status & FINISHED:
-            pos = np.flatnonzero(finished)
-            finished[pos] = False
-            going = b.record(pos, lane["T"][pos])
-            b.keep_weights(pos[~b.active[pos]], w=lane["w"])
-            lane["acting"][pos] = False
-            if len(going):
-                start_episodes(going)
+        if status & (FINISHED | START):
+            if native:  # episodes were recorded (and most started) in compiled code
+                pos = np.flatnonzero(done)
+                done[pos] = False
+                b.keep_weights(pos[~b.active[pos]], w=lane["w"])
+                if status & START:
+                    start_episodes(pos[b.active[pos]])
+            else:
+                pos = np.flatnonzero(finished)
+                finished[pos] = False
+                going = b.record(pos, lane["T"][pos])
+                b.keep_weights(pos[~b.active[pos]], w=lane["w"])
+                lane["acting"][pos] = False
+                if len(going):
+                    start_episodes(going)
             compacted = b.compact(lane, ring)
             if compacted is not None:
                 lane, ring = compacted
                 before, after = kernel_arguments()
                 finished, bad = after[3], after[4]
+                done = np.zeros(b.L, dtype=bool)
                 env_args = env.kernel_args() if native else None
-        if status & (BAD | FINISHED):
+        if status & (BAD | FINISHED | START):
             running = bool(np.count_nonzero(b.active))
         g += 1
     b.steps += int(steps[0])

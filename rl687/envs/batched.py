@@ -74,13 +74,17 @@ class BatchedCartPole:
         )  # fmt: skip
         return self.obs, self.reward, self.terminated, self.truncated
 
+    def refill(self) -> None:
+        """Draw new blocks of start states for the lanes that have used theirs up."""
+        self._starts.refill()
+
     def kernel_args(self) -> tuple:
         """The batch's arrays in the layout of `step_native`."""
         L = self.n_lanes
         return (
             CARTPOLE, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
             self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
-            self.truncated,
+            self.truncated, self._starts.buf, _NO_STARTS32, self._starts.pos,
         )  # fmt: skip
 
     def compact(self, keep: np.ndarray) -> None:
@@ -130,13 +134,17 @@ class BatchedAcrobot:
         self.obs[lanes] = start[:, 4:]
         return self.obs
 
+    def refill(self) -> None:
+        """Draw new blocks of start states for the lanes that have used theirs up."""
+        self._starts.refill()
+
     def kernel_args(self) -> tuple:
         """The batch's arrays in the layout of `step_native`."""
         L = self.n_lanes
         return (
             ACROBOT, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
             self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
-            self.truncated,
+            self.truncated, _NO_STARTS64, self._starts.buf, self._starts.pos,
         )  # fmt: skip
 
     @staticmethod
@@ -331,7 +339,7 @@ class BatchedGridWorld:
             GRIDWORLD, np.zeros((self.n_lanes, 1)), self.s, self.elapsed,
             self.max_episode_steps, self.P_cumsum, self.R, self.terminal, u.buf, u.pos, _TWO,
             np.zeros((self.n_lanes, 1), dtype=np.float32), self.reward, self.terminated,
-            self.truncated,
+            self.truncated, _NO_STARTS64, _NO_STARTS32, np.zeros(self.n_lanes, dtype=np.int64),
         )  # fmt: skip
 
     def refill(self) -> None:
@@ -354,6 +362,11 @@ CARTPOLE, ACROBOT, GRIDWORLD = 0, 1, 2
 #: 2.0 as data: Acrobot squares with pow(x, two), which a constant 2.0 would let
 #: the compiler turn into x·x (not always the same number as pow's).
 _TWO = np.array([2.0])
+
+
+#: The start-state fields of `kernel_args` for an environment without them.
+_NO_STARTS64 = np.zeros((1, 1, 1))
+_NO_STARTS32 = np.zeros((1, 1, 1), dtype=np.float32)
 
 
 def _no_model(L: int) -> tuple:
@@ -403,7 +416,7 @@ def step_native(env, actions, mask):
     Returns True when the GridWorld's uniforms of some lane are used up.
     """
     kind, fstate, istate, elapsed, max_steps, P, R, term, ubuf, upos, two = env[:11]
-    obs, reward, terminated, truncated = env[11:]
+    obs, reward, terminated, truncated = env[11:15]
     if kind == CARTPOLE:
         _cartpole_step(fstate, actions, elapsed, max_steps, obs, terminated, truncated)
         return False
@@ -416,6 +429,34 @@ def step_native(env, actions, mask):
         istate, actions, mask, P, R, term, ubuf, upos, elapsed, max_steps,
         reward, terminated, truncated,
     )  # fmt: skip
+
+
+@njit(**JIT)
+def reset_native(env, i):
+    """`reset_lanes` of lane i, from its next start state; True when its block is used up.
+
+    CartPole and Acrobot take the states drawn ahead by their `StartBuffer`
+    (Acrobot's with its first observation, computed in float32 as gymnasium's);
+    the GridWorld starts on cell 0.
+    """
+    kind, fstate, istate, elapsed = env[0], env[1], env[2], env[3]
+    obs, starts64, starts32, spos = env[11], env[15], env[16], env[17]
+    elapsed[i] = 0
+    if kind == GRIDWORLD:
+        istate[i] = 0
+        return False
+    k = spos[i]
+    if kind == CARTPOLE:
+        for j in range(4):
+            fstate[i, j] = starts64[i, k, j]
+            obs[i, j] = starts64[i, k, j]
+    else:
+        for j in range(4):
+            fstate[i, j] = starts32[i, k, j]
+        for j in range(6):
+            obs[i, j] = starts32[i, k, 4 + j]
+    spos[i] = k + 1
+    return k + 1 == starts64.shape[1] if kind == CARTPOLE else k + 1 == starts32.shape[1]
 
 
 class UniformBuffer:
@@ -476,10 +517,14 @@ class StartBuffer:
         """The next start of each of ``lanes`` (distinct), one row each."""
         out = self.buf[lanes, self.pos[lanes]]
         self.pos[lanes] += 1
-        for i in lanes[self.pos[lanes] == self.block]:
+        self.refill()
+        return out
+
+    def refill(self) -> None:
+        """Draw the next block for every lane whose block is used up."""
+        for i in np.flatnonzero(self.pos == self.block):
             self.buf[i] = self.draw(self.rngs[i], self.block)
             self.pos[i] = 0
-        return out
 
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
