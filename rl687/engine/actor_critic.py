@@ -20,8 +20,8 @@ from rl687.agents.policies import (
     sample_action,
     softmax_into,
 )
-from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, LaneBatch
-from rl687.envs.batched import step_native
+from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, START, LaneBatch
+from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
 from rl687.jit import JIT
 
@@ -96,15 +96,53 @@ def _actor_critic_iteration(
 
 
 @njit(**JIT)
+def _actor_critic_next_episodes(
+    env, feat, record, sigma, theta, phi, pi, A, I, t, G0, active, ubuf, upos, ended, done,
+):  # fmt: skip
+    """In compiled code, what Python does when episodes end: record each, start the next.
+
+    ``phi`` receives φ(S_0). A lane with no episodes left is marked ``done`` (and
+    inactive) for Python to collect its weights; so, for Python to start, is one
+    with no uniform left. Returns the status bits that still need Python.
+    """
+    episode, episodes, ids, returns, lengths = record
+    cells, obs = env[2], env[11]
+    h = np.empty(theta.shape[1])
+    status = 0
+    for i in range(ended.shape[0]):
+        if not ended[i]:
+            continue
+        ended[i] = False
+        returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], t[i]
+        episode[i] += 1
+        G0[i] = 0.0
+        if episode[i] >= episodes[i]:
+            active[i], done[i] = False, True
+            status |= FINISHED
+            continue
+        if upos[i] == ubuf.shape[1]:
+            done[i] = True
+            status |= START
+            continue
+        if reset_native(env, i):
+            status |= ENV_REFILL
+        features_into(feat, obs[i : i + 1], cells[i : i + 1], phi[i : i + 1])
+        I[i], t[i] = 1.0, 0
+        status |= _act(i, theta, phi, sigma, ubuf, upos, h, pi, A)
+    return status
+
+
+@njit(**JIT)
 def _actor_critic_run(
-    iterations, p, env, feat, alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0,
-    active, phi0, phi1, ubuf, upos, ended, bad, steps,
+    iterations, p, env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi,
+    A, I, t, G0, active, phi0, phi1, ubuf, upos, ended, bad, steps,
 ):  # fmt: skip
     """Steps of a natively batched environment until one needs Python.
 
     Each is the environment's step (`rl687.envs.batched.step_native`), the
     features of S' into one of ``phi0, phi1`` (those of S are in ``phi0`` if p is
-    0, else in ``phi1``) and `_actor_critic_iteration`; then S ← S' (p ← 1 − p).
+    0, else in ``phi1``) and `_actor_critic_iteration`; then S ← S' (p ← 1 − p),
+    and for the lanes whose episode ended, `_actor_critic_next_episodes`.
     Returns the status bits of the last step run and p.
     """
     cells, obs, R, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
@@ -117,6 +155,11 @@ def _actor_critic_run(
             phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
         )  # fmt: skip
         p = 1 - p
+        if status & FINISHED:
+            status = (status & ~FINISHED) | _actor_critic_next_episodes(
+                env, feat, record, sigma, theta, phi_next, pi, A, I, t, G0, active, ubuf,
+                upos, ended, done,
+            )  # fmt: skip
         if env_refill:
             status |= ENV_REFILL
         if status:
@@ -170,9 +213,11 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     def advance(p: int) -> tuple[int, int]:
         """Run steps until one needs Python; return its status and the new p."""
         if native:
+            record = (b.episode, b.episodes, b.ids, b._returns, b._lengths)
             return _actor_critic_run(
-                FOREVER, p, env_args, feat, *before, lane["phi0"], lane["phi1"], *after
-            )
+                FOREVER, p, env_args, feat, record, done, *before, lane["phi0"], lane["phi1"],
+                *after,
+            )  # fmt: skip
         obs, R, terminated, truncated = env.step(lane["A"], b.active)
         b.features.batch(obs, phi(1 - p))
         status = _actor_critic_iteration(
@@ -183,6 +228,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     ended, bad = after[2], after[3]
+    done = np.zeros(L, dtype=bool)  # lanes whose last episode was recorded in compiled code
     env, native = b.env, hasattr(b.env, "kernel_args")
     env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
@@ -197,10 +243,15 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
             bad[i] = False
             b.diverge(i)
             b.keep_weights(i, w=lane["w"], theta=lane["theta"])
-        if status & FINISHED:
-            pos = np.flatnonzero(ended)
-            ended[pos] = False
-            going = b.record(pos, lane["t"][pos])
+        if status & (FINISHED | START):
+            if native:  # episodes were recorded (and most started) in compiled code
+                pos = np.flatnonzero(done)
+                done[pos] = False
+                going = pos[b.active[pos]]
+            else:
+                pos = np.flatnonzero(ended)
+                ended[pos] = False
+                going = b.record(pos, lane["t"][pos])
             b.keep_weights(pos[~b.active[pos]], w=lane["w"], theta=lane["theta"])
             if len(going):
                 obs = b.env.reset_lanes(going)
@@ -212,8 +263,9 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
                 lane, _ = compacted
                 before, after = kernel_arguments()
                 ended, bad = after[2], after[3]
+                done = np.zeros(b.L, dtype=bool)
                 env_args = env.kernel_args() if native else None
-        if status & (BAD | FINISHED):
+        if status & (BAD | FINISHED | START):
             running = bool(np.count_nonzero(b.active))
     b.steps += int(steps[0])
     return b
