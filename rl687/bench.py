@@ -241,6 +241,8 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
             episodes=episodes,
         )
         w = Workload(f"order {order}", [(c, run) for run in range(lanes)], 1, episodes)
+        if order == orders[0]:
+            warm_up(w)
         engine, steps, lengths = time_engine(w)
         rows.append(
             {
@@ -258,6 +260,7 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
 def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[dict]:
     """µs per step against the number of lanes: SARSA on CartPole-v1, order 2, n 8."""
     c = _sarsa_cartpole(episodes, alpha=0.001)
+    warm_up(Workload("warm-up", [(c, 0), (c, 1)], 1, 1))
     reference = time_reference(Workload("reference", [(c, 0)], 1, episodes))
     rows = []
     for count in counts:

@@ -3,8 +3,11 @@
 The loop of `rl687.agents.actor_critic.actor_critic_reference`, run for many
 lanes at once; a lane whose episode ends starts the next one in the same
 iteration. Each iteration is the batched environment's step, the features of
-every lane and `_actor_critic_iteration`, a compiled loop over the lanes; Python
-runs per lane only at episode boundaries.
+every lane and `_actor_critic_iteration`, a loop over the lanes. For the natively
+batched environments the steps, and the starts of new episodes, run in one
+compiled loop (`_actor_critic_run`) that returns to Python only when a lane has
+run its last episode or diverged, or a block of random numbers is used up; any
+other environment is stepped from Python, one step at a time.
 """
 
 from __future__ import annotations

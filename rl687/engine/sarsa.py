@@ -5,10 +5,13 @@ lane whose episode has ended (t >= T) spends its next n − 1 iterations on the
 remaining updates τ = T − n + 1, …, T − 1 without stepping its environment, then
 starts its next episode.
 
-Each iteration is three calls: the batched environment's step, the features of
-every lane, and `_sarsa_iteration`, a compiled loop over the lanes that does the
-rest of the iteration of the book's algorithm for each of them. Python runs per
-lane only at episode boundaries.
+Each iteration is the batched environment's step, the features of every lane,
+and `_sarsa_iteration`, a loop over the lanes that does the rest of the book's
+iteration for each of them. For the natively batched environments the
+iterations, and the starts of new episodes, run in one compiled loop
+(`_sarsa_run`) that returns to Python only when a lane has run its last episode
+or diverged, or a block of random numbers is used up; any other environment is
+stepped from Python, one iteration at a time.
 
 Lanes may differ in n. The stores of S_t, A_t, R_t are rings of N + 1 slots
 (N the largest n) indexed by the batch's iteration count g rather than by each
