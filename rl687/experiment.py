@@ -23,7 +23,7 @@ import itertools
 import json
 import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import gymnasium as gym
@@ -134,25 +134,34 @@ def compute(
     partial: dict[int, dict[int, Episodes]] = {}
     steps = 0
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
-    for ch, (episodes, n_steps) in zip(chunks, _map_chunks(lane_lists, workers), strict=True):
+    for k, (episodes, n_steps) in _map_chunks(lane_lists, workers):
         steps += n_steps
-        for (_, run, i), ep in zip(ch, episodes, strict=True):
-            partial.setdefault(i, {})[run] = ep
-    for i, runs in partial.items():
-        out[i] = [runs[r] for r in range(configs[i].runs)]
-        if cache:
-            _save(cache_dir() / f"{config_key(configs[i])}.npz", out[i])
+        for (_, run, i), ep in zip(chunks[k], episodes, strict=True):
+            runs = partial.setdefault(i, {})
+            runs[run] = ep
+            if len(runs) == configs[i].runs:  # stored as soon as complete, not at the end
+                out[i] = [runs[r] for r in range(configs[i].runs)]
+                if cache:
+                    _save(cache_dir() / f"{config_key(configs[i])}.npz", out[i])
     if stats is not None:
         stats.update(steps=steps, lanes=sum(len(ch) for ch in chunks))
     return out
 
 
-def _map_chunks(lane_lists: list[list], workers: int) -> list:
-    """Run each chunk of lanes, in this process or over a pool of ``workers``."""
+def _map_chunks(lane_lists: list[list], workers: int):
+    """Run each chunk of lanes, in this process or over a pool of ``workers``.
+
+    Yields (index of the chunk, its result) as each finishes, so that the caller
+    can keep what is done even if a later chunk fails or is interrupted.
+    """
     if workers == 1 or len(lane_lists) <= 1:
-        return [_run_chunk(lanes) for lanes in lane_lists]
+        for k, lanes in enumerate(lane_lists):
+            yield k, _run_chunk(lanes)
+        return
     with ProcessPoolExecutor(min(workers, len(lane_lists)), mp_context=_context()) as pool:
-        return list(pool.map(_run_chunk, lane_lists))
+        futures = {pool.submit(_run_chunk, lanes): k for k, lanes in enumerate(lane_lists)}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
 
 
 @functools.cache

@@ -223,3 +223,28 @@ def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
+    import rl687.experiment as experiment
+
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    grid = rl687.make_config(
+        "sarsa", env_id=rl687.GRIDWORLD_ID, alpha=0.1, n=2, gamma=0.9, episodes=3, runs=2
+    )
+    pole = rl687.make_config("sarsa", env_id="CartPole-v1", alpha=0.001, episodes=3, runs=2)
+    run_chunk, calls = experiment._run_chunk, []
+
+    def fail_second(lanes):
+        calls.append(lanes[0][0].env_id)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return run_chunk(lanes)
+
+    monkeypatch.setattr(experiment, "_run_chunk", fail_second)
+    with pytest.raises(KeyboardInterrupt):
+        experiment.compute([grid, pole], workers=1)
+    first = grid if calls[0] == grid.env_id else pole
+    second = pole if first is grid else grid
+    assert (cache_dir() / f"{config_key(first)}.npz").exists()
+    assert not (cache_dir() / f"{config_key(second)}.npz").exists()
