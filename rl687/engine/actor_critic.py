@@ -23,7 +23,16 @@ from rl687.agents.policies import (
     sample_action,
     softmax_into,
 )
-from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, START, LaneBatch
+from rl687.engine.lanes import (
+    BAD,
+    ENV_REFILL,
+    FINISHED,
+    FOREVER,
+    REFILL,
+    START,
+    LaneBatch,
+    record_episode,
+)
 from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
 from rl687.jit import JIT
@@ -108,7 +117,6 @@ def _actor_critic_next_episodes(
     inactive) for Python to collect its weights; so, for Python to start, is one
     with no uniform left. Returns the status bits that still need Python.
     """
-    episode, episodes, ids, returns, lengths = record
     cells, obs = env[2], env[11]
     h = np.empty(theta.shape[1])
     status = 0
@@ -116,11 +124,7 @@ def _actor_critic_next_episodes(
         if not ended[i]:
             continue
         ended[i] = False
-        returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], t[i]
-        episode[i] += 1
-        G0[i] = 0.0
-        if episode[i] >= episodes[i]:
-            active[i], done[i] = False, True
+        if not record_episode(i, record, G0, t[i], active, done):
             status |= FINISHED
             continue
         if upos[i] == ubuf.shape[1]:
@@ -237,15 +241,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     running = True
     while running:
         status, p = advance(p)
-        if status & REFILL:
-            b.u.refill()
-        if status & ENV_REFILL:
-            env.refill()
-        if status & BAD:
-            i = np.flatnonzero(bad)
-            bad[i] = False
-            b.diverge(i)
-            b.keep_weights(i, w=lane["w"], theta=lane["theta"])
+        b.service(status, bad, w=lane["w"], theta=lane["theta"])
         if status & (FINISHED | START):
             if native:  # episodes were recorded (and most started) in compiled code
                 pos = np.flatnonzero(done)

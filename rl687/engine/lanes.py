@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from numba import njit
 
 from rl687.agents.common import Episodes
 from rl687.agents.policies import lane_seeds
 from rl687.envs.batched import UniformBuffer, make_batched
 from rl687.features import make_features, step_sizes
+from rl687.jit import JIT
 
 #: Uniforms drawn ahead per lane for the agent's decisions.
 BLOCK = 4096
@@ -32,6 +34,23 @@ FOREVER = 1 << 62
 def batch_key(config) -> tuple:
     """Lanes whose configurations share this key can step in one batch."""
     return (config.algo, config.env_id, config.features, config.order, config.bounds)
+
+
+@njit(**JIT)
+def record_episode(i, record, G0, length, active, done):
+    """`LaneBatch.record` of lane i in compiled code; True if it has episodes left.
+
+    ``record`` is (episode, episodes, ids, returns, lengths) of the batch. A lane
+    with none left is made inactive and marked ``done``, for Python to collect.
+    """
+    episode, episodes, ids, returns, lengths = record
+    returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], length
+    episode[i] += 1
+    G0[i] = 0.0
+    if episode[i] < episodes[i]:
+        return True
+    active[i], done[i] = False, True
+    return False
 
 
 class LaneBatch:
@@ -102,6 +121,23 @@ class LaneBatch:
         return {k: v[keep] for k, v in arrays.items()}, {
             k: np.ascontiguousarray(v[:, keep]) for k, v in rings.items()
         }
+
+    def service(self, status: int, bad: np.ndarray, **weights: np.ndarray) -> None:
+        """Do what a compiled run returned to Python for, but episode ends.
+
+        New blocks of uniforms (the agent's, the environment's) for the lanes that
+        used theirs up, and for diverged lanes (``bad``, cleared here) `diverge`
+        and their parameters ``weights`` kept.
+        """
+        if status & REFILL:
+            self.u.refill()
+        if status & ENV_REFILL:
+            self.env.refill()
+        if status & BAD:
+            i = np.flatnonzero(bad)
+            bad[i] = False
+            self.diverge(i)
+            self.keep_weights(i, **weights)
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane step sizes from config field ``name``: (L, F), or (L, 1) when none is scaled.

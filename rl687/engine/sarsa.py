@@ -32,7 +32,16 @@ from rl687.agents.policies import (
     epsilon_greedy_action,
     q_values,
 )
-from rl687.engine.lanes import BAD, ENV_REFILL, FINISHED, FOREVER, REFILL, START, LaneBatch
+from rl687.engine.lanes import (
+    BAD,
+    ENV_REFILL,
+    FINISHED,
+    FOREVER,
+    REFILL,
+    START,
+    LaneBatch,
+    record_episode,
+)
 from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
 from rl687.jit import JIT
@@ -194,7 +203,7 @@ def _sarsa_next_episodes(
     iteration, for Python to start once it has drawn more. Returns the status bits
     that still need Python.
     """
-    episode, episodes, ids, returns, lengths = record
+    episode = record[0]
     epsilon, decay, every, floor = schedule
     cells, obs = env[2], env[11]
     n1 = S.shape[0]
@@ -205,12 +214,8 @@ def _sarsa_next_episodes(
         if not finished[i]:
             continue
         finished[i] = False
-        returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], T[i]
-        episode[i] += 1
-        G0[i] = 0.0
         acting[i] = False
-        if episode[i] >= episodes[i]:
-            active[i], done[i] = False, True
+        if not record_episode(i, record, G0, T[i], active, done):
             status |= FINISHED
             continue
         if upos[i] == ubuf.shape[1]:  # no uniform left for A_0: Python starts this one
@@ -298,15 +303,7 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
     running = True
     while running:
         status, g = advance(g)
-        if status & REFILL:
-            b.u.refill()
-        if status & ENV_REFILL:
-            env.refill()
-        if status & BAD:
-            i = np.flatnonzero(bad)
-            bad[i] = False
-            b.diverge(i)
-            b.keep_weights(i, w=lane["w"])
+        b.service(status, bad, w=lane["w"])
         if status & (FINISHED | START):
             if native:  # episodes were recorded (and most started) in compiled code
                 pos = np.flatnonzero(done)
