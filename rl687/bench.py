@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
 import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
@@ -36,7 +35,7 @@ from rl687.engine import run_lanes
 from rl687.engine.lanes import LaneBatch
 from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
 
@@ -138,7 +137,7 @@ def time_engine(w: Workload) -> tuple[float, int, list[np.ndarray]]:
     return elapsed / batch.steps * 1e6, batch.steps, [r.lengths for r in batch.results]
 
 
-@njit(**JIT)
+@compiled
 def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps):
     """Step the lanes in ``acting`` and compute every lane's features, no learning.
 

@@ -23,9 +23,8 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 #: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇).
 CARTPOLE_BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
@@ -167,7 +166,7 @@ class FourierBasis:
         return float(alpha) / np.where(norms == 0, 1.0, norms)
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def _scaled(s, low, width, x):
     """Scale one state: x = clip((s − low) / (high − low), 0, 1), NaN staying NaN."""
     for j in range(x.shape[0]):
@@ -180,7 +179,7 @@ def _scaled(s, low, width, x):
     return x
 
 
-@njit(**JIT)
+@compiled
 def _fourier_direct(states, low, width, pi_C, out):
     """out[i, c] = cos(π c·x_i), the products summed over j = 0, 1, … in order."""
     F, d = pi_C.shape
@@ -195,7 +194,7 @@ def _fourier_direct(states, low, width, pi_C, out):
     return out
 
 
-@njit(**JIT)
+@compiled
 def _fourier_phasor(states, low, width, pi_m, out):
     """out[i, c] = Re ∏_j exp(iπ c_j x_j), built from the last dimension to the first.
 
@@ -242,7 +241,7 @@ def _fourier_phasor(states, low, width, pi_m, out):
 DIRECT, PHASOR, TABULAR = 0, 1, 2
 
 
-@njit(**JIT)
+@compiled
 def features_into(feat, states, cells, out):
     """φ of every lane into ``out``, from a feature map's `kernel_args` tuple ``feat``.
 

@@ -1,10 +1,54 @@
-"""The options every compiled function of rl687 is built with (`numba.njit`).
+"""How rl687 compiles its loops: `compiled`, numba's ``njit`` with fixed options.
 
-``cache``: compiled once per machine and kept next to the source; ``nogil``:
-worker threads could share a process; ``error_model="numpy"``: x / 0 gives inf
-or NaN as numpy does, instead of raising. No ``fastmath``: the compiler may not
-reorder or fuse floating-point operations, so each result is the IEEE result of
-the operations as written.
+``cache``: compiled once and kept on disk; ``nogil``; ``error_model="numpy"``:
+x / 0 gives inf or NaN as numpy does, instead of raising. No ``fastmath``: the
+compiler may not reorder or fuse floating-point operations, so each result is
+the IEEE result of the operations as written. The small formulas called inside
+the loops are inlined where they are called (the same operations, without a
+call and the reference counting of its array arguments at every use).
+
+numba's cache only notices a change to the file of the function it compiled,
+not to the functions it calls from other files; so the cache directory is named
+after a hash of the whole package's source, and any change compiles afresh.
 """
 
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+from numba import njit
+
 JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+_PACKAGE = Path(__file__).parent
+
+
+def _cache_dir() -> str:
+    h = hashlib.sha256(numba.__version__.encode())
+    for f in sorted(_PACKAGE.rglob("*.py")):
+        h.update(f.relative_to(_PACKAGE).as_posix().encode())
+        h.update(f.read_bytes())
+    name = f"numba-{h.hexdigest()[:16]}"
+    if os.access(_PACKAGE, os.W_OK):
+        return str(_PACKAGE / "__pycache__" / name)
+    return str(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "rl687" / name)
+
+
+CACHE_DIR = _cache_dir()
+
+
+def compiled(fn=None, *, inline: bool = False):
+    """``numba.njit`` with rl687's options, cached in `CACHE_DIR`; inlined if ``inline``."""
+
+    def decorate(f):
+        saved = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = CACHE_DIR  # read when the dispatcher sets up its cache
+        try:
+            return njit(**JIT, **({"inline": "always"} if inline else {}))(f)
+        finally:
+            numba.config.CACHE_DIR = saved
+
+    return decorate if fn is None else decorate(fn)

@@ -18,9 +18,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -44,7 +43,7 @@ def epsilon_at(episode, epsilon, decay, every, floor):
 # --- the compiled formulas of one lane -------------------------------------------
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def dot(a, b):
     """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise."""
     n = a.shape[0]
@@ -67,7 +66,7 @@ def dot(a, b):
     return s
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def add_scaled(x, c, alpha, phi):
     """Add (α c) φ to x in place; α has one entry per feature, or one for all."""
     if alpha.shape[0] == 1:
@@ -80,7 +79,7 @@ def add_scaled(x, c, alpha, phi):
     return x
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def q_values(w, phi, out):
     """q̂(s, a, w) = w_a·φ(s) for every action a, into ``out`` (w of shape (|A|, d))."""
     for a in range(w.shape[0]):
@@ -88,7 +87,7 @@ def q_values(w, phi, out):
     return out
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def epsilon_greedy_action(q, u0, u1, epsilon):
     """ε-greedy from two uniforms: ⌊u₁·|A|⌋ if u₀ < ε, else argmax_a q(a) (lowest index on ties)."""
     n_actions = q.shape[0]
@@ -101,7 +100,7 @@ def epsilon_greedy_action(q, u0, u1, epsilon):
     return best
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def softmax_into(h, sigma, out):
     """π(a|s) = exp((h_a − max h) / σ) / Σ_b exp((h_b − max h) / σ), into ``out``."""
     top = h[0]
@@ -116,7 +115,7 @@ def softmax_into(h, sigma, out):
     return out
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def sample_action(pi, u):
     """Invert the CDF: the first a with u < Σ_{b <= a} π(b) (the last action at worst)."""
     cdf = 0.0
@@ -128,7 +127,7 @@ def sample_action(pi, u):
     return a
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def discounted_sum(rewards, gamma_powers, m):
     """G = Σ_{k=0}^{m−1} γ^k R_{τ+1+k}, the terms added in order k = 0, 1, …."""
     G = 0.0
@@ -140,14 +139,14 @@ def discounted_sum(rewards, gamma_powers, m):
 # --- array versions, for the reference loops and the notebooks -------------------
 
 
-@njit(**JIT)
+@compiled
 def _dots(a, b, out):
     for i in range(a.shape[0]):
         out[i] = dot(a[i], b[i])
     return out
 
 
-@njit(**JIT)
+@compiled
 def _softmax_rows(h, sigma, out):
     for i in range(h.shape[0]):
         softmax_into(h[i], sigma[i], out[i])

@@ -13,7 +13,6 @@ other environment is stepped from Python, one step at a time.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
@@ -35,10 +34,10 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def _act(i, theta, phi, sigma, ubuf, upos, h, pi, A):
     """A ~ π(·|S, θ) in lane i, from its next uniform; returns REFILL if its block ran out."""
     q_values(theta[i], phi[i], h)
@@ -49,7 +48,7 @@ def _act(i, theta, phi, sigma, ubuf, upos, h, pi, A):
     return REFILL if k + 1 == ubuf.shape[1] else 0
 
 
-@njit(**JIT)
+@compiled
 def _act_lanes(lanes, theta, phi, sigma, ubuf, upos, pi, A):
     """`_act` in each of ``lanes``."""
     h = np.empty(theta.shape[1])
@@ -59,7 +58,7 @@ def _act_lanes(lanes, theta, phi, sigma, ubuf, upos, pi, A):
     return status
 
 
-@njit(**JIT)
+@compiled
 def _actor_critic_iteration(
     alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
     phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
@@ -107,7 +106,7 @@ def _actor_critic_iteration(
     return status
 
 
-@njit(**JIT)
+@compiled
 def _actor_critic_next_episodes(
     env, feat, record, sigma, theta, phi, pi, A, I, t, G0, active, ubuf, upos, ended, done,
 ):  # fmt: skip
@@ -139,7 +138,7 @@ def _actor_critic_next_episodes(
     return status
 
 
-@njit(**JIT)
+@compiled
 def _actor_critic_run(
     iterations, p, env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi,
     A, I, t, G0, active, phi0, phi1, ubuf, upos, ended, bad, steps,

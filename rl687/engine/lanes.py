@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
 from rl687.agents.common import Episodes
 from rl687.agents.policies import lane_seeds
 from rl687.envs.batched import UniformBuffer, make_batched
 from rl687.features import make_features, step_sizes
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 #: Uniforms drawn ahead per lane for the agent's decisions.
 BLOCK = 4096
@@ -36,7 +35,7 @@ def batch_key(config) -> tuple:
     return (config.algo, config.env_id, config.features, config.order, config.bounds)
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def record_episode(i, record, G0, length, active, done):
     """`LaneBatch.record` of lane i in compiled code; True if it has episodes left.
 

@@ -23,7 +23,6 @@ and S_τ (τ = t − n + 1) is read from slot g + 1 − n of each lane.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
@@ -44,13 +43,13 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import reset_native, step_native
 from rl687.features import features_into
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 NEVER = np.iinfo(np.int64).max // 4
 SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
 
 
-@njit(**JIT)
+@compiled
 def _sarsa_iteration(
     g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps,
     active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
@@ -121,7 +120,7 @@ def _sarsa_iteration(
     return status
 
 
-@njit(**JIT)
+@compiled
 def _sarsa_run(
     iterations, g, env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q,
     t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps,
@@ -155,7 +154,7 @@ def _sarsa_run(
     return 0, g - 1
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def _sarsa_start_lane(
     i, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
     acting, ubuf, upos, q,
@@ -175,7 +174,7 @@ def _sarsa_start_lane(
     return REFILL if k + 1 == ubuf.shape[1] else 0
 
 
-@njit(**JIT)
+@compiled
 def _sarsa_start(
     lanes, s, episode, epsilon, decay, every, floor, eps, w, S, A, Q, action, t, T,
     acting, ubuf, upos,
@@ -191,7 +190,7 @@ def _sarsa_start(
     return status
 
 
-@njit(**JIT)
+@compiled
 def _sarsa_next_episodes(
     g, env, feat, record, schedule, w, S, A, Q, t, T, action, eps, active, acting,
     ubuf, upos, G0, finished, done,

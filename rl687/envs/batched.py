@@ -24,10 +24,9 @@ import math
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
 
 from rl687.envs.gridworld import GridWorld687Env
-from rl687.jit import JIT
+from rl687.jit import compiled
 
 
 class BatchedCartPole:
@@ -184,7 +183,7 @@ _CP_FORCE_MAG, _CP_TAU = _CP.force_mag, _CP.tau
 _CP_THETA_LIMIT, _CP_X_LIMIT = _CP.theta_threshold_radians, _CP.x_threshold
 
 
-@njit(**JIT)
+@compiled
 def _cartpole_step(state, actions, elapsed, max_steps, obs, terminated, truncated):
     """Gymnasium's ``CartPoleEnv.step`` (Euler) lane by lane, operation for operation."""
     for i in range(state.shape[0]):
@@ -212,7 +211,7 @@ _AB = BatchedAcrobot
 _AB_DT, _AB_MAX_VEL_1, _AB_MAX_VEL_2 = _AB.dt, _AB.MAX_VEL_1, _AB.MAX_VEL_2
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def _acrobot_dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
     m1 = m2 = l1 = I1 = I2 = 1.0
@@ -236,7 +235,7 @@ def _acrobot_dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     return dtheta1, dtheta2, ddtheta1, ddtheta2
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def _wrap(x, m, M):
     """Gymnasium's ``wrap``: add or subtract M − m until m <= x <= M."""
     diff = M - m
@@ -247,7 +246,7 @@ def _wrap(x, m, M):
     return x
 
 
-@njit(**JIT)
+@compiled
 def _acrobot_step(state, actions, elapsed, max_steps, two, obs, reward, terminated, truncated):
     """Gymnasium's ``AcrobotEnv.step`` (``rk4`` over [0, dt], wrap, bound) lane by lane."""
     dt = _AB_DT
@@ -377,7 +376,7 @@ def _no_model(L: int) -> tuple:
     )  # fmt: skip
 
 
-@njit(**JIT)
+@compiled
 def _gridworld_step(
     s, actions, mask, P_cumsum, R, terminal, ubuf, upos, elapsed, max_steps,
     reward, terminated, truncated,
@@ -408,7 +407,7 @@ def _gridworld_step(
     return refill
 
 
-@njit(**JIT)
+@compiled
 def step_native(env, actions, mask):
     """Step a natively batched environment from its `kernel_args` tuple ``env``.
 
@@ -431,7 +430,7 @@ def step_native(env, actions, mask):
     )  # fmt: skip
 
 
-@njit(**JIT)
+@compiled(inline=True)
 def reset_native(env, i):
     """`reset_lanes` of lane i, from its next start state; True when its block is used up.
 
