@@ -32,8 +32,8 @@ import numpy as np
 import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
 from rl687.engine import run_lanes
-from rl687.engine.lanes import LaneBatch
-from rl687.envs.batched import reset_native, step_native
+from rl687.engine.lanes import LaneBatch, reset_lane
+from rl687.envs.batched import step_native
 from rl687.features import features_into
 from rl687.jit import compiled
 
@@ -147,11 +147,10 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
     episodes. Runs until every lane has, or the environment needs Python;
     returns the next k.
     """
-    cells, obs = env[2], env[11]
     K = actions.shape[0]
     while True:
         refill = step_native(env, actions[k % K], acting)
-        features_into(feat, obs, cells, phi)
+        features_into(feat, env.obs, env.cells, phi)
         k += 1
         running = False
         for i in range(acting.shape[0]):
@@ -163,8 +162,7 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
                 episode[i] += 1
                 if episode[i] < lengths.shape[1] and lengths[i, episode[i]] > 0:
                     left[i] = lengths[i, episode[i]]
-                    refill |= reset_native(env, i)
-                    features_into(feat, obs[i : i + 1], cells[i : i + 1], phi[i : i + 1])
+                    refill |= reset_lane(env, feat, i, phi)
                 else:
                     acting[i] = False
             running |= acting[i]
@@ -180,7 +178,7 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     fixed random policy and with no learning.
     """
     b = LaneBatch(w.lanes, draws_per_decision=1)
-    env, feat = b.env, b.features.kernel_args()
+    env, feat = b.env, b.feat
     episodes = [ep[ep > 0] for ep in episode_lengths]
     lengths = np.zeros((b.L, max(len(ep) for ep in episodes) + 1), dtype=np.int64)
     for i, ep in enumerate(episodes):
@@ -194,9 +192,7 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     steps, k = np.zeros(1, dtype=np.int64), 0
     start = time.perf_counter()
     while np.count_nonzero(acting):
-        k = _floor_run(
-            env.kernel_args(), feat, actions, k, lengths, episode, left, acting, phi, steps
-        )
+        k = _floor_run(b.env_args, feat, actions, k, lengths, episode, left, acting, phi, steps)
         env.refill()
     return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
 

@@ -34,6 +34,7 @@ from rl687 import __version__
 from rl687.agents.common import Episodes
 from rl687.config import ConfigError, make_config
 from rl687.engine import batch_key, run_lanes
+from rl687.features import make_features
 
 
 def cache_dir() -> Path:
@@ -164,18 +165,16 @@ def _map_chunks(lane_lists: list[list], workers: int):
             yield futures[future], future.result()
 
 
-@functools.cache
-def _n_features(env_id: str, features: str, order: int) -> int:
-    space = gym.make(env_id).observation_space
-    if isinstance(space, gym.spaces.Discrete):
-        return int(space.n) if features == "onehot" else (order + 1) ** 2
-    return (order + 1) ** space.shape[0]
+_N_FEATURES: dict[tuple, int] = {}
 
 
 def lane_cost(lane: tuple) -> int:
     """A lane's expected work, for sharing it out: episodes × features of its config."""
     c = lane[0]
-    return c.episodes * _n_features(c.env_id, c.features, c.order)
+    key = batch_key(c)
+    if key not in _N_FEATURES:
+        _N_FEATURES[key] = make_features(c, gym.make(c.env_id).observation_space).n_features
+    return c.episodes * _N_FEATURES[key]
 
 
 def split_batches(groups: list[list], workers: int, cost=len) -> list[list]:

@@ -130,14 +130,7 @@ class FourierBasis:
 
     def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
         """φ of a batch of states (L, d) into ``out`` (L, n_features, C-contiguous)."""
-        kernel = _fourier_phasor if self.method == "phasor" else _fourier_direct
-        return kernel(
-            states,
-            self.low,
-            self.width,
-            self._pi_m if kernel is _fourier_phasor else self._pi_C,
-            out,
-        )
+        return self(states, out)
 
     def _rows(self, s: np.ndarray, out: np.ndarray | None):
         s = np.asarray(s)

@@ -57,7 +57,7 @@ def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
                 out.weights = {"w": w, "theta": theta}
                 return out
             add_scaled(w, delta, alpha_w, phi)
-            for a, step in enumerate(actor_step(pi, A, I * delta, sigma)):
+            for a, step in enumerate(actor_step(pi, A, I * delta, sigma, np.empty_like(pi))):
                 add_scaled(theta[a], step, alpha_theta, phi)
             I = gamma * I
             phi = phi_next

@@ -35,9 +35,10 @@ def lane_seeds(seed: int, run: int) -> tuple[int, int]:
     return int(agent), int(env)
 
 
+@compiled(inline=True)
 def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""
-    return np.maximum(floor, epsilon - decay * (episode // every))
+    return max(floor, epsilon - decay * (episode // every))
 
 
 # --- the compiled formulas of one lane -------------------------------------------
@@ -128,6 +129,18 @@ def sample_action(pi, u):
 
 
 @compiled(inline=True)
+def actor_step(pi, action, coef, sigma, out):
+    """The actor's step per action, c (e_A − π) / σ, into ``out``: ∇ ln π = (e_A − π) φᵀ / σ.
+
+    With c = I·δ, the actor update of one-step actor-critic is
+    θ_a ← θ_a + [I δ (e_A − π)_a / σ] (α^θ ⊙ φ) for each action a.
+    """
+    for a in range(pi.shape[0]):
+        out[a] = (coef * ((1.0 if a == action else 0.0) - pi[a])) / sigma
+    return out
+
+
+@compiled(inline=True)
 def discounted_sum(rewards, gamma_powers, m):
     """G = Σ_{k=0}^{m−1} γ^k R_{τ+1+k}, the terms added in order k = 0, 1, …."""
     G = 0.0
@@ -191,13 +204,3 @@ def sample_categorical(pi: np.ndarray, u) -> np.ndarray:
     rows = _rows(pi, pi.shape[-1])
     actions = [sample_action(rows[i], float(us[i])) for i in range(len(rows))]
     return np.array(actions, dtype=np.int64).reshape(pi.shape[:-1])
-
-
-def actor_step(pi: np.ndarray, action, coef, sigma) -> np.ndarray:
-    """The actor's step direction per action, c (e_A − π) / σ, for ∇ ln π = (e_A − π) φᵀ / σ.
-
-    With c = I·δ, the actor update of one-step actor-critic is
-    θ ← θ + [I δ (e_A − π) / σ] (α^θ ⊙ φ)ᵀ.
-    """
-    onehot = np.arange(pi.shape[-1]) == np.asarray(action)[..., None]
-    return (np.asarray(coef)[..., None] * (onehot - pi)) / np.asarray(sigma)[..., None]

@@ -16,6 +16,7 @@ import numpy as np
 
 from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
+    actor_step,
     add_scaled,
     dot,
     q_values,
@@ -31,8 +32,9 @@ from rl687.engine.lanes import (
     START,
     LaneBatch,
     record_episode,
+    reset_lane,
 )
-from rl687.envs.batched import reset_native, step_native
+from rl687.envs.batched import step_native
 from rl687.features import features_into
 from rl687.jit import compiled
 
@@ -91,10 +93,9 @@ def _actor_critic_iteration(
             status |= BAD
             continue
         add_scaled(wi, delta, alpha_w[i], phi_i)
-        coef = I[i] * delta
+        actor_step(pi[i], A[i], I[i] * delta, sigma[i], h)
         for a in range(n_actions):
-            e_a = 1.0 if a == A[i] else 0.0
-            add_scaled(theta[i, a], (coef * (e_a - pi[i, a])) / sigma[i], alpha_theta[i], phi_i)
+            add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
         I[i] = gamma[i] * I[i]
         G0[i] += R[i]
         t[i] += 1
@@ -116,7 +117,6 @@ def _actor_critic_next_episodes(
     inactive) for Python to collect its weights; so, for Python to start, is one
     with no uniform left. Returns the status bits that still need Python.
     """
-    cells, obs = env[2], env[11]
     h = np.empty(theta.shape[1])
     status = 0
     for i in range(ended.shape[0]):
@@ -130,9 +130,8 @@ def _actor_critic_next_episodes(
             done[i] = True
             status |= START
             continue
-        if reset_native(env, i):
+        if reset_lane(env, feat, i, phi):
             status |= ENV_REFILL
-        features_into(feat, obs[i : i + 1], cells[i : i + 1], phi[i : i + 1])
         I[i], t[i] = 1.0, 0
         status |= _act(i, theta, phi, sigma, ubuf, upos, h, pi, A)
     return status
@@ -151,7 +150,8 @@ def _actor_critic_run(
     and for the lanes whose episode ended, `_actor_critic_next_episodes`.
     Returns the status bits of the last step run and p.
     """
-    cells, obs, R, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
+    cells, obs, R = env.cells, env.obs, env.reward
+    terminated, truncated = env.terminated, env.truncated
     for _ in range(iterations):
         phi, phi_next = (phi0, phi1) if p == 0 else (phi1, phi0)
         env_refill = step_native(env, A, active)
@@ -218,13 +218,12 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
 
     def advance(p: int) -> tuple[int, int]:
         """Run steps until one needs Python; return its status and the new p."""
-        if native:
-            record = (b.episode, b.episodes, b.ids, b._returns, b._lengths)
+        if b.native:
             return _actor_critic_run(
-                FOREVER, p, env_args, feat, record, done, *before, lane["phi0"], lane["phi1"],
-                *after,
+                FOREVER, p, b.env_args, b.feat, b.record_arrays, b.done, *before, lane["phi0"],
+                lane["phi1"], *after,
             )  # fmt: skip
-        obs, R, terminated, truncated = env.step(lane["A"], b.active)
+        obs, R, terminated, truncated = b.env.step(lane["A"], b.active)
         b.features.batch(obs, phi(1 - p))
         status = _actor_critic_iteration(
             *before, phi(p), phi(1 - p), R, terminated, truncated, *after
@@ -234,17 +233,14 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     ended, bad = after[2], after[3]
-    done = np.zeros(L, dtype=bool)  # lanes whose last episode was recorded in compiled code
-    env, native = b.env, hasattr(b.env, "kernel_args")
-    env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
     while running:
         status, p = advance(p)
         b.service(status, bad, w=lane["w"], theta=lane["theta"])
         if status & (FINISHED | START):
-            if native:  # episodes were recorded (and most started) in compiled code
-                pos = np.flatnonzero(done)
-                done[pos] = False
+            if b.native:  # episodes were recorded (and most started) in compiled code
+                pos = np.flatnonzero(b.done)
+                b.done[pos] = False
                 going = pos[b.active[pos]]
             else:
                 pos = np.flatnonzero(ended)
@@ -261,8 +257,6 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
                 lane, _ = compacted
                 before, after = kernel_arguments()
                 ended, bad = after[2], after[3]
-                done = np.zeros(b.L, dtype=bool)
-                env_args = env.kernel_args() if native else None
         if status & (BAD | FINISHED | START):
             running = bool(np.count_nonzero(b.active))
     b.steps += int(steps[0])

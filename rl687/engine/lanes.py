@@ -14,8 +14,8 @@ import numpy as np
 
 from rl687.agents.common import Episodes
 from rl687.agents.policies import lane_seeds
-from rl687.envs.batched import UniformBuffer, make_batched
-from rl687.features import make_features, step_sizes
+from rl687.envs.batched import UniformBuffer, make_batched, reset_native
+from rl687.features import features_into, make_features, step_sizes
 from rl687.jit import compiled
 
 #: Uniforms drawn ahead per lane for the agent's decisions.
@@ -50,6 +50,17 @@ def record_episode(i, record, G0, length, active, done):
         return True
     active[i], done[i] = False, True
     return False
+
+
+@compiled(inline=True)
+def reset_lane(env, feat, i, phi):
+    """Start lane i's next episode in its environment and put φ(S_0) in ``phi[i]``.
+
+    Returns True when its block of start states is used up (`reset_native`).
+    """
+    refill = reset_native(env, i)
+    features_into(feat, env.obs[i : i + 1], env.cells[i : i + 1], phi[i : i + 1])
+    return refill
 
 
 class LaneBatch:
@@ -97,6 +108,16 @@ class LaneBatch:
         self.idx = np.arange(self.L)
         self.ids = np.arange(self.L)  # lane position -> index into ``results``
         self.steps = 0
+        # natively batched environments run in the compiled loops, given these
+        self.native = hasattr(self.env, "kernel_args")
+        self.env_args = self.env.kernel_args() if self.native else None
+        self.feat = self.features.kernel_args()
+        self.done = np.zeros(self.L, dtype=bool)  # finished in compiled code, for Python
+
+    @property
+    def record_arrays(self) -> tuple:
+        """(episode, episodes, ids, returns, lengths): what `record_episode` writes to."""
+        return self.episode, self.episodes, self.ids, self._returns, self._lengths
 
     def compact(self, arrays: dict, rings: dict) -> tuple[dict, dict] | None:
         """Drop lanes that are no longer active, when enough are, from the batch and arrays.
@@ -113,10 +134,11 @@ class LaneBatch:
         self.env.compact(keep)
         self.u.compact(keep)
         self.configs = [self.configs[i] for i in keep]
-        for name in ("gamma", "episodes", "episode", "active", "G0", "ids"):
+        for name in ("gamma", "episodes", "episode", "active", "G0", "ids", "done"):
             setattr(self, name, getattr(self, name)[keep])
         self.L = len(keep)
         self.idx = np.arange(self.L)
+        self.env_args = self.env.kernel_args() if self.native else None
         return {k: v[keep] for k, v in arrays.items()}, {
             k: np.ascontiguousarray(v[:, keep]) for k, v in rings.items()
         }

@@ -28,6 +28,7 @@ from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
     add_scaled,
     dot,
+    epsilon_at,
     epsilon_greedy_action,
     q_values,
 )
@@ -40,8 +41,9 @@ from rl687.engine.lanes import (
     START,
     LaneBatch,
     record_episode,
+    reset_lane,
 )
-from rl687.envs.batched import reset_native, step_native
+from rl687.envs.batched import step_native
 from rl687.features import features_into
 from rl687.jit import compiled
 
@@ -132,7 +134,8 @@ def _sarsa_run(
     lanes whose episode finished, `_sarsa_next_episodes`. Returns the status bits
     of the last iteration run and its g.
     """
-    cells, obs, reward, terminated, truncated = env[2], env[11], env[12], env[13], env[14]
+    cells, obs, reward = env.cells, env.obs, env.reward
+    terminated, truncated = env.terminated, env.truncated
     n1 = S.shape[0]
     for _ in range(iterations):
         env_refill = step_native(env, action, acting)
@@ -161,10 +164,10 @@ def _sarsa_start_lane(
 ):  # fmt: skip
     """Start the next episode of lane i, whose φ(S_0) is in ring slot s (``S``).
 
-    ε of the episode follows the lane's schedule (`rl687.agents.policies.epsilon_at`);
-    A_0 is ε-greedy in S_0; t = 0 and T = ∞. Returns REFILL if its uniforms ran out.
+    ε of the episode follows the lane's schedule (`epsilon_at`); A_0 is ε-greedy
+    in S_0; t = 0 and T = ∞. Returns REFILL if its uniforms ran out.
     """
-    eps[i] = max(floor[i], epsilon[i] - decay[i] * (episode[i] // every[i]))
+    eps[i] = epsilon_at(episode[i], epsilon[i], decay[i], every[i], floor[i])
     q_values(w[i], S[i], q)
     k = upos[i]
     a = epsilon_greedy_action(q, ubuf[i, k, 0], ubuf[i, k, 1], eps[i])
@@ -204,7 +207,6 @@ def _sarsa_next_episodes(
     """
     episode = record[0]
     epsilon, decay, every, floor = schedule
-    cells, obs = env[2], env[11]
     n1 = S.shape[0]
     s = (g + 1) % n1
     q = np.empty(w.shape[1])
@@ -221,9 +223,8 @@ def _sarsa_next_episodes(
             done[i] = True
             status |= START
             continue
-        if reset_native(env, i):
+        if reset_lane(env, feat, i, S[s]):
             status |= ENV_REFILL
-        features_into(feat, obs[i : i + 1], cells[i : i + 1], S[s, i : i + 1])
         status |= _sarsa_start_lane(
             i, s, episode, epsilon, decay, every, floor, eps, w, S[s], A, Q, action, t, T,
             acting, ubuf, upos, q,
@@ -285,28 +286,26 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
 
     def advance(g: int) -> tuple[int, int]:
         """Run iterations from g until one needs Python; return its status and g."""
-        if native:
-            record = (b.episode, b.episodes, b.ids, b._returns, b._lengths)
+        if b.native:
             schedule = tuple(lane[k] for k in SCHEDULE)
-            return _sarsa_run(FOREVER, g, env_args, feat, record, schedule, done, *before, *after)
-        obs, reward, terminated, truncated = env.step(lane["action"], lane["acting"])
+            return _sarsa_run(
+                FOREVER, g, b.env_args, b.feat, b.record_arrays, schedule, b.done, *before, *after
+            )
+        obs, reward, terminated, truncated = b.env.step(lane["action"], lane["acting"])
         b.features.batch(obs, ring["S"][(g + 1) % n1])
         return _sarsa_iteration(g, *before, reward, terminated, truncated, *after), g
 
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()
     finished, bad = after[3], after[4]
-    done = np.zeros(L, dtype=bool)  # lanes whose last episode was recorded in compiled code
-    env, native = b.env, hasattr(b.env, "kernel_args")
-    env_args, feat = env.kernel_args() if native else None, b.features.kernel_args()
     running = True
     while running:
         status, g = advance(g)
         b.service(status, bad, w=lane["w"])
         if status & (FINISHED | START):
-            if native:  # episodes were recorded (and most started) in compiled code
-                pos = np.flatnonzero(done)
-                done[pos] = False
+            if b.native:  # episodes were recorded (and most started) in compiled code
+                pos = np.flatnonzero(b.done)
+                b.done[pos] = False
                 b.keep_weights(pos[~b.active[pos]], w=lane["w"])
                 if status & START:
                     start_episodes(pos[b.active[pos]])
@@ -323,8 +322,6 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
                 lane, ring = compacted
                 before, after = kernel_arguments()
                 finished, bad = after[3], after[4]
-                done = np.zeros(b.L, dtype=bool)
-                env_args = env.kernel_args() if native else None
         if status & (BAD | FINISHED | START):
             running = bool(np.count_nonzero(b.active))
         g += 1

@@ -21,6 +21,7 @@ Every batched environment has the same small interface:
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -29,14 +30,116 @@ from rl687.envs.gridworld import GridWorld687Env
 from rl687.jit import compiled
 
 
-class BatchedCartPole:
+class NativeEnv(NamedTuple):
+    """A natively batched environment's arrays, as the compiled loops take them.
+
+    Fields an environment has no use for hold small placeholders of the right type,
+    so that every environment gives the compiled loops the same types.
+    """
+
+    kind: int  # CARTPOLE, ACROBOT or GRIDWORLD
+    state: np.ndarray  # (L, k) float64 continuous state
+    cells: np.ndarray  # (L,) int64: the GridWorld's cell, its observation
+    elapsed: np.ndarray  # (L,) steps into the episode
+    max_steps: int  # the time limit
+    P_cumsum: np.ndarray  # the GridWorld's model: cumulative P(s' | s, a)
+    R: np.ndarray  # and R(s')
+    terminal: np.ndarray
+    ubuf: np.ndarray  # the GridWorld's uniforms, (L, B, 1), and how many of each lane's are used
+    upos: np.ndarray
+    two: np.ndarray  # [2.0], see `_TWO`
+    obs: np.ndarray  # (L, d) float32 observations of CartPole and Acrobot
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    starts: np.ndarray  # (L, B, k + d) start states and first observations, and how many used
+    spos: np.ndarray
+
+
+class _NativeBatch:
+    """What the natively batched environments share: lanes, time limit, one step's results."""
+
+    KIND: int
+
+    def _setup(self, rngs: list[np.random.Generator], max_episode_steps: int, n_actions: int):
+        self.rngs = rngs
+        self.n_lanes = len(rngs)
+        self.n_actions = n_actions
+        self.max_episode_steps = max_episode_steps
+        self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
+        self.reward = np.zeros(self.n_lanes)
+        self.terminated = np.zeros(self.n_lanes, dtype=bool)
+        self.truncated = np.zeros(self.n_lanes, dtype=bool)
+
+    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
+        """Step every lane (the GridWorld: those in ``mask``) with `step_native`."""
+        mask = np.ones(self.n_lanes, dtype=bool) if mask is None else mask
+        if step_native(self.kernel_args(), actions, mask):
+            self.refill()
+        return self.observations, self.reward, self.terminated, self.truncated
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        self.rngs = [self.rngs[i] for i in keep]
+        self.n_lanes = len(keep)
+        for name in ("elapsed", "reward", "terminated", "truncated", *self._LANE_ARRAYS):
+            setattr(self, name, getattr(self, name)[keep])
+
+
+class _StartedBatch(_NativeBatch):
+    """CartPole and Acrobot: a float64 state, float32 observations, start states drawn ahead."""
+
+    _LANE_ARRAYS = ("state", "obs")
+
+    def _setup_state(self, state_width: int, obs_width: int, draw) -> None:
+        self.state = np.zeros((self.n_lanes, state_width))
+        self.obs = np.zeros((self.n_lanes, obs_width), dtype=np.float32)
+        self._starts = StartBuffer(self.rngs, draw)
+
+    @property
+    def observations(self) -> np.ndarray:
+        """The float32 observations of every lane."""
+        return self.obs
+
+    def reset_lanes(self, lanes) -> np.ndarray:
+        """Start each of ``lanes`` from its next start state (see `StartBuffer`)."""
+        lanes = np.asarray(lanes, dtype=np.int64)
+        start = self._starts.take(lanes)
+        d = self.obs.shape[1]
+        self.state[lanes, : start.shape[1] - d] = start[:, :-d]
+        self.elapsed[lanes] = 0
+        self.obs[lanes] = start[:, -d:]
+        return self.obs
+
+    def refill(self) -> None:
+        """Draw new blocks of start states for the lanes that have used theirs up."""
+        self._starts.refill()
+
+    def kernel_args(self) -> NativeEnv:
+        """The batch's arrays for the compiled loops."""
+        L = self.n_lanes
+        return NativeEnv(
+            self.KIND, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
+            self.max_episode_steps, np.zeros((1, 1, 1)), np.zeros(1), np.zeros(1, dtype=bool),
+            np.zeros((L, 1, 1)), np.zeros(L, dtype=np.int64), _TWO, self.obs, self.reward,
+            self.terminated, self.truncated, self._starts.buf, self._starts.pos,
+        )  # fmt: skip
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        super().compact(keep)
+        self._starts.compact(keep)
+
+
+class BatchedCartPole(_StartedBatch):
     """CartPole-v1 (Barto, Sutton & Anderson, 1983) as gymnasium 1.x defines it, batched.
 
     Euler integration with τ = 0.02 s; reward +1 on every step, the terminating
     one included; terminated when |x| > 2.4 or |θ| > 12°; truncated after 500 steps.
-    Observations are float32, as gymnasium returns them; the state is float64.
+    Observations are float32, as gymnasium returns them; the state (x, ẋ, θ, θ̇) is float64.
     """
 
+    KIND = 0
     gravity, masscart, masspole, length, force_mag, tau = 9.8, 1.0, 0.1, 0.5, 10.0, 0.02
     total_mass = masspole + masscart
     polemass_length = masspole * length
@@ -44,59 +147,18 @@ class BatchedCartPole:
     x_threshold = 2.4
 
     def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
-        self.rngs = rngs
-        self.n_lanes = len(rngs)
-        self.n_actions = 2
-        self.max_episode_steps = max_episode_steps
-        self.state = np.zeros((self.n_lanes, 4))  # columns x, ẋ, θ, θ̇
-        self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
-        self.obs = np.zeros((self.n_lanes, 4), dtype=np.float32)
-        self.reward = np.ones(self.n_lanes)
-        self.terminated = np.zeros(self.n_lanes, dtype=bool)
-        self.truncated = np.zeros(self.n_lanes, dtype=bool)
-        self._starts = StartBuffer(rngs, lambda rng, k: rng.uniform(-0.05, 0.05, size=(k, 4)))
+        self._setup(rngs, max_episode_steps, n_actions=2)
+        self.reward[:] = 1.0
+        self._setup_state(4, 4, self._draw_starts)
 
-    def reset_lanes(self, lanes) -> np.ndarray:
-        """Draw s_0 ~ U(−0.05, 0.05)^4 from each lane's generator."""
-        lanes = np.asarray(lanes, dtype=np.int64)
-        s0 = self._starts.take(lanes)
-        self.state[lanes] = s0
-        self.elapsed[lanes] = 0
-        self.obs[lanes] = s0
-        return self.obs
-
-    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
-        """Advance every lane by one Euler step under force ±10 N (``mask`` is not needed)."""
-        _cartpole_step(
-            self.state, actions, self.elapsed, self.max_episode_steps,
-            self.obs, self.terminated, self.truncated,
-        )  # fmt: skip
-        return self.obs, self.reward, self.terminated, self.truncated
-
-    def refill(self) -> None:
-        """Draw new blocks of start states for the lanes that have used theirs up."""
-        self._starts.refill()
-
-    def kernel_args(self) -> tuple:
-        """The batch's arrays in the layout of `step_native`."""
-        L = self.n_lanes
-        return (
-            CARTPOLE, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
-            self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
-            self.truncated, self._starts.buf, _NO_STARTS32, self._starts.pos,
-        )  # fmt: skip
-
-    def compact(self, keep: np.ndarray) -> None:
-        """Keep only the lanes ``keep`` (an index array), in that order."""
-        self.rngs = [self.rngs[i] for i in keep]
-        self.n_lanes = len(keep)
-        self.state, self.elapsed = self.state[keep], self.elapsed[keep]
-        self._starts.compact(keep)
-        self.obs, self.reward = self.obs[keep], self.reward[keep]
-        self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
+    @staticmethod
+    def _draw_starts(rng: np.random.Generator, k: int) -> np.ndarray:
+        """K start states s_0 ~ U(−0.05, 0.05)^4, each followed by itself as the observation."""
+        s = rng.uniform(low=-0.05, high=0.05, size=(k, 4))
+        return np.concatenate([s, s], axis=1)
 
 
-class BatchedAcrobot:
+class BatchedAcrobot(_StartedBatch):
     """Acrobot-v1 (Sutton, 1996; Sutton & Barto, 2018) as gymnasium 1.x defines it, batched.
 
     One RK4 step of 0.2 s of the "book" dynamics under torque {−1, 0, +1}; angles
@@ -105,74 +167,27 @@ class BatchedAcrobot:
     Observations are (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂) in float32.
     """
 
+    KIND = 1
     dt = 0.2
     LINK_LENGTH_1 = LINK_MASS_1 = LINK_MASS_2 = LINK_MOI = 1.0
     LINK_COM_POS_1 = LINK_COM_POS_2 = 0.5
     MAX_VEL_1, MAX_VEL_2 = 4 * math.pi, 9 * math.pi
-    AVAIL_TORQUE = np.array([-1.0, 0.0, +1.0])
 
     def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
-        self.rngs = rngs
-        self.n_lanes = len(rngs)
-        self.n_actions = 3
-        self.max_episode_steps = max_episode_steps
-        self.state = np.zeros((self.n_lanes, 5))  # θ₁, θ₂, θ̇₁, θ̇₂ and the torque
-        self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
-        self.obs = np.zeros((self.n_lanes, 6), dtype=np.float32)
-        self.reward = np.zeros(self.n_lanes)
-        self.terminated = np.zeros(self.n_lanes, dtype=bool)
-        self.truncated = np.zeros(self.n_lanes, dtype=bool)
-        self._starts = StartBuffer(rngs, self._draw_starts)
-
-    def reset_lanes(self, lanes) -> np.ndarray:
-        """Draw s_0 ~ U(−0.1, 0.1)^4 in float32 from each lane's generator."""
-        lanes = np.asarray(lanes, dtype=np.int64)
-        start = self._starts.take(lanes)
-        self.state[lanes, :4] = start[:, :4]
-        self.elapsed[lanes] = 0
-        self.obs[lanes] = start[:, 4:]
-        return self.obs
-
-    def refill(self) -> None:
-        """Draw new blocks of start states for the lanes that have used theirs up."""
-        self._starts.refill()
-
-    def kernel_args(self) -> tuple:
-        """The batch's arrays in the layout of `step_native`."""
-        L = self.n_lanes
-        return (
-            ACROBOT, self.state, np.zeros(L, dtype=np.int64), self.elapsed,
-            self.max_episode_steps, *_no_model(L), self.obs, self.reward, self.terminated,
-            self.truncated, _NO_STARTS64, self._starts.buf, self._starts.pos,
-        )  # fmt: skip
+        self._setup(rngs, max_episode_steps, n_actions=3)
+        self._setup_state(5, 6, self._draw_starts)  # θ₁, θ₂, θ̇₁, θ̇₂ and the torque
 
     @staticmethod
     def _draw_starts(rng: np.random.Generator, k: int) -> np.ndarray:
-        """K start states and their first observations, (k, 4 + 6): all float32 as gymnasium's.
+        """K start states s_0 ~ U(−0.1, 0.1)^4 in float32, each followed by its first observation.
 
-        The first observation is computed in float32, from the float32 state.
+        As gymnasium's, the first observation is computed in float32, from the
+        float32 state; both are stored exactly in float64.
         """
         s = rng.uniform(low=-0.1, high=0.1, size=(k, 4)).astype(np.float32)
         c, si = np.cos(s[:, :2]), np.sin(s[:, :2])
         obs = np.stack([c[:, 0], si[:, 0], c[:, 1], si[:, 1], s[:, 2], s[:, 3]], axis=1)
-        return np.concatenate([s, obs], axis=1)
-
-    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
-        """Advance every lane by one RK4 step (gymnasium's ``rk4`` over [0, dt])."""
-        _acrobot_step(
-            self.state, actions, self.elapsed, self.max_episode_steps, 2.0,
-            self.obs, self.reward, self.terminated, self.truncated,
-        )  # fmt: skip
-        return self.obs, self.reward, self.terminated, self.truncated
-
-    def compact(self, keep: np.ndarray) -> None:
-        """Keep only the lanes ``keep`` (an index array), in that order."""
-        self.rngs = [self.rngs[i] for i in keep]
-        self.n_lanes = len(keep)
-        self.state, self.elapsed = self.state[keep], self.elapsed[keep]
-        self.obs, self.reward = self.obs[keep], self.reward[keep]
-        self._starts.compact(keep)
-        self.terminated, self.truncated = self.terminated[keep], self.truncated[keep]
+        return np.concatenate([s, obs], axis=1).astype(np.float64)
 
 
 # Physical constants, as gymnasium's classes define them.
@@ -285,12 +300,15 @@ def _acrobot_step(state, actions, elapsed, max_steps, two, obs, reward, terminat
         truncated[i] = elapsed[i] >= max_steps
 
 
-class BatchedGridWorld:
+class BatchedGridWorld(_NativeBatch):
     """The 687-GridWorld, batched: one uniform per lane and step picks the next cell.
 
     The next cell is the first s' with u < Σ_{x <= s'} P(x | s, a), the rule of
     `GridWorld687Env.step`; reward R(s'); terminated on the goal.
     """
+
+    KIND = 2
+    _LANE_ARRAYS = ("s",)
 
     def __init__(
         self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 1024
@@ -300,80 +318,48 @@ class BatchedGridWorld:
         self.R = env.R
         self.terminal = env.terminal
         self.start = 0
-        self.rngs = rngs
-        self.n_lanes = len(rngs)
-        self.n_actions = 4
-        self.max_episode_steps = max_episode_steps
+        self._setup(rngs, max_episode_steps, n_actions=4)
         self.s = np.zeros(self.n_lanes, dtype=np.int64)
-        self.elapsed = np.zeros(self.n_lanes, dtype=np.int64)
         self._u = UniformBuffer(rngs, block, draws_per_step=1)
-        self._all = np.ones(self.n_lanes, dtype=bool)
-        self.reward = np.zeros(self.n_lanes)
-        self.terminated = np.zeros(self.n_lanes, dtype=bool)
-        self.truncated = np.zeros(self.n_lanes, dtype=bool)
+
+    @property
+    def observations(self) -> np.ndarray:
+        """The cell of every lane."""
+        return self.s
 
     def reset_lanes(self, lanes) -> np.ndarray:
         """Put each of ``lanes`` on the start cell (no random draw, as the env)."""
-        for i in lanes:
-            self.s[i] = self.start
-            self.elapsed[i] = 0
+        lanes = np.asarray(lanes, dtype=np.int64)
+        self.s[lanes] = self.start
+        self.elapsed[lanes] = 0
         return self.s
-
-    def step(self, actions: np.ndarray, mask: np.ndarray | None = None):
-        """Sample s' ~ P(· | s, a) in each lane of ``mask`` (all by default), one uniform each."""
-        u = self._u
-        refill = _gridworld_step(
-            self.s, actions, self._all if mask is None else mask, self.P_cumsum, self.R,
-            self.terminal, u.buf, u.pos, self.elapsed, self.max_episode_steps,
-            self.reward, self.terminated, self.truncated,
-        )  # fmt: skip
-        if refill:
-            u.refill()
-        return self.s, self.reward, self.terminated, self.truncated
-
-    def kernel_args(self) -> tuple:
-        """The batch's arrays in the layout of `step_native`."""
-        u = self._u
-        return (
-            GRIDWORLD, np.zeros((self.n_lanes, 1)), self.s, self.elapsed,
-            self.max_episode_steps, self.P_cumsum, self.R, self.terminal, u.buf, u.pos, _TWO,
-            np.zeros((self.n_lanes, 1), dtype=np.float32), self.reward, self.terminated,
-            self.truncated, _NO_STARTS64, _NO_STARTS32, np.zeros(self.n_lanes, dtype=np.int64),
-        )  # fmt: skip
 
     def refill(self) -> None:
         """Draw new blocks of uniforms for the lanes that have used theirs up."""
         self._u.refill()
 
+    def kernel_args(self) -> NativeEnv:
+        """The batch's arrays for the compiled loops."""
+        L, u = self.n_lanes, self._u
+        return NativeEnv(
+            self.KIND, np.zeros((L, 1)), self.s, self.elapsed, self.max_episode_steps,
+            self.P_cumsum, self.R, self.terminal, u.buf, u.pos, _TWO,
+            np.zeros((L, 1), dtype=np.float32), self.reward, self.terminated, self.truncated,
+            np.zeros((L, 1, 2)), np.zeros(L, dtype=np.int64),
+        )  # fmt: skip
+
     def compact(self, keep: np.ndarray) -> None:
         """Keep only the lanes ``keep`` (an index array), in that order."""
-        self.rngs = [self.rngs[i] for i in keep]
-        self.n_lanes = len(keep)
-        self.s, self.elapsed, self._all = self.s[keep], self.elapsed[keep], self._all[keep]
-        self.reward, self.terminated = self.reward[keep], self.terminated[keep]
-        self.truncated = self.truncated[keep]
+        super().compact(keep)
         self._u.compact(keep)
 
 
-#: Kinds of natively batched environment, the first field of `kernel_args`.
-CARTPOLE, ACROBOT, GRIDWORLD = 0, 1, 2
+#: Kinds of natively batched environment, `NativeEnv.kind`.
+CARTPOLE, ACROBOT, GRIDWORLD = BatchedCartPole.KIND, BatchedAcrobot.KIND, BatchedGridWorld.KIND
 
 #: 2.0 as data: Acrobot squares with pow(x, two), which a constant 2.0 would let
 #: the compiler turn into x·x (not always the same number as pow's).
 _TWO = np.array([2.0])
-
-
-#: The start-state fields of `kernel_args` for an environment without them.
-_NO_STARTS64 = np.zeros((1, 1, 1))
-_NO_STARTS32 = np.zeros((1, 1, 1), dtype=np.float32)
-
-
-def _no_model(L: int) -> tuple:
-    """The GridWorld fields of `kernel_args` for an environment without them."""
-    return (
-        np.zeros((1, 1, 1)), np.zeros(1), np.zeros(1, dtype=bool), np.zeros((L, 1, 1)),
-        np.zeros(L, dtype=np.int64), _TWO,
-    )  # fmt: skip
 
 
 @compiled
@@ -409,53 +395,49 @@ def _gridworld_step(
 
 @compiled
 def step_native(env, actions, mask):
-    """Step a natively batched environment from its `kernel_args` tuple ``env``.
+    """Step a natively batched environment, given as its `NativeEnv` ``env``.
 
     Every lane of CartPole and Acrobot steps; of the GridWorld, those in ``mask``.
     Returns True when the GridWorld's uniforms of some lane are used up.
     """
-    kind, fstate, istate, elapsed, max_steps, P, R, term, ubuf, upos, two = env[:11]
-    obs, reward, terminated, truncated = env[11:15]
-    if kind == CARTPOLE:
-        _cartpole_step(fstate, actions, elapsed, max_steps, obs, terminated, truncated)
+    if env.kind == CARTPOLE:
+        _cartpole_step(
+            env.state, actions, env.elapsed, env.max_steps, env.obs, env.terminated,
+            env.truncated,
+        )  # fmt: skip
         return False
-    if kind == ACROBOT:
+    if env.kind == ACROBOT:
         _acrobot_step(
-            fstate, actions, elapsed, max_steps, two[0], obs, reward, terminated, truncated
-        )
+            env.state, actions, env.elapsed, env.max_steps, env.two[0], env.obs, env.reward,
+            env.terminated, env.truncated,
+        )  # fmt: skip
         return False
     return _gridworld_step(
-        istate, actions, mask, P, R, term, ubuf, upos, elapsed, max_steps,
-        reward, terminated, truncated,
+        env.cells, actions, mask, env.P_cumsum, env.R, env.terminal, env.ubuf, env.upos,
+        env.elapsed, env.max_steps, env.reward, env.terminated, env.truncated,
     )  # fmt: skip
 
 
 @compiled(inline=True)
 def reset_native(env, i):
-    """`reset_lanes` of lane i, from its next start state; True when its block is used up.
+    """`reset_lanes` of lane i; True when its block of start states is used up.
 
-    CartPole and Acrobot take the states drawn ahead by their `StartBuffer`
-    (Acrobot's with its first observation, computed in float32 as gymnasium's);
-    the GridWorld starts on cell 0.
+    CartPole and Acrobot take their next start state and first observation from
+    the `StartBuffer`; the GridWorld starts on cell 0.
     """
-    kind, fstate, istate, elapsed = env[0], env[1], env[2], env[3]
-    obs, starts64, starts32, spos = env[11], env[15], env[16], env[17]
-    elapsed[i] = 0
-    if kind == GRIDWORLD:
-        istate[i] = 0
+    env.elapsed[i] = 0
+    if env.kind == GRIDWORLD:
+        env.cells[i] = 0
         return False
-    k = spos[i]
-    if kind == CARTPOLE:
-        for j in range(4):
-            fstate[i, j] = starts64[i, k, j]
-            obs[i, j] = starts64[i, k, j]
-    else:
-        for j in range(4):
-            fstate[i, j] = starts32[i, k, j]
-        for j in range(6):
-            obs[i, j] = starts32[i, k, 4 + j]
-    spos[i] = k + 1
-    return k + 1 == starts64.shape[1] if kind == CARTPOLE else k + 1 == starts32.shape[1]
+    k = env.spos[i]
+    start, d = env.starts[i, k], env.obs.shape[1]
+    width = start.shape[0] - d
+    for j in range(width):
+        env.state[i, j] = start[j]
+    for j in range(d):
+        env.obs[i, j] = start[width + j]
+    env.spos[i] = k + 1
+    return k + 1 == env.starts.shape[1]
 
 
 class UniformBuffer:
