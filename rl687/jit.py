@@ -52,3 +52,24 @@ def compiled(fn=None, *, inline: bool = False):
             numba.config.CACHE_DIR = saved
 
     return decorate if fn is None else decorate(fn)
+
+
+from numba import types as _types  # noqa: E402
+from numba.core import cgutils as _cgutils  # noqa: E402
+from numba.extending import intrinsic as _intrinsic  # noqa: E402
+
+
+@_intrinsic
+def borrowed(typingctx, arr):
+    """``arr`` without its reference count: views of it cost no atomic increments."""
+    if not isinstance(arr, _types.Array):
+        return None
+    sig = arr(arr)
+
+    def codegen(context, builder, signature, args):
+        a = context.make_array(signature.args[0])(context, builder, args[0])
+        a.meminfo = _cgutils.get_null_value(a.meminfo.type)
+        a.parent = _cgutils.get_null_value(a.parent.type)
+        return a._getvalue()
+
+    return sig, codegen

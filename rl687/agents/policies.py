@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from rl687.jit import compiled
+from rl687.simd import add_scaled_partial_sums8, combine8, partial_sums8
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -46,25 +47,65 @@ def epsilon_at(episode, epsilon, decay, every, floor):
 
 @compiled(inline=True)
 def dot(a, b):
-    """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise."""
+    """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise.
+
+    Partial sum j adds a_i b_i for i ≡ j (mod 8) over the whole blocks of eight,
+    in order (`rl687.simd.partial_sums8`); they are combined as
+    ((s₀ + s₁) + (s₂ + s₃)) + ((s₄ + s₅) + (s₆ + s₇)), then the last n mod 8
+    products are added in order.
+    """
     n = a.shape[0]
-    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
-    i = 0
-    while i + 8 <= n:
-        s0 += a[i] * b[i]
-        s1 += a[i + 1] * b[i + 1]
-        s2 += a[i + 2] * b[i + 2]
-        s3 += a[i + 3] * b[i + 3]
-        s4 += a[i + 4] * b[i + 4]
-        s5 += a[i + 5] * b[i + 5]
-        s6 += a[i + 6] * b[i + 6]
-        s7 += a[i + 7] * b[i + 7]
-        i += 8
-    s = ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
-    while i < n:
+    n8 = n - n % 8
+    s = combine8(partial_sums8(a, b, n8), 0) if n8 > 0 else 0.0  # eight zeros sum to 0.0
+    for i in range(n8, n):
         s += a[i] * b[i]
-        i += 1
     return s
+
+
+@compiled(inline=True)
+def _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out):
+    """Combine the sums of `add_scaled_dots` and finish the last n mod 8 elements."""
+    n = x.shape[0]
+    out[0] = combine8(sums, 0)
+    for f in range(n8, n):
+        x[f] = x[f] + steps[0] * phi[f]
+        out[0] += x[f] * psi[f]
+    for k in range(Y.shape[0]):
+        out[1 + k] = combine8(sums, 1 + k)
+        y = Y[k]
+        for f in range(n8, n):
+            y[f] = y[f] + steps[1 + k] * phi[f]
+            out[1 + k] += y[f] * psi[f]
+
+
+@compiled(inline=True)
+def add_scaled_dots(x, Y, steps, phi, psi, out):
+    """x ← x + steps₀ φ, Y_k ← Y_k + steps_{1+k} φ; then out = (x·ψ, Y_0·ψ, Y_1·ψ, …).
+
+    The same numbers as `add_scaled` on each vector followed by `dot` with ψ,
+    in one pass that reads φ and ψ once (`rl687.simd.add_scaled_partial_sums8`;
+    for up to four rows of Y, else one vector at a time). With x = w, the rows
+    of Y = θ and the steps of one-step actor-critic, this is the update of a step
+    followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
+    """
+    n8 = x.shape[0] - x.shape[0] % 8
+    K = Y.shape[0]
+    if K == 1:
+        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 1), x, Y, steps, phi, psi, n8, out)
+    elif K == 2:
+        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 2), x, Y, steps, phi, psi, n8, out)
+    elif K == 3:
+        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 3), x, Y, steps, phi, psi, n8, out)
+    elif K == 4:
+        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 4), x, Y, steps, phi, psi, n8, out)
+    else:
+        one = np.ones(1)
+        add_scaled(x, steps[0], one, phi)
+        out[0] = dot(x, psi)
+        for k in range(K):
+            add_scaled(Y[k], steps[1 + k], one, phi)
+            out[1 + k] = dot(Y[k], psi)
+    return out
 
 
 @compiled(inline=True)

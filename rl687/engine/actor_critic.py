@@ -18,6 +18,7 @@ from rl687.agents.policies import (
     DIVERGENCE_THRESHOLD,
     actor_step,
     add_scaled,
+    add_scaled_dots,
     dot,
     q_values,
     sample_action,
@@ -40,9 +41,8 @@ from rl687.jit import compiled
 
 
 @compiled(inline=True)
-def _act(i, theta, phi, sigma, ubuf, upos, h, pi, A):
-    """A ~ π(·|S, θ) in lane i, from its next uniform; returns REFILL if its block ran out."""
-    q_values(theta[i], phi[i], h)
+def _choose(i, h, sigma, ubuf, upos, pi, A):
+    """A ~ π(·|S, θ) in lane i from preferences h, by its next uniform; REFILL if its block ran out."""
     softmax_into(h, sigma[i], pi[i])
     k = upos[i]
     A[i] = sample_action(pi[i], ubuf[i, k, 0])
@@ -50,19 +50,27 @@ def _act(i, theta, phi, sigma, ubuf, upos, h, pi, A):
     return REFILL if k + 1 == ubuf.shape[1] else 0
 
 
+@compiled(inline=True)
+def _act(i, w, theta, phi, sigma, ubuf, upos, h, pi, A, v):
+    """v̂(S, w) into v[i], and A ~ π(·|S, θ), in lane i whose φ(S) is phi[i]."""
+    v[i] = dot(w[i], phi[i])
+    q_values(theta[i], phi[i], h)
+    return _choose(i, h, sigma, ubuf, upos, pi, A)
+
+
 @compiled
-def _act_lanes(lanes, theta, phi, sigma, ubuf, upos, pi, A):
+def _act_lanes(lanes, w, theta, phi, sigma, ubuf, upos, pi, A, v):
     """`_act` in each of ``lanes``."""
     h = np.empty(theta.shape[1])
     status = 0
     for i in lanes:
-        status |= _act(i, theta, phi, sigma, ubuf, upos, h, pi, A)
+        status |= _act(i, w, theta, phi, sigma, ubuf, upos, h, pi, A, v)
     return status
 
 
 @compiled
 def _actor_critic_iteration(
-    alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
+    alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, v, active,
     phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
 ):  # fmt: skip
     """One step of one-step actor-critic in every active lane, after its environment stepped.
@@ -75,11 +83,18 @@ def _actor_critic_iteration(
         I ← γ I,
 
     refused (``bad``) when |δ| exceeds the divergence threshold; then, unless the
-    episode ended, the next action is chosen in S'. Returns the bits of what
-    needs Python (an ended episode, a diverged lane, used-up uniforms).
+    episode ended, the next action is chosen in S'. v̂(S, w) is ``v[i]``, kept
+    from the step before: with one step size per lane, the update and the
+    values at S' it is followed by (v̂(S', w) for the next step, and the
+    preferences θ_a·φ(S')) are one pass over the weights (`add_scaled_dots`).
+    Returns the bits of what needs Python (an ended episode, a diverged lane,
+    used-up uniforms).
     """
     L, n_actions, F = theta.shape
     h = np.empty(n_actions)
+    sizes = np.empty(1 + n_actions)
+    after = np.empty(1 + n_actions)
+    shared = alpha_w.shape[1] == 1 and alpha_theta.shape[1] == 1
     status = 0
     for i in range(L):
         if not active[i]:
@@ -87,29 +102,39 @@ def _actor_critic_iteration(
         steps[0] += 1
         wi, phi_i = w[i], phi[i]
         v_next = 0.0 if terminated[i] else dot(wi, phi_next[i])
-        delta = R[i] + gamma[i] * v_next - dot(wi, phi_i)
+        delta = R[i] + gamma[i] * v_next - v[i]
         if not abs(delta) <= DIVERGENCE_THRESHOLD:
             bad[i] = True
             status |= BAD
             continue
-        add_scaled(wi, delta, alpha_w[i], phi_i)
         actor_step(pi[i], A[i], I[i] * delta, sigma[i], h)
-        for a in range(n_actions):
-            add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
         I[i] = gamma[i] * I[i]
         G0[i] += R[i]
         t[i] += 1
         if terminated[i] or truncated[i]:
+            add_scaled(wi, delta, alpha_w[i], phi_i)
+            for a in range(n_actions):
+                add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
             ended[i] = True
             status |= FINISHED
+        elif shared:
+            sizes[0] = alpha_w[i, 0] * delta
+            for a in range(n_actions):
+                sizes[1 + a] = alpha_theta[i, 0] * h[a]
+            add_scaled_dots(wi, theta[i], sizes, phi_i, phi_next[i], after)
+            v[i] = after[0]
+            status |= _choose(i, after[1:], sigma, ubuf, upos, pi, A)
         else:
-            status |= _act(i, theta, phi_next, sigma, ubuf, upos, h, pi, A)
+            add_scaled(wi, delta, alpha_w[i], phi_i)
+            for a in range(n_actions):
+                add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
+            status |= _act(i, w, theta, phi_next, sigma, ubuf, upos, h, pi, A, v)
     return status
 
 
 @compiled
 def _actor_critic_next_episodes(
-    env, feat, record, sigma, theta, phi, pi, A, I, t, G0, active, ubuf, upos, ended, done,
+    env, feat, record, sigma, w, theta, phi, pi, A, I, t, G0, v, active, ubuf, upos, ended, done,
 ):  # fmt: skip
     """In compiled code, what Python does when episodes end: record each, start the next.
 
@@ -133,14 +158,14 @@ def _actor_critic_next_episodes(
         if reset_lane(env, feat, i, phi):
             status |= ENV_REFILL
         I[i], t[i] = 1.0, 0
-        status |= _act(i, theta, phi, sigma, ubuf, upos, h, pi, A)
+        status |= _act(i, w, theta, phi, sigma, ubuf, upos, h, pi, A, v)
     return status
 
 
 @compiled
 def _actor_critic_run(
     iterations, p, env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi,
-    A, I, t, G0, active, phi0, phi1, ubuf, upos, ended, bad, steps,
+    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps,
 ):  # fmt: skip
     """Steps of a natively batched environment until one needs Python.
 
@@ -157,14 +182,14 @@ def _actor_critic_run(
         env_refill = step_native(env, A, active)
         features_into(feat, obs, cells, phi_next)
         status = _actor_critic_iteration(
-            alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, active,
+            alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, v, active,
             phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
         )  # fmt: skip
         p = 1 - p
         if status & FINISHED:
             status = (status & ~FINISHED) | _actor_critic_next_episodes(
-                env, feat, record, sigma, theta, phi_next, pi, A, I, t, G0, active, ubuf,
-                upos, ended, done,
+                env, feat, record, sigma, w, theta, phi_next, pi, A, I, t, G0, v, active,
+                ubuf, upos, ended, done,
             )  # fmt: skip
         if env_refill:
             status |= ENV_REFILL
@@ -186,6 +211,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         "I": np.ones(L),
         "t": np.zeros(L, dtype=np.int64),
         "pi": np.zeros((L, nA)),  # π(·|S_t, θ) of the action taken
+        "v": np.zeros(L),  # v̂(S_t, w)
         "A": np.zeros(L, dtype=np.int64),
     }
     # φ(S) and φ(S'), swapped at each step: φ(S) is phi0 when p is 0, else phi1
@@ -200,8 +226,8 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
     def start_episodes(lanes: np.ndarray) -> None:
         """A_0 ~ π(·|S_0, θ) in each of ``lanes``, whose φ(S_0) is in place."""
         _act_lanes(
-            lanes, lane["theta"], phi(p), lane["sigma"], b.u.buf, b.u.pos, lane["pi"],
-            lane["A"],
+            lanes, lane["w"], lane["theta"], phi(p), lane["sigma"], b.u.buf, b.u.pos,
+            lane["pi"], lane["A"], lane["v"],
         )  # fmt: skip
         b.u.refill()
 
@@ -211,7 +237,8 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         """The arrays `_actor_critic_iteration` takes before and after the step's results."""
         before = (
             lane["alpha_w"], lane["alpha_theta"], b.gamma, lane["sigma"], lane["w"],
-            lane["theta"], lane["pi"], lane["A"], lane["I"], lane["t"], b.G0, b.active,
+            lane["theta"], lane["pi"], lane["A"], lane["I"], lane["t"], b.G0, lane["v"],
+            b.active,
         )  # fmt: skip
         flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
         return before, (b.u.buf, b.u.pos, *flags, steps)

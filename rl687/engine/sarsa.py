@@ -45,7 +45,7 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import step_native
 from rl687.features import features_into
-from rl687.jit import compiled
+from rl687.jit import borrowed, compiled
 
 NEVER = np.iinfo(np.int64).max // 4
 SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
@@ -70,6 +70,7 @@ def _sarsa_iteration(
     uniforms used up.
     """
     L, n_actions, F = w.shape
+    w, S, A, R, Q, alpha, gamma_powers, ubuf = borrowed(w), borrowed(S), borrowed(A), borrowed(R), borrowed(Q), borrowed(alpha), borrowed(gamma_powers), borrowed(ubuf)
     n1 = S.shape[0]
     s_next = (g + 1) % n1
     q = np.empty(n_actions)
@@ -93,7 +94,7 @@ def _sarsa_iteration(
                 A[i, s_next], Q[i, s_next], action[i] = a, q[a], a
         ni = n[i]
         if t[i] >= ni - 1:
-            s_tau = (g + 1 - ni) % n1
+            s_tau = s_next - ni if s_next >= ni else s_next - ni + n1  # (g + 1 − n) mod (N + 1)
             m = max(min(T[i] - t[i] + ni - 1, ni), 0)
             G = 0.0
             slot = s_tau
@@ -101,7 +102,7 @@ def _sarsa_iteration(
                 slot = slot + 1 if slot + 1 < n1 else 0
                 G += gamma_powers[i, k] * R[i, slot]
             if t[i] + 1 < T[i] or not terminal_T[i]:
-                b = (s_tau + m) % n1
+                b = s_tau + m if s_tau + m < n1 else s_tau + m - n1  # (τ + m) mod (N + 1)
                 # after T, w has changed since A_T was chosen: q̂ is computed afresh
                 q_boot = dot(w[i, A[i, b]], S[b, i]) if t[i] >= T[i] else Q[i, b]
                 G = G + gamma_powers[i, m] * q_boot
