@@ -35,7 +35,7 @@ from rl687.engine import run_lanes
 from rl687.engine.lanes import LaneBatch, reset_lane
 from rl687.envs.batched import step_native
 from rl687.features import features_into
-from rl687.jit import compiled
+from rl687.jit import borrowed, compiled
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
 
@@ -147,6 +147,9 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
     episodes. Runs until every lane has, or the environment needs Python;
     returns the next k.
     """
+    env, feat, actions, lengths, episode, left, acting, phi, steps = borrowed(
+        (env, feat, actions, lengths, episode, left, acting, phi, steps)
+    )
     K = actions.shape[0]
     while True:
         refill = step_native(env, actions[k % K], acting)

@@ -19,7 +19,9 @@ import os
 from pathlib import Path
 
 import numba
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -54,22 +56,32 @@ def compiled(fn=None, *, inline: bool = False):
     return decorate if fn is None else decorate(fn)
 
 
-from numba import types as _types  # noqa: E402
-from numba.core import cgutils as _cgutils  # noqa: E402
-from numba.extending import intrinsic as _intrinsic  # noqa: E402
+def _borrow(context, builder, typ, value):
+    if isinstance(typ, types.Array):
+        a = context.make_array(typ)(context, builder, value)
+        a.meminfo = cgutils.get_null_value(a.meminfo.type)
+        a.parent = cgutils.get_null_value(a.parent.type)
+        return a._getvalue()
+    if isinstance(typ, types.BaseTuple):
+        for k, t in enumerate(typ):
+            item = _borrow(context, builder, t, builder.extract_value(value, k))
+            value = builder.insert_value(value, item, k)
+    return value
 
 
-@_intrinsic
-def borrowed(typingctx, arr):
-    """``arr`` without its reference count: views of it cost no atomic increments."""
-    if not isinstance(arr, _types.Array):
-        return None
-    sig = arr(arr)
+@intrinsic
+def borrowed(typingctx, x):
+    """``x`` (an array, or a tuple of arrays and numbers) without reference counting.
+
+    numba counts the references to an array's memory, with an atomic increment
+    and decrement for every view taken of it (``w[i]``, ``S[s, i]``): the cost
+    of a small formula many times over. A compiled loop that holds its arguments
+    for the whole call, and lets no view of them escape, borrows them instead:
+    views of a borrowed array carry no count, so taking one costs nothing.
+    """
+    sig = x(x)
 
     def codegen(context, builder, signature, args):
-        a = context.make_array(signature.args[0])(context, builder, args[0])
-        a.meminfo = _cgutils.get_null_value(a.meminfo.type)
-        a.parent = _cgutils.get_null_value(a.parent.type)
-        return a._getvalue()
+        return _borrow(context, builder, signature.args[0], args[0])
 
     return sig, codegen

@@ -40,8 +40,7 @@ _I32 = ir.IntType(32)
 
 def _is_vector(*arrays) -> bool:
     return all(
-        isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64
-        for a in arrays
+        isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64 for a in arrays
     )
 
 
@@ -93,12 +92,15 @@ def _partial_sums8_simd(typingctx, a, b, n8):
     sig = types.UniTuple(types.float64, 8)(a, b, n8)
 
     def codegen(context, builder, signature, args):
-        pa, pb = (_data(context, builder, t, v) for t, v in zip(signature.args, args[:2]))
+        pa = _data(context, builder, signature.args[0], args[0])
+        pb = _data(context, builder, signature.args[1], args[1])
 
         def body(j):
-            return [builder.fmul(_load(builder, _at(builder, pa, j)), _load(builder, _at(builder, pb, j)))]
+            a, b = _load(builder, _at(builder, pa, j)), _load(builder, _at(builder, pb, j))
+            return [builder.fmul(a, b)]
 
-        return context.make_tuple(builder, signature.return_type, _blocks(builder, args[2], 1, body))
+        sums = _blocks(builder, args[2], 1, body)
+        return context.make_tuple(builder, signature.return_type, sums)
 
     return sig, codegen
 
@@ -117,7 +119,8 @@ def _add_scaled_partial_sums8_simd(typingctx, x, Y, steps, phi, psi, n8, rows):
         px, ps, pphi, ppsi = (_data(context, builder, t[k], args[k]) for k in (0, 2, 3, 4))
         Ya = context.make_array(t[1])(context, builder, args[1])
         F = builder.extract_value(Ya.shape, 1)
-        starts = [px] + [builder.gep(Ya.data, [builder.mul(F, ir.Constant(F.type, k))]) for k in range(K)]
+        rows = [builder.gep(Ya.data, [builder.mul(F, ir.Constant(F.type, k))]) for k in range(K)]
+        starts = [px, *rows]
         step = [
             _splat(builder, builder.load(builder.gep(ps, [ir.Constant(F.type, k)])))
             for k in range(1 + K)

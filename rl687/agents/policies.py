@@ -80,7 +80,7 @@ def _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out):
 
 @compiled(inline=True)
 def add_scaled_dots(x, Y, steps, phi, psi, out):
-    """x ← x + steps₀ φ, Y_k ← Y_k + steps_{1+k} φ; then out = (x·ψ, Y_0·ψ, Y_1·ψ, …).
+    """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
     The same numbers as `add_scaled` on each vector followed by `dot` with ψ,
     in one pass that reads φ and ψ once (`rl687.simd.add_scaled_partial_sums8`;
@@ -91,13 +91,17 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
     n8 = x.shape[0] - x.shape[0] % 8
     K = Y.shape[0]
     if K == 1:
-        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 1), x, Y, steps, phi, psi, n8, out)
+        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 1)
+        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
     elif K == 2:
-        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 2), x, Y, steps, phi, psi, n8, out)
+        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 2)
+        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
     elif K == 3:
-        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 3), x, Y, steps, phi, psi, n8, out)
+        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 3)
+        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
     elif K == 4:
-        _add_scaled_dots_tail(add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 4), x, Y, steps, phi, psi, n8, out)
+        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 4)
+        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
     else:
         one = np.ones(1)
         add_scaled(x, steps[0], one, phi)
@@ -133,13 +137,13 @@ def q_values(w, phi, out):
 def epsilon_greedy_action(q, u0, u1, epsilon):
     """ε-greedy from two uniforms: ⌊u₁·|A|⌋ if u₀ < ε, else argmax_a q(a) (lowest index on ties)."""
     n_actions = q.shape[0]
-    if u0 < epsilon:
-        return min(int(u1 * n_actions), n_actions - 1)
-    best = 0
-    for a in range(1, n_actions):
-        if q[a] > q[best]:
-            best = a
-    return best
+    best, top = 0, q[0]
+    for a in range(1, n_actions):  # written as selects: no branch to mispredict
+        better = q[a] > top
+        best = a if better else best
+        top = q[a] if better else top
+    uniform = min(int(u1 * n_actions), n_actions - 1)
+    return uniform if u0 < epsilon else best
 
 
 @compiled(inline=True)

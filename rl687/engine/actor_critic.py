@@ -37,12 +37,12 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import step_native
 from rl687.features import features_into
-from rl687.jit import compiled
+from rl687.jit import borrowed, compiled
 
 
 @compiled(inline=True)
 def _choose(i, h, sigma, ubuf, upos, pi, A):
-    """A ~ π(·|S, θ) in lane i from preferences h, by its next uniform; REFILL if its block ran out."""
+    """A ~ π(·|S, θ) in lane i from its preferences h; REFILL if its uniforms ran out."""
     softmax_into(h, sigma[i], pi[i])
     k = upos[i]
     A[i] = sample_action(pi[i], ubuf[i, k, 0])
@@ -175,6 +175,12 @@ def _actor_critic_run(
     and for the lanes whose episode ended, `_actor_critic_next_episodes`.
     Returns the status bits of the last step run and p.
     """
+    env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi = borrowed(
+        (env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi)
+    )
+    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps = borrowed(
+        (A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps)
+    )
     cells, obs, R = env.cells, env.obs, env.reward
     terminated, truncated = env.terminated, env.truncated
     for _ in range(iterations):

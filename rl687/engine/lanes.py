@@ -19,7 +19,7 @@ from rl687.features import features_into, make_features, step_sizes
 from rl687.jit import compiled
 
 #: Uniforms drawn ahead per lane for the agent's decisions.
-BLOCK = 4096
+BLOCK = 16384
 
 #: What a compiled iteration reports back, as bits of its return value: an
 #: episode finished, a lane diverged, a lane's block of the agent's uniforms ran

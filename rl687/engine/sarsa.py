@@ -51,10 +51,10 @@ NEVER = np.iinfo(np.int64).max // 4
 SCHEDULE = ("epsilon", "epsilon_decay", "decay_every", "epsilon_min")
 
 
-@compiled
+@compiled(inline=True)
 def _sarsa_iteration(
     g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps,
-    active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
+    active, acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps, q,
 ):  # fmt: skip
     """One iteration of n-step SARSA in every lane, after its environment has stepped.
 
@@ -67,13 +67,11 @@ def _sarsa_iteration(
 
     refused (``bad``) when |G − q̂| exceeds the divergence threshold. Returns a
     bit set of what needs Python: a finished episode, a diverged lane, a lane's
-    uniforms used up.
+    uniforms used up. ``q`` is room for the action values of one state.
     """
     L, n_actions, F = w.shape
-    w, S, A, R, Q, alpha, gamma_powers, ubuf = borrowed(w), borrowed(S), borrowed(A), borrowed(R), borrowed(Q), borrowed(alpha), borrowed(gamma_powers), borrowed(ubuf)
     n1 = S.shape[0]
     s_next = (g + 1) % n1
-    q = np.empty(n_actions)
     status = 0
     for i in range(L):
         if not active[i]:
@@ -135,20 +133,27 @@ def _sarsa_run(
     lanes whose episode finished, `_sarsa_next_episodes`. Returns the status bits
     of the last iteration run and its g.
     """
+    env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q = borrowed(
+        (env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q)
+    )
+    t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps = borrowed(
+        (t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps)
+    )
     cells, obs, reward = env.cells, env.obs, env.reward
     terminated, truncated = env.terminated, env.truncated
     n1 = S.shape[0]
+    q = np.empty(w.shape[1])
     for _ in range(iterations):
         env_refill = step_native(env, action, acting)
         features_into(feat, obs, cells, S[(g + 1) % n1])
         status = _sarsa_iteration(
             g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps, active,
-            acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps,
+            acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps, q,
         )  # fmt: skip
         if status & FINISHED:
             status = (status & ~FINISHED) | _sarsa_next_episodes(
                 g, env, feat, record, schedule, w, S, A, Q, t, T, action, eps, active,
-                acting, ubuf, upos, G0, finished, done,
+                acting, ubuf, upos, G0, finished, done, q,
             )  # fmt: skip
         if env_refill:
             status |= ENV_REFILL
@@ -194,10 +199,10 @@ def _sarsa_start(
     return status
 
 
-@compiled
+@compiled(inline=True)
 def _sarsa_next_episodes(
     g, env, feat, record, schedule, w, S, A, Q, t, T, action, eps, active, acting,
-    ubuf, upos, G0, finished, done,
+    ubuf, upos, G0, finished, done, q,
 ):  # fmt: skip
     """In compiled code, what Python does when episodes finish: record each, start the next.
 
@@ -210,7 +215,6 @@ def _sarsa_next_episodes(
     epsilon, decay, every, floor = schedule
     n1 = S.shape[0]
     s = (g + 1) % n1
-    q = np.empty(w.shape[1])
     status = 0
     for i in range(finished.shape[0]):
         if not finished[i]:
@@ -294,7 +298,8 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
             )
         obs, reward, terminated, truncated = b.env.step(lane["action"], lane["acting"])
         b.features.batch(obs, ring["S"][(g + 1) % n1])
-        return _sarsa_iteration(g, *before, reward, terminated, truncated, *after), g
+        q = np.empty(b.n_actions)
+        return _sarsa_iteration(g, *before, reward, terminated, truncated, *after, q), g
 
     steps = np.zeros(1, dtype=np.int64)
     before, after = kernel_arguments()

@@ -311,7 +311,7 @@ class BatchedGridWorld(_NativeBatch):
     _LANE_ARRAYS = ("s",)
 
     def __init__(
-        self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 1024
+        self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 8192
     ) -> None:
         env = GridWorld687Env()
         self.P_cumsum = env.P_cumsum
@@ -463,14 +463,14 @@ class UniformBuffer:
         full = self.pos == self.buf.shape[1]
         if np.count_nonzero(full):
             for i in np.flatnonzero(full):
-                self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
+                self.rngs[i].random(out=self.buf[i].reshape(-1))
                 self.pos[i] = 0
         return u
 
     def refill(self) -> None:
         """Draw the next block for every lane whose block is used up (``pos`` at its end)."""
         for i in np.flatnonzero(self.pos == self.buf.shape[1]):
-            self.buf[i] = self.rngs[i].random(self.block).reshape(-1, self.k)
+            self.rngs[i].random(out=self.buf[i].reshape(-1))
             self.pos[i] = 0
 
     def compact(self, keep: np.ndarray) -> None:

@@ -5,6 +5,7 @@ table, in the manner of gymnasium's FrozenLake, so the same table both drives sa
 and feeds exact dynamic programming (:mod:`rl687.dp`).
 """
 
+import functools
 from typing import Any
 
 import gymnasium as gym
@@ -86,7 +87,7 @@ def _move(cell: tuple[int, int], a: int) -> tuple[int, int]:
 
 
 def build_model() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-    """Build the exact model of the 687-GridWorld.
+    """The exact model of the 687-GridWorld: fresh copies of the one `_model` builds.
 
     Returns
     -------
@@ -98,6 +99,12 @@ def build_model() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt
     terminal : ndarray(bool, ndim=1)
         Shape ``(N_STATES,)``; True only at the goal.
     """
+    return tuple(x.copy() for x in _model())
+
+
+@functools.cache
+def _model() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """Build the model of `build_model` from the grid's layout and move probabilities."""
     P = np.zeros((N_STATES, N_ACTIONS, N_STATES), dtype=np.float64)
     for s, cell in enumerate(CELLS):
         if s == GOAL:
