@@ -7,6 +7,10 @@ the IEEE result of the operations as written. The small formulas called inside
 the loops are inlined where they are called (the same operations, without a
 call and the reference counting of its array arguments at every use).
 
+The compiled runs of the engine take their arrays as `borrowed`: numba's
+reference counting of every view taken inside a loop (an atomic increment and
+decrement each) cost more than the small formulas of a lane themselves.
+
 numba's cache only notices a change to the file of the function it compiled,
 not to the functions it calls from other files; so the cache directory is named
 after a hash of the whole package's source, and any change compiles afresh.

@@ -7,6 +7,7 @@ import pytest
 
 from rl687.agents.policies import (
     add_scaled,
+    add_scaled_dots,
     discounted_sum,
     dot,
     epsilon_greedy_action,
@@ -15,6 +16,7 @@ from rl687.agents.policies import (
     softmax,
 )
 from rl687.experiment import split_batches
+from rl687.jit import borrowed, compiled
 
 
 def _dot_in_order(a, b):
@@ -36,6 +38,45 @@ def test_dot_is_summed_in_its_documented_order(n):
     a, b = rng.normal(size=n) * 1e3, rng.normal(size=n)
     assert dot(a, b) == _dot_in_order(a, b)  # exactly, not approximately
     assert dot(a, b) == pytest.approx(math.fsum(a * b), rel=1e-9, abs=1e-9)
+
+
+def test_dot_of_strided_arrays_is_summed_in_the_same_order():
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(2, 2 * 100))
+    assert dot(a[::2], b[::2]) == _dot_in_order(a[::2], b[::2])  # the plain-loop path
+
+
+@pytest.mark.parametrize("rows", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("n", [3, 8, 13, 81, 4096])
+def test_add_scaled_dots_equals_each_update_then_its_dot(rows, n):
+    rng = np.random.default_rng(10 * rows + n)
+    x, phi, psi = rng.normal(size=(3, n))
+    Y, steps = rng.normal(size=(rows, n)), rng.normal(size=1 + rows)
+    x1, Y1, out = x.copy(), Y.copy(), np.empty(1 + rows)
+    add_scaled_dots(x1, Y1, steps, phi, psi, out)
+    one = np.ones(1)
+    x2, Y2 = add_scaled(x.copy(), steps[0], one, phi), Y.copy()
+    for k in range(rows):
+        add_scaled(Y2[k], steps[1 + k], one, phi)
+    np.testing.assert_array_equal(x1, x2)
+    np.testing.assert_array_equal(Y1, Y2)
+    expected = [dot(x2, psi)] + [dot(Y2[k], psi) for k in range(rows)]
+    assert out.tolist() == expected  # the same bits: same operations, same order
+
+
+@compiled
+def _fill_rows_borrowed(x):
+    y = borrowed(x)
+    for i in range(y.shape[0]):
+        row = y[i]
+        row[:] = i
+    return y.shape[0]
+
+
+def test_a_borrowed_array_is_the_same_memory():
+    x = np.zeros((4, 3))
+    assert _fill_rows_borrowed(x) == 4
+    np.testing.assert_array_equal(x, np.repeat(np.arange(4.0), 3).reshape(4, 3))
 
 
 def test_linear_values_are_dots_per_action():

@@ -173,7 +173,8 @@ def _actor_critic_run(
     features of S' into one of ``phi0, phi1`` (those of S are in ``phi0`` if p is
     0, else in ``phi1``) and `_actor_critic_iteration`; then S ← S' (p ← 1 − p),
     and for the lanes whose episode ended, `_actor_critic_next_episodes`.
-    Returns the status bits of the last step run and p.
+    Returns the status bits of the last step run and p. Its arrays are
+    `borrowed` for the call.
     """
     env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi = borrowed(
         (env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi)

@@ -131,7 +131,7 @@ def _sarsa_run(
     Each is the environment's step (`rl687.envs.batched.step_native`), the
     features of every lane into ring slot g + 1, `_sarsa_iteration`, and for the
     lanes whose episode finished, `_sarsa_next_episodes`. Returns the status bits
-    of the last iteration run and its g.
+    of the last iteration run and its g. Its arrays are `borrowed` for the call.
     """
     env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q = borrowed(
         (env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q)
