@@ -452,7 +452,9 @@ class UniformBuffer:
         self.rngs = rngs
         self.k = draws_per_step
         self.block = block - block % draws_per_step
-        self.buf = np.stack([r.random(self.block) for r in rngs]).reshape(len(rngs), -1, self.k)
+        self.buf = np.empty((len(rngs), self.block // self.k, self.k))
+        for r, row in zip(rngs, self.buf, strict=True):
+            r.random(out=row.reshape(-1))
         self.pos = np.zeros(len(rngs), dtype=np.int64)
         self._lanes = np.arange(len(rngs))
 
