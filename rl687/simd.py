@@ -2,7 +2,7 @@
 
 Both produce the eight partial sums of `rl687.agents.policies.dot`: partial sum
 j (0 <= j < 8) adds the products of the elements i ≡ j (mod 8), in the order of
-i. Lanes 0–3 and 4–7 of two 4-wide accumulators are those sums, so each is the
+i. Elements 0–3 and 4–7 of two 4-wide accumulators are those sums, so each is the
 same sequence of IEEE additions as in the one-at-a-time loop, and the results
 are the same bits; only the instructions differ.
 

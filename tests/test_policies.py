@@ -64,6 +64,15 @@ def test_add_scaled_dots_equals_each_update_then_its_dot(rows, n):
     assert out.tolist() == expected  # the same bits: same operations, same order
 
 
+def test_dot_and_add_scaled_dots_refuse_mismatched_lengths():
+    with pytest.raises(ValueError, match="same length"):
+        dot(np.ones(9), np.ones(8))
+    with pytest.raises(ValueError, match="one length"):
+        add_scaled_dots(
+            np.ones(8), np.ones((2, 9)), np.ones(3), np.ones(8), np.ones(8), np.empty(3)
+        )
+
+
 @compiled
 def _fill_rows_borrowed(x):
     y = borrowed(x)

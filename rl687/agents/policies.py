@@ -55,6 +55,8 @@ def dot(a, b):
     products are added in order.
     """
     n = a.shape[0]
+    if b.shape[0] != n:
+        raise ValueError("dot: a and b must have the same length")
     n8 = n - n % 8
     s = combine8(partial_sums8(a, b, n8), 0) if n8 > 0 else 0.0  # eight zeros sum to 0.0
     for i in range(n8, n):
@@ -88,7 +90,10 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
     of Y = θ and the steps of one-step actor-critic, this is the update of a step
     followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
     """
-    n8 = x.shape[0] - x.shape[0] % 8
+    n = x.shape[0]
+    if Y.shape[1] != n or phi.shape[0] != n or psi.shape[0] != n or steps.shape[0] < 1 + Y.shape[0]:
+        raise ValueError("add_scaled_dots: x, the rows of Y, phi and psi must have one length")
+    n8 = n - n % 8
     K = Y.shape[0]
     if K == 1:
         sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 1)
