@@ -12,6 +12,7 @@ from rl687.agents.policies import (
     dot,
     epsilon_greedy_action,
     linear_values,
+    q_values,
     sample_action,
     softmax,
 )
@@ -96,6 +97,14 @@ def test_linear_values_are_dots_per_action():
     for i in range(3):
         for a in range(2):
             assert q[i, a] == dot(w[i, a], phi[i])
+
+
+@pytest.mark.parametrize("n", [1, 4, 7, 8, 81])
+def test_q_values_are_the_dots_of_each_action(n):
+    rng = np.random.default_rng(n)
+    w, phi = rng.normal(size=(4, n)), rng.normal(size=n)
+    q = q_values(w, phi, np.empty(4))
+    assert q.tolist() == [dot(w[a], phi) for a in range(4)]  # exactly
 
 
 def test_add_scaled_with_one_or_per_feature_step_sizes():
