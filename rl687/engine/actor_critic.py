@@ -111,23 +111,22 @@ def _actor_critic_iteration(
         I[i] = gamma[i] * I[i]
         G0[i] += R[i]
         t[i] += 1
-        if terminated[i] or truncated[i]:
-            add_scaled(wi, delta, alpha_w[i], phi_i)
-            for a in range(n_actions):
-                add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
-            ended[i] = True
-            status |= FINISHED
-        elif shared:
+        episode_ended = terminated[i] or truncated[i]
+        if shared and not episode_ended:  # the update, then the values at S', in one pass
             sizes[0] = alpha_w[i, 0] * delta
             for a in range(n_actions):
                 sizes[1 + a] = alpha_theta[i, 0] * h[a]
             add_scaled_dots(wi, theta[i], sizes, phi_i, phi_next[i], after)
             v[i] = after[0]
             status |= _choose(i, after[1:], sigma, ubuf, upos, pi, A)
+            continue
+        add_scaled(wi, delta, alpha_w[i], phi_i)
+        for a in range(n_actions):
+            add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
+        if episode_ended:
+            ended[i] = True
+            status |= FINISHED
         else:
-            add_scaled(wi, delta, alpha_w[i], phi_i)
-            for a in range(n_actions):
-                add_scaled(theta[i, a], h[a], alpha_theta[i], phi_i)
             status |= _act(i, w, theta, phi_next, sigma, ubuf, upos, h, pi, A, v)
     return status
 
