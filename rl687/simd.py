@@ -14,11 +14,12 @@ compiler:
 ``partial_sums8(a, b, n8)``
     the partial sums of a·b over the first ``n8`` elements (a multiple of 8);
 
-``add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, rows)``
-    x ← x + steps[0] φ and Y_k ← Y_k + steps[1 + k] φ (k < ``rows``, a constant),
-    over the first ``n8`` elements, with the partial sums of the updated x·ψ and
-    each Y_k·ψ: 8 (1 + rows) numbers. One pass reads φ and ψ once for all of
-    them: the actor-critic update followed by v̂(S′, w) and the preferences at S′.
+``add_scaled_partial_sums8(x, Y, steps, phi, psi, n8)``
+    x ← x + steps[0] φ and Y_k ← Y_k + steps[1 + k] φ for each row of Y (at most
+    `MAX_ROWS`), over the first ``n8`` elements, with the partial sums of the
+    updated x·ψ and each Y_k·ψ: eight numbers for x, then eight per row (zeros
+    past the last row). One pass reads φ and ψ once for all of them: the
+    actor-critic update followed by v̂(S′, w) and the preferences at S′.
 
 Arrays must be one-dimensional (Y two-dimensional), C-contiguous and float64;
 `partial_sums8` gives any other arrays the same sums from a plain loop.
@@ -105,38 +106,53 @@ def _partial_sums8_simd(typingctx, a, b, n8):
     return sig, codegen
 
 
+#: Rows of Y that `add_scaled_partial_sums8` takes; each count has a loop of its own.
+MAX_ROWS = 4
+
+
 @intrinsic
-def _add_scaled_partial_sums8_simd(typingctx, x, Y, steps, phi, psi, n8, rows):
+def _add_scaled_partial_sums8_simd(typingctx, x, Y, steps, phi, psi, n8):
     if not (_is_vector(x, Y, steps, phi, psi) and x.ndim == 1 and Y.ndim == 2):
         raise TypingError("x, steps, phi, psi: C-contiguous float64 vectors; Y: a matrix")
-    if not isinstance(rows, types.IntegerLiteral):
-        raise TypingError("rows must be a constant")
-    K = rows.literal_value
-    sig = types.UniTuple(types.float64, 8 * (1 + K))(x, Y, steps, phi, psi, n8, rows)
+    size = 8 * (1 + MAX_ROWS)
+    sig = types.UniTuple(types.float64, size)(x, Y, steps, phi, psi, n8)
 
     def codegen(context, builder, signature, args):
         t = signature.args
         px, ps, pphi, ppsi = (_data(context, builder, t[k], args[k]) for k in (0, 2, 3, 4))
         Ya = context.make_array(t[1])(context, builder, args[1])
-        F = builder.extract_value(Ya.shape, 1)
-        rows = [builder.gep(Ya.data, [builder.mul(F, ir.Constant(F.type, k))]) for k in range(K)]
-        starts = [px, *rows]
-        step = [
-            _splat(builder, builder.load(builder.gep(ps, [ir.Constant(F.type, k)])))
-            for k in range(1 + K)
-        ]
+        K, F = builder.extract_value(Ya.shape, 0), builder.extract_value(Ya.shape, 1)
+        c = lambda v: ir.Constant(F.type, v)  # noqa: E731
+        out = cgutils.alloca_once(builder, ir.DoubleType(), size=size)
+        for k in range(size):
+            builder.store(ir.Constant(ir.DoubleType(), 0.0), builder.gep(out, [c(k)]))
+        done = builder.append_basic_block("rows.done")
+        switch = builder.switch(K, done)
+        for rows in range(MAX_ROWS + 1):  # the loop for this many rows of Y
+            block = builder.append_basic_block(f"rows.{rows}")
+            switch.add_case(c(rows), block)
+            with builder.goto_block(block):
+                starts = [px] + [builder.gep(Ya.data, [builder.mul(F, c(k))]) for k in range(rows)]
+                step = [
+                    _splat(builder, builder.load(builder.gep(ps, [c(k)]))) for k in range(1 + rows)
+                ]
 
-        def body(j):
-            f, g = _load(builder, _at(builder, pphi, j)), _load(builder, _at(builder, ppsi, j))
-            terms = []
-            for k, start in enumerate(starts):
-                p = _at(builder, start, j)
-                new = builder.fadd(_load(builder, p), builder.fmul(step[k], f))
-                builder.store(new, p, align=8)
-                terms.append(builder.fmul(new, g))
-            return terms
+                def body(j, starts=starts, step=step):
+                    f = _load(builder, _at(builder, pphi, j))
+                    g = _load(builder, _at(builder, ppsi, j))
+                    terms = []
+                    for k, start in enumerate(starts):
+                        p = _at(builder, start, j)
+                        new = builder.fadd(_load(builder, p), builder.fmul(step[k], f))
+                        builder.store(new, p, align=8)
+                        terms.append(builder.fmul(new, g))
+                    return terms
 
-        sums = _blocks(builder, args[5], 1 + K, body)
+                for k, v in enumerate(_blocks(builder, args[5], 1 + rows, body)):
+                    builder.store(v, builder.gep(out, [c(k)]))
+                builder.branch(done)
+        builder.position_at_end(done)
+        sums = [builder.load(builder.gep(out, [c(k)])) for k in range(size)]
         return context.make_tuple(builder, signature.return_type, sums)
 
     return sig, codegen

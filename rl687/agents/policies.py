@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from rl687.jit import compiled
-from rl687.simd import add_scaled_partial_sums8, combine8, partial_sums8
+from rl687.simd import MAX_ROWS, add_scaled_partial_sums8, combine8, partial_sums8
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -65,28 +65,12 @@ def dot(a, b):
 
 
 @compiled(inline=True)
-def _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out):
-    """Combine the sums of `add_scaled_dots` and finish the last n mod 8 elements."""
-    n = x.shape[0]
-    out[0] = combine8(sums, 0)
-    for f in range(n8, n):
-        x[f] = x[f] + steps[0] * phi[f]
-        out[0] += x[f] * psi[f]
-    for k in range(Y.shape[0]):
-        out[1 + k] = combine8(sums, 1 + k)
-        y = Y[k]
-        for f in range(n8, n):
-            y[f] = y[f] + steps[1 + k] * phi[f]
-            out[1 + k] += y[f] * psi[f]
-
-
-@compiled(inline=True)
 def add_scaled_dots(x, Y, steps, phi, psi, out):
     """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
     The same numbers as `add_scaled` on each vector followed by `dot` with ψ,
     in one pass that reads φ and ψ once (`rl687.simd.add_scaled_partial_sums8`;
-    for up to four rows of Y, else one vector at a time). With x = w, the rows
+    for up to `MAX_ROWS` rows of Y, else one vector at a time). With x = w, the rows
     of Y = θ and the steps of one-step actor-critic, this is the update of a step
     followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
     """
@@ -95,18 +79,14 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
         raise ValueError("add_scaled_dots: x, the rows of Y, phi and psi must have one length")
     n8 = n - n % 8
     K = Y.shape[0]
-    if K == 1:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 1)
-        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
-    elif K == 2:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 2)
-        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
-    elif K == 3:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 3)
-        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
-    elif K == 4:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8, 4)
-        _add_scaled_dots_tail(sums, x, Y, steps, phi, psi, n8, out)
+    if K <= MAX_ROWS:
+        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8)
+        for k in range(1 + K):  # x is row 0, then the rows of Y; the last n mod 8 in order
+            z = x if k == 0 else Y[k - 1]
+            out[k] = combine8(sums, k)
+            for f in range(n8, n):
+                z[f] = z[f] + steps[k] * phi[f]
+                out[k] += z[f] * psi[f]
     else:
         one = np.ones(1)
         add_scaled(x, steps[0], one, phi)

@@ -298,10 +298,10 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
             )
         obs, reward, terminated, truncated = b.env.step(lane["action"], lane["acting"])
         b.features.batch(obs, ring["S"][(g + 1) % n1])
-        q = np.empty(b.n_actions)
         return _sarsa_iteration(g, *before, reward, terminated, truncated, *after, q), g
 
     steps = np.zeros(1, dtype=np.int64)
+    q = np.empty(nA)  # room for one state's action values
     before, after = kernel_arguments()
     finished, bad = after[3], after[4]
     running = True
