@@ -10,13 +10,20 @@ floor
     what no implementation can avoid: stepping the batched environment and
     computing every lane's features, in a compiled loop like the engine's, with
     a fixed random policy and no learning; each lane replays the episode lengths
-    of its engine run, so the floor takes the same steps and the same resets.
+    of its engine run, so the floor takes the same steps and the same resets;
+learning
+    the arithmetic on the weights that every step of the algorithm needs, alone:
+    the engine's own kernels for its dot products and updates, on arrays of the
+    workload's shape, with no environment, no features and no bookkeeping. The
+    floor plus this is the least any implementation of the same arithmetic can
+    cost, so (floor + learning) / floor bounds engine / floor from below.
 
 Before the timings, each loop runs one short episode, so that compiling (or
 loading the compiled functions from numba's cache) is not counted.
 
 Each is reported in microseconds per environment step, with the ratios
-reference/engine (the speed-up) and engine/floor (what learning adds).
+reference/engine (the speed-up), engine/floor (what learning adds) and the
+bound (floor + learning)/floor.
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ import numpy as np
 
 import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
+from rl687.agents.policies import add_scaled, add_scaled_dots, dot, q_values
 from rl687.engine import run_lanes
 from rl687.engine.lanes import LaneBatch, reset_lane
 from rl687.envs.batched import step_native
@@ -200,6 +208,79 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
 
 
+@compiled
+def _sarsa_learning_run(w, phi, phi_next, gamma_powers, rewards, q, alpha, repeats):
+    """The arithmetic of ``repeats`` steps of n-step SARSA in every lane, alone.
+
+    Per lane and step: q̂(S′, ·, w) for every action (|A| dots), the n-step return
+    G = Σ_k γ^k R_k + γ^n q̂, and w_A ← w_A + α [G − w_A·φ(S)] φ(S): one more
+    dot and one update of F features. ``rewards`` are the n rewards of G.
+    """
+    w, phi, phi_next, gamma_powers, rewards, q, alpha = borrowed(
+        (w, phi, phi_next, gamma_powers, rewards, q, alpha)
+    )
+    n = rewards.shape[0]
+    total = 0.0
+    for _ in range(repeats):
+        for i in range(w.shape[0]):
+            q_values(w[i], phi_next[i], q)
+            G = 0.0
+            for k in range(n):
+                G += gamma_powers[k] * rewards[k]
+            G = G + gamma_powers[n] * q[0]
+            delta = G - dot(w[i, 0], phi[i])
+            add_scaled(w[i, 0], delta, alpha, phi[i])
+            total += delta
+    return total
+
+
+@compiled
+def _actor_critic_learning_run(w, theta, phi, phi_next, sizes, after, repeats):
+    """The arithmetic of ``repeats`` steps of one-step actor-critic in every lane, alone.
+
+    Per lane and step: v̂(S′, w) = w·φ(S′) for δ, then the update of w and of
+    every θ_a with the values at S′ the next step needs (v̂(S′, w) and the
+    preferences θ_a·φ(S′)), in the engine's one pass (`add_scaled_dots`).
+    """
+    w, theta, phi, phi_next, sizes, after = borrowed((w, theta, phi, phi_next, sizes, after))
+    total = 0.0
+    for _ in range(repeats):
+        for i in range(w.shape[0]):
+            total += dot(w[i], phi_next[i])
+            add_scaled_dots(w[i], theta[i], sizes, phi[i], phi_next[i], after)
+            total += after[0]
+    return total
+
+
+def time_learning(w: Workload, steps: int) -> float:
+    """µs per environment step of the arithmetic on the weights alone, for ``w``'s lanes.
+
+    `_sarsa_learning_run` or `_actor_critic_learning_run`, over about ``steps``
+    steps of the lanes. The weights, features and rewards are random, the step sizes tiny, so that
+    nothing overflows; the cost of the arithmetic does not depend on the values.
+    """
+    config = w.lanes[0][0]
+    L = len(w.lanes)
+    b = LaneBatch(w.lanes[:1], draws_per_decision=1)
+    F, n_actions = b.F, b.n_actions
+    rng = np.random.default_rng(0)
+    phi, phi_next = rng.random((L, F)), rng.random((L, F))
+    repeats = max(1, -(-steps // L))
+    if config.algo == "sarsa":
+        run = _sarsa_learning_run
+        gamma_powers = config.gamma ** np.arange(config.n + 1)
+        rewards, q, alpha = rng.random(config.n), np.empty(n_actions), np.array([1e-12])
+        args = (rng.random((L, n_actions, F)), phi, phi_next, gamma_powers, rewards, q, alpha)
+    else:
+        run = _actor_critic_learning_run
+        sizes, after = np.full(1 + n_actions, 1e-12), np.empty(1 + n_actions)
+        args = (rng.random((L, F)), rng.random((L, n_actions, F)), phi, phi_next, sizes, after)
+    run(*args, 1)
+    start = time.perf_counter()
+    run(*args, repeats)
+    return (time.perf_counter() - start) / (repeats * L) * 1e6
+
+
 def measure(quick: bool = False) -> list[dict]:
     """Run every workload; return one row of measurements per workload."""
     rows = []
@@ -207,6 +288,7 @@ def measure(quick: bool = False) -> list[dict]:
         warm_up(w)
         engine, steps, lengths = time_engine(w)
         floor = time_floor(w, lengths)
+        learning = time_learning(w, steps)
         reference = time_reference(w)
         rows.append(
             {
@@ -215,8 +297,10 @@ def measure(quick: bool = False) -> list[dict]:
                 "reference_us": reference,
                 "engine_us": engine,
                 "floor_us": floor,
+                "learning_us": learning,
                 "speedup": reference / engine,
                 "engine_over_floor": engine / floor,
+                "bound": (floor + learning) / floor,
             }
         )
     return rows
@@ -353,13 +437,13 @@ def main(quick: bool = False, json_path: str | None = None, report: bool = False
     rows = measure(quick)
     print(
         f"{'workload':66} {'steps':>8} {'reference':>10} {'engine':>8} {'floor':>8} "
-        f"{'ref/eng':>8} {'eng/floor':>9}"
+        f"{'learning':>8} {'ref/eng':>8} {'eng/floor':>9} {'bound':>6}"
     )
     for r in rows:
         print(
             f"{r['workload']:66} {r['steps']:8d} {r['reference_us']:10.1f} "
-            f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['speedup']:7.1f}x "
-            f"{r['engine_over_floor']:8.2f}x"
+            f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['learning_us']:8.2f} "
+            f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x"
         )
     result = {"cores": cores, "version": rl687.__version__, "workloads": rows}
     if report:
