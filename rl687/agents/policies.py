@@ -59,7 +59,7 @@ def dot(a, b):
         raise ValueError("dot: a and b must have the same length")
     n8 = n - n % 8
     s = combine8(partial_sums8(a, b, n8), 0) if n8 > 0 else 0.0  # eight zeros sum to 0.0
-    for i in range(n8, n):
+    for i in range(np.uint64(n8), np.uint64(n)):  # unsigned: no test for negative indices
         s += a[i] * b[i]
     return s
 

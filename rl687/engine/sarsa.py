@@ -124,25 +124,25 @@ def _sarsa_iteration(
 @compiled
 def _sarsa_run(
     iterations, g, env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q,
-    t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps,
+    t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps, q,
 ):  # fmt: skip
     """Iterations g, g + 1, … of a natively batched environment, until one needs Python.
 
     Each is the environment's step (`rl687.envs.batched.step_native`), the
     features of every lane into ring slot g + 1, `_sarsa_iteration`, and for the
     lanes whose episode finished, `_sarsa_next_episodes`. Returns the status bits
-    of the last iteration run and its g. Its arrays are `borrowed` for the call.
+    of the last iteration run and its g. Its arrays, the room ``q`` for one
+    state's action values among them, are `borrowed` for the call.
     """
-    env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q = borrowed(
-        (env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q)
+    env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q, t = borrowed(
+        (env, feat, record, schedule, done, n, alpha, gamma_powers, w, S, A, R, Q, t)
     )
-    t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps = borrowed(
-        (t, T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps)
+    T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps, q = borrowed(
+        (T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps, q)
     )
     cells, obs, reward = env.cells, env.obs, env.reward
     terminated, truncated = env.terminated, env.truncated
     n1 = S.shape[0]
-    q = np.empty(w.shape[1])
     for _ in range(iterations):
         env_refill = step_native(env, action, acting)
         features_into(feat, obs, cells, S[(g + 1) % n1])
@@ -293,8 +293,9 @@ def run_sarsa_batch(lanes: list[tuple]) -> LaneBatch:
         """Run iterations from g until one needs Python; return its status and g."""
         if b.native:
             schedule = tuple(lane[k] for k in SCHEDULE)
+            record = b.record_arrays
             return _sarsa_run(
-                FOREVER, g, b.env_args, b.feat, b.record_arrays, schedule, b.done, *before, *after
+                FOREVER, g, b.env_args, b.feat, record, schedule, b.done, *before, *after, q
             )
         obs, reward, terminated, truncated = b.env.step(lane["action"], lane["acting"])
         b.features.batch(obs, ring["S"][(g + 1) % n1])
