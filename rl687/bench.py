@@ -10,7 +10,9 @@ floor
     what no implementation can avoid: stepping the batched environment and
     computing every lane's features, in a compiled loop like the engine's, with
     a fixed random policy and no learning; each lane replays the episode lengths
-    of its engine run, so the floor takes the same steps and the same resets;
+    of its engine run, so the floor takes the same steps and the same resets.
+    Like the engine's, its time starts before the batch exists, so it includes
+    creating the batched environment with every lane's stream;
 learning
     the arithmetic on the weights that every step of the algorithm needs, alone:
     the engine's own kernels for its dot products and updates, on arrays of the
@@ -39,8 +41,9 @@ import numpy as np
 import rl687
 from rl687.agents import actor_critic_reference, sarsa_reference
 from rl687.agents.policies import add_scaled, add_scaled_dots, dot, q_values
+from rl687.config import env_spaces
 from rl687.engine import run_lanes
-from rl687.engine.lanes import LaneBatch, reset_lane
+from rl687.engine.lanes import make_env_and_features, reset_lane
 from rl687.envs.batched import step_native
 from rl687.features import features_into
 from rl687.jit import borrowed, compiled
@@ -186,24 +189,28 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
 
     Each lane replays the episode lengths the engine's run of it had (the same
     steps and the same resets, in a compiled loop like the engine's), under a
-    fixed random policy and with no learning.
+    fixed random policy and with no learning. As the engine's timing does, the
+    floor's starts before the batch exists: it includes creating the batched
+    environment with each lane's stream, and the feature map.
     """
-    b = LaneBatch(w.lanes, draws_per_decision=1)
-    env, feat = b.env, b.feat
     episodes = [ep[ep > 0] for ep in episode_lengths]
-    lengths = np.zeros((b.L, max(len(ep) for ep in episodes) + 1), dtype=np.int64)
+    L = len(w.lanes)
+    lengths = np.zeros((L, max(len(ep) for ep in episodes) + 1), dtype=np.int64)
     for i, ep in enumerate(episodes):
         lengths[i, : len(ep)] = ep
-    actions = np.random.default_rng(0).integers(b.n_actions, size=(4096, b.L))
-    phi = np.zeros((b.L, b.F))
-    b.features(env.reset_lanes(b.idx), out=phi)
-    episode = np.zeros(b.L, dtype=np.int64)
+    episode = np.zeros(L, dtype=np.int64)
     left = lengths[:, 0].copy()
     acting = left > 0
+    n_actions = int(env_spaces(w.lanes[0][0].env_id)[1].n)
+    actions = np.random.default_rng(0).integers(n_actions, size=(4096, L))  # the fixed policy
     steps, k = np.zeros(1, dtype=np.int64), 0
     start = time.perf_counter()
+    env, features = make_env_and_features(w.lanes)
+    phi = np.zeros((L, features.n_features))
+    features(env.reset_lanes(np.arange(L)), out=phi)
+    env_args, feat = env.kernel_args(), features.kernel_args()
     while np.count_nonzero(acting):
-        k = _floor_run(b.env_args, feat, actions, k, lengths, episode, left, acting, phi, steps)
+        k = _floor_run(env_args, feat, actions, k, lengths, episode, left, acting, phi, steps)
         env.refill()
     return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
 
@@ -261,8 +268,8 @@ def time_learning(w: Workload, steps: int) -> float:
     """
     config = w.lanes[0][0]
     L = len(w.lanes)
-    b = LaneBatch(w.lanes[:1], draws_per_decision=1)
-    F, n_actions = b.F, b.n_actions
+    env, features = make_env_and_features(w.lanes[:1])
+    F, n_actions = features.n_features, env.n_actions
     rng = np.random.default_rng(0)
     phi, phi_next = rng.random((L, F)), rng.random((L, F))
     repeats = max(1, -(-steps // L))

@@ -63,6 +63,20 @@ def reset_lane(env, feat, i, phi):
     return refill
 
 
+def make_env_and_features(lanes: list[tuple]) -> tuple:
+    """The batched environment of ``lanes`` (lane i's env stream from its seed) and their features.
+
+    ``lanes`` are (config, run) pairs sharing `batch_key`; the feature map is that
+    of their configuration for the environment's observation space.
+    """
+    config = lanes[0][0]
+    env = make_batched(config.env_id, [lane_seeds(c.seed, run)[1] for c, run in lanes])
+    probe = gym.make(config.env_id)
+    features = make_features(config, probe.observation_space)
+    probe.close()
+    return env, features
+
+
 class LaneBatch:
     """The state common to both algorithms for a batch of (config, run) lanes.
 
@@ -81,11 +95,7 @@ class LaneBatch:
         self.configs = configs
         self.L = len(lanes)
         seeds = [lane_seeds(c.seed, run) for c, run in lanes]
-        self.env = make_batched(configs[0].env_id, [e for _, e in seeds])
-        obs_space = gym.spec(configs[0].env_id)
-        probe = gym.make(obs_space.id)
-        self.features = make_features(configs[0], probe.observation_space)
-        probe.close()
+        self.env, self.features = make_env_and_features(lanes)
         self.n_actions = self.env.n_actions
         self.F = self.features.n_features
         self.u = UniformBuffer(
