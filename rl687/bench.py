@@ -189,8 +189,8 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
 
     Each lane replays the episode lengths the engine's run of it had (the same
     steps and the same resets, in a compiled loop like the engine's), under a
-    fixed random policy and with no learning. As the engine's timing does, the
-    floor's starts before the batch exists: it includes creating the batched
+    fixed random policy and with no learning. Its timing, like the engine's,
+    starts before the batch exists: it includes creating the batched
     environment with each lane's stream, and the feature map.
     """
     episodes = [ep[ep > 0] for ep in episode_lengths]
@@ -263,8 +263,9 @@ def time_learning(w: Workload, steps: int) -> float:
     """µs per environment step of the arithmetic on the weights alone, for ``w``'s lanes.
 
     `_sarsa_learning_run` or `_actor_critic_learning_run`, over about ``steps``
-    steps of the lanes. The weights, features and rewards are random, the step sizes tiny, so that
-    nothing overflows; the cost of the arithmetic does not depend on the values.
+    steps of the lanes. The weights, features and rewards are random and the
+    step sizes tiny, so that nothing overflows; the cost of the arithmetic does
+    not depend on the values.
     """
     config = w.lanes[0][0]
     L = len(w.lanes)
