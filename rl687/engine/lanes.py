@@ -63,14 +63,17 @@ def reset_lane(env, feat, i, phi):
     return refill
 
 
-def make_env_and_features(lanes: list[tuple]) -> tuple:
+def make_env_and_features(lanes: list[tuple], env_seeds: list[int] | None = None) -> tuple:
     """The batched environment of ``lanes`` (lane i's env stream from its seed) and their features.
 
-    ``lanes`` are (config, run) pairs sharing `batch_key`; the feature map is that
+    ``lanes`` are (config, run) pairs sharing `batch_key`; ``env_seeds`` their
+    environment seeds, if already drawn (`lane_seeds`). The feature map is that
     of their configuration for the environment's observation space.
     """
     config = lanes[0][0]
-    env = make_batched(config.env_id, [lane_seeds(c.seed, run)[1] for c, run in lanes])
+    if env_seeds is None:
+        env_seeds = [lane_seeds(c.seed, run)[1] for c, run in lanes]
+    env = make_batched(config.env_id, env_seeds)
     probe = gym.make(config.env_id)
     features = make_features(config, probe.observation_space)
     probe.close()
@@ -95,7 +98,7 @@ class LaneBatch:
         self.configs = configs
         self.L = len(lanes)
         seeds = [lane_seeds(c.seed, run) for c, run in lanes]
-        self.env, self.features = make_env_and_features(lanes)
+        self.env, self.features = make_env_and_features(lanes, [e for _, e in seeds])
         self.n_actions = self.env.n_actions
         self.F = self.features.n_features
         self.u = UniformBuffer(
