@@ -82,3 +82,27 @@ def test_any_discrete_gym_env_runs_through_the_vector_api():
         o, rr, *_ = ref.step(2)
         np.testing.assert_array_equal(obs[1], o)
         assert r[1] == rr
+
+
+def test_uniform_buffer_keeps_each_lanes_stream_through_compaction():
+    """After dropping lanes, each kept lane goes on with its own generator's next numbers."""
+    from rl687.envs.batched import UniformBuffer
+
+    seeds = [5, 6, 7, 8, 9]
+    u = UniformBuffer([np.random.default_rng(s) for s in seeds], block=8, draws_per_step=2)
+    expected = [np.random.default_rng(s).random(40).reshape(-1, 2) for s in seeds]
+    taken = [[] for _ in seeds]
+    lanes = list(range(len(seeds)))
+    for step in range(15):
+        mask = np.array([(step + i) % 3 != 0 for i in range(len(lanes))])
+        out = u.take(mask)
+        for j, lane in enumerate(lanes):
+            if mask[j]:
+                taken[lane].append(out[j])
+        if step in (4, 9):  # drop the first kept lane, then the middle one
+            keep = np.array([j for j in range(len(lanes)) if j != (0 if step == 4 else 1)])
+            u.compact(keep)
+            lanes = [lanes[j] for j in keep]
+    for lane, draws in enumerate(taken):
+        np.testing.assert_array_equal(np.array(draws), expected[lane][: len(draws)])
+    assert len(taken[4]) > 5  # a lane that moved twice kept drawing

@@ -476,9 +476,19 @@ class UniformBuffer:
             self.pos[i] = 0
 
     def compact(self, keep: np.ndarray) -> None:
-        """Keep only the lanes ``keep`` (an index array), in that order."""
+        """Keep only the lanes ``keep`` (an index array, increasing), in that order.
+
+        In place: lane ``keep[j]`` moves to row j, and of its block only the
+        uniforms not used yet (from ``pos`` on) are copied; the rows become the
+        first ``len(keep)`` of the same array.
+        """
+        for j, i in enumerate(keep):
+            if i != j:
+                k = self.pos[i]
+                self.buf[j, k:] = self.buf[i, k:]
+                self.pos[j] = k
         self.rngs = [self.rngs[i] for i in keep]
-        self.buf, self.pos = self.buf[keep], self.pos[keep]
+        self.buf, self.pos = self.buf[: len(keep)], self.pos[: len(keep)].copy()
         self._lanes = np.arange(len(keep))
 
 
