@@ -45,7 +45,7 @@ from rl687.config import env_spaces
 from rl687.engine import run_lanes
 from rl687.engine.lanes import make_env_and_features, reset_lane
 from rl687.envs.batched import step_native
-from rl687.features import features_into
+from rl687.features import features_into, make_features
 from rl687.jit import borrowed, compiled
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
@@ -269,8 +269,8 @@ def time_learning(w: Workload, steps: int) -> float:
     """
     config = w.lanes[0][0]
     L = len(w.lanes)
-    env, features = make_env_and_features(w.lanes[:1])
-    F, n_actions = features.n_features, env.n_actions
+    obs_space, action_space = env_spaces(config.env_id)
+    F, n_actions = make_features(config, obs_space).n_features, int(action_space.n)
     rng = np.random.default_rng(0)
     phi, phi_next = rng.random((L, F)), rng.random((L, F))
     repeats = max(1, -(-steps // L))

@@ -71,7 +71,7 @@ def _act_lanes(lanes, w, theta, phi, sigma, ubuf, upos, pi, A, v):
 @compiled
 def _actor_critic_iteration(
     alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, v, active,
-    phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
+    phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps, work,
 ):  # fmt: skip
     """One step of one-step actor-critic in every active lane, after its environment stepped.
 
@@ -88,12 +88,11 @@ def _actor_critic_iteration(
     values at S' it is followed by (v̂(S', w) for the next step, and the
     preferences θ_a·φ(S')) are one pass over the weights (`add_scaled_dots`).
     Returns the bits of what needs Python (an ended episode, a diverged lane,
-    used-up uniforms).
+    used-up uniforms). ``work`` (3, 1 + |A|) is room for the actor's steps,
+    the step sizes of the one pass and the values it gives.
     """
     L, n_actions, F = theta.shape
-    h = np.empty(n_actions)
-    sizes = np.empty(1 + n_actions)
-    after = np.empty(1 + n_actions)
+    h, sizes, after = work[0, :n_actions], work[1], work[2]
     shared = alpha_w.shape[1] == 1 and alpha_theta.shape[1] == 1
     status = 0
     for i in range(L):
@@ -164,7 +163,7 @@ def _actor_critic_next_episodes(
 @compiled
 def _actor_critic_run(
     iterations, p, env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi,
-    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps,
+    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps, work,
 ):  # fmt: skip
     """Steps of a natively batched environment until one needs Python.
 
@@ -178,8 +177,8 @@ def _actor_critic_run(
     env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi = borrowed(
         (env, feat, record, done, alpha_w, alpha_theta, gamma, sigma, w, theta, pi)
     )
-    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps = borrowed(
-        (A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps)
+    A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps, work = borrowed(
+        (A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps, work)
     )
     cells, obs, R = env.cells, env.obs, env.reward
     terminated, truncated = env.terminated, env.truncated
@@ -189,7 +188,7 @@ def _actor_critic_run(
         features_into(feat, obs, cells, phi_next)
         status = _actor_critic_iteration(
             alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, v, active,
-            phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps,
+            phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps, work,
         )  # fmt: skip
         p = 1 - p
         if status & FINISHED:
@@ -247,7 +246,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
             b.active,
         )  # fmt: skip
         flags = np.zeros(b.L, dtype=bool), np.zeros(b.L, dtype=bool)
-        return before, (b.u.buf, b.u.pos, *flags, steps)
+        return before, (b.u.buf, b.u.pos, *flags, steps, work)
 
     def advance(p: int) -> tuple[int, int]:
         """Run steps until one needs Python; return its status and the new p."""
@@ -264,6 +263,7 @@ def run_actor_critic_batch(lanes: list[tuple]) -> LaneBatch:
         return status, 1 - p
 
     steps = np.zeros(1, dtype=np.int64)
+    work = np.empty((3, 1 + nA))  # room for the actor's steps and the one pass, per lane in turn
     before, after = kernel_arguments()
     ended, bad = after[2], after[3]
     running = True
