@@ -60,6 +60,8 @@ sphinx:
     - sphinx.ext.napoleon
     - sphinx.ext.viewcode
   config:
+    # Markdown outputs of the notebooks are MyST: tables, figures (glue:figure), roles
+    nb_render_markdown_format: myst
     nitpicky: false
     html_show_copyright: false
     autodoc_typehints: description

@@ -21,12 +21,14 @@ when. Episodes are numbered from 1 in every figure and table.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from statistics import NormalDist
 
 import matplotlib.pyplot as plt
 import matplotlib.transforms as mtransforms
 import numpy as np
 import pandas as pd
+
+from rl687.measures import return_range
+from rl687.stats import t_quantile
 
 __all__ = [
     "CURVES",
@@ -45,18 +47,10 @@ __all__ = [
     "sensitivity",
     "setting_name",
     "summarize",
-    "t_quantile",
 ]
 
 #: Size of a single-panel figure, in inches.
 FIGSIZE = (6.4, 4.0)
-
-#: t_{0.975, ν} for ν = 1..30 degrees of freedom.
-_T975 = (
-    12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
-    2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
-    2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423,
-)  # fmt: skip
 
 #: How a hyperparameter is written in legends and tables.
 PARAM_NAMES = {
@@ -76,34 +70,6 @@ ALGO_NAMES = {"sarsa": "n-step SARSA", "actor-critic": "actor-critic"}
 _X_STYLE = {"marker": "x", "markersize": 9, "markeredgewidth": 2, "linestyle": "none"}
 
 
-def t_quantile(dof: int) -> float:
-    """Return the 0.975 quantile of Student's t distribution.
-
-    Parameters
-    ----------
-    dof : int
-        Degrees of freedom, at least 1.
-
-    Returns
-    -------
-    float
-        Tabulated for 1 to 30 degrees of freedom; above that the Cornish-Fisher
-        expansion around the normal quantile (error below 1e-5).
-    """
-    if dof < 1:
-        raise ValueError(f"dof must be at least 1; got {dof!r}")
-    if dof <= len(_T975):
-        return _T975[dof - 1]
-    z = NormalDist().inv_cdf(0.975)
-    v = float(dof)
-    return (
-        z
-        + (z**3 + z) / (4 * v)
-        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2)
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
-    )
-
-
 def _keys(by: str | Sequence[str] | None) -> list[str]:
     if by is None:
         return []
@@ -113,7 +79,8 @@ def _keys(by: str | Sequence[str] | None) -> list[str]:
 def _half_width(std: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Half-width of the 95% t-interval; NaN where fewer than two values."""
     count = np.asarray(count, dtype=int)
-    t = np.array([t_quantile(c - 1) if c >= 2 else np.nan for c in count], dtype=float)
+    quantile = {c: t_quantile(int(c) - 1) for c in np.unique(count[count >= 2])}
+    t = np.array([quantile.get(c, np.nan) for c in count], dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
         return t * np.asarray(std, dtype=float) / np.sqrt(count)
 
@@ -281,7 +248,17 @@ def _finish(ax, title: str | None, xlabel: str, ylabel: str, n_runs: int) -> Non
     if title:
         ax.set_title(title, fontsize="medium")
     legend_title = f"mean of {n_runs} runs, 95% interval"
-    ax.legend(fontsize="small", title=legend_title, title_fontsize="small")
+    # below the axes, so that it never covers a curve
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(
+        fontsize="small",
+        title=legend_title,
+        title_fontsize="small",
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.16),
+        ncol=min(3, max(1, len(handles))),
+        frameon=False,
+    )
     ax.grid(alpha=0.3)
     ax.figure.tight_layout()
 
@@ -304,8 +281,11 @@ def _mark_divergence(ax, x: float, y: float | None, color) -> None:
         ax.plot([x], [y], color=color, **_X_STYLE)
 
 
-def _episode_curves(df, hue, ax, title, value_of, ylabel):
-    """Shared body of the per-episode curves (reward, cumulative reward)."""
+def _episode_curves(df, hue, ax, title, value_of, ylabel, bounds=None):
+    """Shared body of the per-episode curves (reward, cumulative reward).
+
+    ``bounds`` is the range the plotted value can take: its interval is clipped to it.
+    """
     ax = _new_axes(ax)
     keys = _keys(hue)
     n_runs = int(df["run"].nunique())
@@ -317,7 +297,10 @@ def _episode_curves(df, hue, ax, title, value_of, ylabel):
         name = setting_name(keys, values) if keys else "mean"
         x = stats["episode"].to_numpy() + 1
         ax.plot(x, stats["mean"], color=color, lw=1.2, label=name + note)
-        ax.fill_between(x, stats["low"], stats["high"], color=color, alpha=0.2, lw=0)
+        low, high = stats["low"].to_numpy(), stats["high"].to_numpy()
+        if bounds is not None:
+            low, high = np.clip(low, *bounds), np.clip(high, *bounds)
+        ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
         if first is not None:
             last = float(stats["mean"].iloc[-1]) if len(stats) else None
             _mark_divergence(ax, first + 1, last, color)
@@ -337,7 +320,9 @@ def plot_reward(
     With ``smooth`` = w > 1 each run's returns are first replaced by their mean
     over that run's last w episodes (fewer at the start), which keeps the curve's
     level and removes most of its episode-to-episode noise; the interval is then
-    that of the smoothed values.
+    that of the smoothed values. The interval is clipped to the returns the
+    environment can give (`rl687.measures.return_range`): a t-interval over a few
+    runs would otherwise reach past CartPole's 500.
 
     Parameters
     ----------
@@ -357,8 +342,10 @@ def plot_reward(
     matplotlib.axes.Axes
     """
     ylabel = "return" if smooth == 1 else f"return, mean of the last {smooth} episodes"
+    env_ids = df["env_id"].unique() if "env_id" in df else []
+    bounds = return_range(env_ids[0]) if len(env_ids) == 1 else None
     return _episode_curves(
-        df, hue, ax, title, lambda s: _trailing_mean_per_run(s, "return", smooth), ylabel
+        df, hue, ax, title, lambda s: _trailing_mean_per_run(s, "return", smooth), ylabel, bounds
     )
 
 
@@ -430,7 +417,9 @@ def plot_learning_curve(
         name = setting_name(keys, values) if keys else "mean"
         y = stats["episode"].to_numpy() + 1
         ax.plot(stats["mean"], y, color=color, lw=1.2, label=name + note)
-        ax.fill_betweenx(y, stats["low"], stats["high"], color=color, alpha=0.2, lw=0)
+        # every episode takes at least one action: the interval cannot reach below that
+        low = np.maximum(stats["low"].to_numpy(), y)
+        ax.fill_betweenx(y, low, stats["high"], color=color, alpha=0.2, lw=0)
         if first is not None:
             if len(stats):
                 _mark_divergence(ax, float(stats["mean"].iloc[-1]), float(y[-1]), color)

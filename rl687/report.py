@@ -48,6 +48,7 @@ from typing import Any
 import yaml
 
 from rl687.config import ConfigError
+from rl687.pages import BOOK_ENV
 
 #: The file that lists the executions, at the repository root.
 REPORT_FILE = "report.yml"
@@ -422,7 +423,7 @@ def execute(
     # each notebook may use every core for its runs: when one runs alone (the last
     # and longest), it has them all; when two run, the OS shares the cores
     at_once = max(1, min(workers, len(todo)))
-    env = {WORKERS_ENV: str(workers)}
+    env = {WORKERS_ENV: str(workers), BOOK_ENV: "1"}
     if not cache:
         env[NO_CACHE_ENV] = "1"
     print(

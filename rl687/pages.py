@@ -1,0 +1,251 @@
+"""Helpers of the report's pages: numbered, captioned figures and the names they go by.
+
+A result figure of the book is a real figure: a number, a caption that names the
+study's figure and says what is plotted over how many runs, alt text that
+describes it, and a label that other pages reference (``{numref}`` in MyST).
+`figure` makes one from a matplotlib figure.
+
+When the notebook runs for the book (``rl687 report`` sets ``RL687_BOOK=1``), the
+image is glued (`myst_nb.glue`) and a ``glue:figure`` directive in a Markdown
+output places it with its caption and label; myst-nb renders Markdown outputs as
+MyST (``nb_render_markdown_format: myst`` in ``_config.yml``). Run anywhere else
+(papermill, Jupyter) the figure is shown as usual, with its caption below it.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+__all__ = ["BOOK_ENV", "figure", "figure_label", "in_book", "page_slug"]
+
+#: The environment variable that says a notebook runs for the book.
+BOOK_ENV = "RL687_BOOK"
+
+_SHORT_ALGO = {"sarsa": "sarsa", "actor-critic": "ac"}
+_SHORT_ENV = {
+    "CartPole-v1": "cartpole",
+    "Acrobot-v1": "acrobot",
+    "rl687/GridWorld687-v0": "gridworld",
+}
+
+
+def in_book() -> bool:
+    """Whether this process runs a notebook for the book (``RL687_BOOK`` set and not 0)."""
+    return os.environ.get(BOOK_ENV, "").strip() not in ("", "0")
+
+
+def page_slug(algo: str, env_id: str) -> str:
+    """The short name of an algorithm's page on an environment, e.g. ``sarsa-cartpole``."""
+    env = _SHORT_ENV.get(env_id) or re.sub(r"[^a-z0-9]+", "-", env_id.lower()).strip("-")
+    return f"{_SHORT_ALGO.get(algo, algo)}-{env}"
+
+
+def figure_label(slug: str, key: str) -> str:
+    """The label of a page's figure, e.g. ``fig-sarsa-cartpole-alpha-reward``.
+
+    Parameters
+    ----------
+    slug : str
+        The page, as `page_slug` names it (underscores are read as hyphens).
+    key : str
+        The figure on the page, ``<section>_<curve>`` (e.g. ``alpha_reward``).
+    """
+    return re.sub(r"[^a-z0-9]+", "-", f"fig-{slug}-{key}".lower()).strip("-")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def figure(fig, label: str, caption: str, alt: str) -> None:
+    """Show a matplotlib figure as a numbered figure with a caption, alt text and a label.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Closed after it is shown.
+    label : str
+        Its label (`figure_label`), unique in the book.
+    caption : str
+        MyST Markdown, one paragraph.
+    alt : str
+        What the figure shows, for a reader who cannot see it.
+    """
+    import matplotlib.pyplot as plt
+    from IPython.display import Markdown, display
+
+    caption, alt = _one_line(caption), _one_line(alt)
+    if not in_book():
+        display(fig)
+        plt.close(fig)
+        display(Markdown(f"*{caption}*"))
+        return
+    from myst_nb import glue
+
+    key = label.replace("-", "_")
+    glue(key, fig, display=False)
+    plt.close(fig)
+    display(Markdown(f"```{{glue:figure}} {key}\n:name: {label}\n:alt: {alt}\n\n{caption}\n```"))
+
+
+# -- an algorithm's page ---------------------------------------------------------------------
+
+#: The parameters of an algorithm page that the study gives, and where in its page.
+_FROM_SETTING = (
+    "alpha",
+    "n",
+    "order",
+    "epsilon",
+    "epsilon_decay",
+    "decay_every",
+    "gamma",
+    "episodes",
+    "alpha_w",
+    "alpha_theta",
+    "sigma",
+)
+_FROM_SWEEPS = ("alphas", "ns", "orders", "alpha_pairs")
+_FROM_PAGE = ("runs", "target", "curves", "figures", "sensitivity_episodes")
+
+
+def resolve(algo: str, env_id: str, given: dict) -> dict:
+    """Fill the parameters a page was not given (None) with the study's for ``env_id``.
+
+    So choosing ``env_id`` alone gives that environment's study settings, sweeps and
+    figure numbers, and a parameter set explicitly (papermill ``-p``) changes only
+    itself.
+
+    Parameters
+    ----------
+    algo : str
+        ``sarsa`` or ``actor-critic``.
+    env_id : str
+    given : dict
+        The page's parameters; None means "the study's".
+
+    Returns
+    -------
+    dict
+        ``given`` with every None the study has a value for filled in.
+
+    Raises
+    ------
+    ConfigError
+        For an environment the study did not run, naming the parameters left to give.
+    """
+    from rl687 import study
+    from rl687.config import ConfigError
+
+    out = dict(given)
+    missing = [k for k, v in out.items() if v is None and k != "target"]
+    if not missing:
+        return out
+    try:
+        page = study.page(algo, env_id)
+    except ConfigError as err:
+        raise ConfigError(f"{err}: {', '.join(missing)}") from None
+    for k in missing:
+        if k in _FROM_SETTING:
+            out[k] = page["setting"][k]
+        elif k in _FROM_SWEEPS:
+            out[k] = page["sweeps"].get(k, [])
+        elif k in _FROM_PAGE:
+            out[k] = page[k]
+    if "target" in out and out["target"] is None:
+        out["target"] = page.get("target")
+    return out
+
+
+def study_figure(figures: dict, key: str) -> str:
+    """Name the study's figure of a plot (``Study fig. 4``), or say that it has none."""
+    number = figures.get(key)
+    if number is None:
+        return "Not in the study"
+    return f"Study fig. {number}" if isinstance(number, int) else f"Study figs. {number}"
+
+
+#: What each curve plots, for captions and alt text.
+_CURVE_TEXT = {
+    "reward": ("Return per episode", "the return of each episode (y) against the episode (x)"),
+    "learning": (
+        "Learning curve, episodes completed against actions taken",
+        "episodes completed (y) against the actions taken so far (x)",
+    ),
+    "cumulative": (
+        "Cumulative return",
+        "the running sum of the returns (y) against the episode (x)",
+    ),
+}
+
+
+def draw_curves(
+    df,
+    hue,
+    *,
+    curves: list[str],
+    slug: str,
+    section: str,
+    figures: dict,
+    title: str,
+    what: str,
+    smooth: int,
+) -> None:
+    """Show one captioned figure per curve of ``curves`` for the runs in ``df``.
+
+    Parameters
+    ----------
+    df : DataFrame
+        Rows of `rl687.run` / `rl687.sweep`.
+    hue : str or list of str or None
+        Columns that tell its settings apart.
+    curves : list of str
+        Kinds of `rl687.plots.plot_curve`.
+    slug : str
+        The page (`page_slug`), for the labels ``fig-<slug>-<section>-<curve>``.
+    section : str
+        The page's section (``base``, ``alpha``, ...).
+    figures : dict
+        The study's figure numbers, by ``<section>_<curve>``.
+    title : str
+        The algorithm and environment, e.g. ``n-step SARSA on CartPole-v1``.
+    what : str
+        What tells the curves apart, e.g. ``by step size α``.
+    smooth : int
+        Trailing mean of the reward curve.
+    """
+    import matplotlib.pyplot as plt
+
+    from rl687 import plots
+
+    runs = int(df["run"].nunique())
+    keys = [hue] if isinstance(hue, str) else list(hue or [])
+    names = (
+        [plots.setting_name(keys, v if isinstance(v, tuple) else (v,)) for v, _ in df.groupby(keys)]
+        if keys
+        else []
+    )
+    lines = f"one line per setting ({'; '.join(names)})" if names else "one line"
+    for kind in curves:
+        key = f"{section}_{kind}"
+        fig, ax = plt.subplots(figsize=plots.FIGSIZE)
+        plots.plot_curve(kind, df, hue=hue, ax=ax, smooth=smooth)
+        head, axes = _CURVE_TEXT[kind]
+        smoothing = (
+            f", each run first averaged over its last {smooth} episodes"
+            if kind == "reward" and smooth > 1
+            else ""
+        )
+        clipped = ", clipped to the returns the environment can give" if kind == "reward" else ""
+        diverged = int(df.groupby([*keys, "run"])["diverged"].any().sum()) if len(df) else 0
+        marks = (
+            " A ✗ marks the episode on which a setting's first run diverged; its curve stops there."
+            if diverged
+            else ""
+        )
+        caption = (
+            f"**{study_figure(figures, key)}.** {head} of {title}, {what}: the mean over "
+            f"{runs} independent runs{smoothing}, with a shaded 95% t-interval{clipped}.{marks}"
+        )
+        alt = f"Line chart of {axes} for {title}, {what}; {lines}, each with a shaded band."
+        figure(fig, figure_label(slug, key), caption, alt)
