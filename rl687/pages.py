@@ -249,3 +249,122 @@ def draw_curves(
         )
         alt = f"Line chart of {axes} for {title}, {what}; {lines}, each with a shaded band."
         figure(fig, figure_label(slug, key), caption, alt)
+
+
+def _require(ok: bool, name: str, allowed: str, value) -> None:
+    from rl687.config import ConfigError
+
+    if not ok:
+        raise ConfigError(f"{name} must be {allowed}; got {value!r}")
+
+
+#: The sections of each algorithm's page, and the sweeps of its parameters.
+PAGE_SWEEPS = {
+    "sarsa": {"alphas": "alpha", "ns": "n", "orders": "order"},
+    "actor-critic": {"alpha_pairs": ("alpha_w", "alpha_theta"), "orders": "order"},
+}
+
+
+def check_page(algo: str, params: dict) -> dict:
+    """Resolve and check every parameter of an algorithm's page before anything runs.
+
+    Parameters left at None take the study's value for ``params["env_id"]``
+    (`resolve`); then every setting the page will run (the base, each sweep value,
+    the sensitivity runs) is made into a configuration, so that a bad value stops
+    here with the library's message naming the parameter.
+
+    Parameters
+    ----------
+    algo : {"sarsa", "actor-critic"}
+    params : dict
+        The page's parameters (those of its ``parameters`` cell).
+
+    Returns
+    -------
+    dict
+        The parameters with the study's values filled in.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+    from rl687 import plots
+    from rl687.config import make_config
+
+    _require(
+        isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
+    )
+    p = resolve(algo, params["env_id"], params)
+    sweeps = PAGE_SWEEPS[algo]
+    fields = [
+        "env_id",
+        "order",
+        "gamma",
+        "episodes",
+        "runs",
+        "seed",
+        *(
+            ("alpha", "n", "epsilon", "epsilon_decay", "decay_every")
+            if algo == "sarsa"
+            else ("alpha_w", "alpha_theta", "sigma")
+        ),
+    ]
+    base = {k: p[k] for k in fields}
+    make_config(algo, **base)
+    for name, field in sweeps.items():
+        values = p[name]
+        _require(isinstance(values, list), name, "a list (empty to skip the sweep)", values)
+        for value in values:
+            if isinstance(field, tuple):
+                _require(
+                    isinstance(value, list | tuple) and len(value) == 2,
+                    name,
+                    "a list of [alpha_w, alpha_theta] pairs (empty to skip)",
+                    values,
+                )
+                make_config(algo, **{**base, **dict(zip(field, value, strict=True))})
+            else:
+                make_config(algo, **{**base, field: value})
+    sections = ("base", *(s[:-1] if s != "alpha_pairs" else "alpha" for s in sweeps))
+    if algo == "sarsa":
+        sections = (*sections, "sensitivity")
+        n_sens = p["sensitivity_episodes"]
+        _require(
+            isinstance(n_sens, int) and not isinstance(n_sens, bool) and n_sens >= 0,
+            "sensitivity_episodes",
+            "an integer >= 0",
+            n_sens,
+        )
+        if n_sens:
+            make_config(algo, **{**base, "episodes": n_sens})
+    target = p["target"]
+    _require(
+        target is None or isinstance(target, int | float) and not isinstance(target, bool),
+        "target",
+        "a number or None",
+        target,
+    )
+    curves = p["curves"]
+    _require(
+        isinstance(curves, list) and bool(curves) and set(curves) <= set(plots.CURVES),
+        "curves",
+        f"a non-empty list of {', '.join(plots.CURVES)}",
+        curves,
+    )
+    for name, low in (("smooth", 1), ("eval_episodes", 0)):
+        value = p[name]
+        _require(
+            isinstance(value, int) and not isinstance(value, bool) and value >= low,
+            name,
+            f"an integer >= {low}",
+            value,
+        )
+    figures = p["figures"]
+    _require(
+        isinstance(figures, dict) and all(str(k).split("_")[0] in sections for k in figures),
+        "figures",
+        f"a mapping of '<section>_<curve>' keys, section one of {', '.join(sections)}",
+        figures,
+    )
+    return p

@@ -38,6 +38,7 @@ import re
 import subprocess
 import sys
 import time
+import zipfile
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -123,9 +124,15 @@ def write_timing(root: Path, timings: dict[str, float], total: float, since: flo
 
     steps = 0
     for f in cache_dir().glob("*.npz"):
-        if f.stat().st_mtime >= since:
-            with np.load(f, allow_pickle=False) as z:
-                steps += int(z["lengths"].sum())
+        # another notebook may be writing an entry right now: skip what is not whole yet
+        if ".tmp" in f.name:
+            continue
+        try:
+            if f.stat().st_mtime >= since:
+                with np.load(f, allow_pickle=False) as z:
+                    steps += int(z["lengths"].sum())
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+            continue
     record = {
         "notebook seconds": {k: round(v, 1) for k, v in timings.items()},
         "total seconds": round(total, 1),
@@ -333,6 +340,111 @@ def apply_overrides(
     ]
 
 
+def _whole(value: Any, low: int) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= low
+
+
+def _check_comparison(p: dict[str, Any]) -> None:
+    from rl687.config import make_config
+    from rl687.study import page
+
+    for name, low in (("last", 1), ("smooth", 1), ("seed", 0)):
+        if not _whole(p.get(name), low):
+            raise ConfigError(f"{name} must be an integer >= {low}; got {p.get(name)!r}")
+    runs, episodes = p.get("runs"), p.get("episodes")
+    budget = {"runs": 5 if runs is None else runs, "seed": p["seed"]}
+    if episodes is not None:
+        budget["episodes"] = episodes
+    envs = p.get("envs")
+    if not (isinstance(envs, list) and envs):
+        raise ConfigError(f"envs must be a non-empty list of environment ids; got {envs!r}")
+    for name, algo in (("sarsa", "sarsa"), ("actor_critic", "actor-critic")):
+        table = p.get(name)
+        for env_id in envs:
+            setting = page(algo, env_id)["setting"] if table is None else table.get(env_id)
+            if not isinstance(setting, dict):
+                raise ConfigError(f"{name} must map {env_id} to a setting; got {setting!r}")
+            make_config(algo, **{**setting, "env_id": env_id, **budget})
+
+
+def _check_audit(p: dict[str, Any]) -> None:
+    from rl687.audit import check_budget
+
+    runs = p.get("runs")
+    check_budget(
+        runs=5 if runs is None else runs,
+        more_runs=p.get("more_runs"),
+        seed=p.get("seed"),
+        episodes=p.get("episodes"),
+    )
+
+
+def _check_algorithm(algo: str):
+    def check(p: dict[str, Any]) -> None:
+        from rl687.pages import check_page
+
+        check_page(algo, p)
+
+    return check
+
+
+#: What checks the parameters of each notebook before it runs (by file name).
+CHECKS: dict[str, Callable[[dict[str, Any]], None]] = {
+    "sarsa.ipynb": _check_algorithm("sarsa"),
+    "actor_critic.ipynb": _check_algorithm("actor-critic"),
+    "audit.ipynb": _check_audit,
+    "comparison.ipynb": _check_comparison,
+}
+
+
+def _same_kind(default: Any, value: Any) -> bool:
+    """Whether an override may replace a default: the same kind of value (an int for a float)."""
+    if default is None or value is None:
+        return True
+    if isinstance(default, bool) or isinstance(value, bool):
+        return isinstance(default, bool) and isinstance(value, bool)
+    if isinstance(default, float):
+        return isinstance(value, int | float)
+    return isinstance(value, type(default))
+
+
+def check_executions(
+    executions: list[Execution], root: Path, overrides: dict[str, Any] | None = None
+) -> None:
+    """Check every execution's parameters, as the notebook would, before any notebook runs.
+
+    Each parameter must be of the kind of its default in the notebook, and the
+    notebooks that run experiments check their settings through the library's
+    configurations (`CHECKS`), so a bad value fails here, in a second, and not
+    minutes later inside a kernel.
+
+    Raises
+    ------
+    ConfigError
+        One line: the ``--set`` key (or the execution) and what is allowed.
+    """
+    overrides = overrides or {}
+    for e in executions:
+        defaults = notebook_parameters(root / e.notebook)
+        merged = {**defaults, **e.parameters}
+        for key, value in e.parameters.items():
+            if not _same_kind(defaults.get(key), value):
+                where = f"--set {key}" if key in overrides else f"{e.name}: {key}"
+                raise ConfigError(
+                    f"{where} must be {type(defaults[key]).__name__} like the default "
+                    f"{defaults[key]!r}; got {value!r}"
+                )
+        check = CHECKS.get(e.notebook.name)
+        if check is None:
+            continue
+        try:
+            check(merged)
+        except ConfigError as err:
+            named = [k for k in overrides if k in merged and str(err).startswith(k)]
+            where = f"--set {named[0]}" if named else f"{REPORT_FILE}, execution {e.name}"
+            raise ConfigError(f"{where}: {err}") from None
+
+
 def _package_mtime() -> float:
     package = Path(__file__).resolve().parent
     return max(p.stat().st_mtime for p in package.rglob("*.py"))
@@ -366,33 +478,61 @@ def is_fresh(execution: Execution, root: Path) -> bool:
 KERNEL_STARTS = 3
 
 
+def partial_path(output: Path) -> Path:
+    """Where an execution writes while it runs; it replaces ``output`` only once it succeeded."""
+    return output.parent / ".partial" / output.name
+
+
+def failed_path(output: Path) -> Path:
+    """Where a failed execution's notebook is kept, for reading its error."""
+    return output.parent / ".failed" / output.name
+
+
 def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict, cwd: str):
-    """Execute one notebook (in a worker process); return (name, ok, seconds, message)."""
+    """Execute one notebook (in a worker process); return (name, ok, seconds, message).
+
+    The notebook is written to `partial_path` as it runs, and moved over ``output``
+    only when every cell ran: a failed or interrupted execution never replaces a
+    good notebook (a failed one is kept at `failed_path`).
+    """
     os.environ.update(env)
     import papermill
     from papermill.exceptions import PapermillExecutionError
+
+    final = Path(output)
+    partial = partial_path(final)
+    partial.parent.mkdir(parents=True, exist_ok=True)
+
+    def failed(message: str):
+        kept = failed_path(final)
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        if partial.exists():
+            os.replace(partial, kept)
+        return name, False, time.perf_counter() - start, f"{message} (notebook: {kept})"
 
     start = time.perf_counter()
     for attempt in range(1, KERNEL_STARTS + 1):
         try:
             papermill.execute_notebook(
                 notebook,
-                output,
+                str(partial),
                 parameters=parameters,
                 kernel_name="python3",
                 cwd=cwd,
                 progress_bar=False,
             )
         except PapermillExecutionError as err:
-            return name, False, time.perf_counter() - start, f"{err.ename}: {err.evalue}"
+            return failed(f"{err.ename}: {err.evalue}")
         except RuntimeError as err:
             # no cell has run yet when the kernel dies at start-up: starting again is safe
             if "Kernel died before replying to kernel_info" in str(err) and attempt < KERNEL_STARTS:
                 time.sleep(attempt)
                 continue
-            return name, False, time.perf_counter() - start, f"RuntimeError: {err}"
+            return failed(f"RuntimeError: {err}")
         except Exception as err:  # reported; the other notebooks go on
-            return name, False, time.perf_counter() - start, f"{type(err).__name__}: {err}"
+            return failed(f"{type(err).__name__}: {err}")
+        os.replace(partial, final)
+        failed_path(final).unlink(missing_ok=True)
         return name, True, time.perf_counter() - start, ""
     raise AssertionError("unreachable")
 
@@ -468,10 +608,58 @@ def execute(
     return failures
 
 
-def build_book(root: Path) -> int:
-    """Run ``jupyter-book build`` on ``root``, warnings as errors; return its exit status."""
+def built_overrides(executions: list[Execution], root: Path) -> dict[str, Any]:
+    """The parameters the generated notebooks ran with that ``report.yml`` does not give.
+
+    Read from each executed notebook's papermill record, so that it describes the
+    notebooks the book is built from, whichever command executed them.
+    """
+    import nbformat
+
+    found: dict[str, Any] = {}
+    for e in executions:
+        out = e.output(root)
+        if not out.is_file():
+            continue
+        ran = nbformat.read(out, as_version=4).metadata.get("papermill", {}).get("parameters", {})
+        for key, value in ran.items():
+            if _canonical(value) != _canonical(e.parameters.get(key, _MISSING)):
+                found[key] = value
+    return found
+
+
+_MISSING = object()
+
+
+def banner(overrides: dict[str, Any]) -> str:
+    """The announcement shown on every page of a book built with overrides (HTML)."""
+    from html import escape
+
+    shown = ", ".join(
+        f"<code>{escape(k)}={escape(_canonical(v))}</code>" for k, v in overrides.items()
+    )
+    return (
+        f"Built with overrides of the study's parameters: {shown}. The numbers on these "
+        "pages are not the report's own; <code>rl687 report</code> without <code>--set</code> "
+        "rebuilds it."
+    )
+
+
+def build_book(root: Path, overrides: dict[str, Any] | None = None) -> int:
+    """Run ``jupyter-book build`` on ``root``, warnings as errors; return its exit status.
+
+    With ``overrides`` every page carries a `banner` that lists them (the theme's
+    announcement bar), from a copy of ``_config.yml`` that adds it.
+    """
     jupyter_book = Path(sys.executable).parent / "jupyter-book"
     command = [str(jupyter_book), "build", str(root), "--warningiserror", "--keep-going"]
+    config = root / "_build" / "_config.overrides.yml"
+    if overrides:
+        data = yaml.safe_load((root / "_config.yml").read_text(encoding="utf-8"))
+        data.setdefault("html", {})["announcement"] = banner(overrides)
+        config.parent.mkdir(parents=True, exist_ok=True)
+        config.write_text(yaml.safe_dump(data, allow_unicode=True), encoding="utf-8")
+        command += ["--config", str(config)]
     return subprocess.run(command, cwd=root, check=False).returncode
 
 
@@ -504,9 +692,10 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers must be an integer >= 1; got {workers!r}")
     root = find_root()
-    executions = load_report(root)
+    planned = load_report(root)
     parsed = parse_overrides(overrides)
-    executions = apply_overrides(executions, parsed, root)
+    executions = apply_overrides(planned, parsed, root)
+    check_executions(executions, root, parsed)
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
@@ -538,7 +727,10 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     if not build:
         return 0
     start = time.perf_counter()
-    status = build_book(root)
+    shown = built_overrides(planned, root)
+    if shown:
+        print("the book says on every page that it was built with " + ", ".join(shown))
+    status = build_book(root, shown)
     built = time.perf_counter() - start
     print(f"book: {built:.0f} s")
     if status != 0:

@@ -224,6 +224,7 @@ def test_executed_notebook_reproduces(
     assert path.is_file(), f"{path} was not executed"
     env = {k: v for k, v in os.environ.items() if k != "RL687_NO_CACHE"}
     env["RL687_CACHE_DIR"] = str(fresh_cache)
+    env["RL687_BOOK"] = "1"  # as `rl687 report` runs them: figures glued for the book
     command = [
         sys.executable,
         "-m",

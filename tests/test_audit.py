@@ -1,0 +1,196 @@
+"""The audit's claims file, its rules and its verdicts, on synthetic runs with known answers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rl687 import audit, stats, study
+from rl687.config import ConfigError
+
+
+def _frame(returns: np.ndarray) -> pd.DataFrame:
+    """The tidy rows of one setting whose runs returned ``returns`` (runs, episodes)."""
+    runs, episodes = returns.shape
+    return pd.DataFrame(
+        {
+            "run": np.repeat(np.arange(runs), episodes),
+            "episode": np.tile(np.arange(episodes), runs),
+            "return": returns.ravel(),
+            "length": np.where(np.isnan(returns), 0, np.abs(returns)).ravel().astype(int),
+            "diverged": np.isnan(returns).ravel(),
+        }
+    )
+
+
+def test_the_claims_file_loads_and_names_only_what_the_report_runs() -> None:
+    claims = audit.load_claims()
+    assert len(claims) >= 30
+    assert len({c.id for c in claims}) == len(claims)
+    audit.check_claims(claims, study.settings(), study.sweeps())
+    for c in claims:
+        assert c.textual or c.parts, c.id
+        if c.page:
+            assert c.page in audit.SETTINGS, c.id
+    assert any(c.readings for c in claims), "some claim must show more than one reading"
+
+
+def test_a_claim_naming_a_setting_not_in_its_sweep_fails_naming_it(tmp_path: Path) -> None:
+    path = tmp_path / "claims.yml"
+    path.write_text(
+        """
+claims:
+  - id: best-alpha
+    section: "3.1"
+    says: "alpha = 0.005 is best"
+    parts:
+      - {setting: sarsa_cartpole, sweep: alpha, measure: mean_return, rule: {best: 0.005}}
+""",
+        encoding="utf-8",
+    )
+    claims = audit.load_claims(path)
+    with pytest.raises(ConfigError, match=r"best-alpha.*alpha = 0\.005.*not in the sweep"):
+        audit.check_claims(claims, study.settings(), study.sweeps())
+    # and a pair is matched whole, never by one coordinate
+    path.write_text(
+        """
+claims:
+  - id: pair
+    section: "4.3"
+    says: "(0.001, 0.001) is best"
+    parts:
+      - {setting: ac_gridworld, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.002]}}
+""",
+        encoding="utf-8",
+    )
+    with pytest.raises(ConfigError, match=r"0\.002"):
+        audit.check_claims(audit.load_claims(path), study.settings(), study.sweeps())
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("- {id: a, section: s, says: x}", "either parts"),
+        ("- {id: a, section: s, says: x, colour: red, found: y}", "colour"),
+        (
+            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: vibes, rule: {at_most: 1}}]}",
+            "measure must be one of",
+        ),
+        (
+            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: mean_return, rule: {best: 1}}]}",
+            "need a sweep",
+        ),
+        (
+            "- {id: a, section: s, says: x, parts: [{fact: no_such_fact, rule: {equals: 1}}]}",
+            "unknown fact",
+        ),
+    ],
+)
+def test_bad_claims_are_clear_errors(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "claims.yml"
+    path.write_text("claims:\n" + text + "\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=message):
+        audit.load_claims(path)
+
+
+def test_scalar_rules_follow_the_interval() -> None:
+    def i(lo, hi):
+        return stats.Interval((lo + hi) / 2, lo, hi, 5, "t")
+
+    assert audit.scalar_verdict(i(320, 380), {"between": [300, 400]}) == "holds"
+    assert audit.scalar_verdict(i(180, 240), {"between": [300, 400]}) == "does not hold"
+    assert audit.scalar_verdict(i(340, 450), {"between": [300, 400]}) == "undecided"
+    assert audit.scalar_verdict(i(460, 500), {"at_least": 450}) == "holds"
+    assert audit.scalar_verdict(i(0.48, 1.0), {"at_least": 0.5}) == "undecided"
+    assert audit.scalar_verdict(i(0.88, 1.0), {"at_least": 0.5}) == "holds"
+    exact = stats.Interval(1.0, 1.0, 1.0, 0, "exact")
+    assert audit.scalar_verdict(exact, {"equals": -1}) == "does not hold"
+    assert audit.scalar_verdict(exact, {"equals": 1}) == "holds"
+
+
+def test_compound_claims_split_into_partly() -> None:
+    assert audit.combine(["holds", "holds"]) == "holds"
+    assert audit.combine(["holds", "does not hold"]) == "partly"
+    assert audit.combine(["holds", "undecided"]) == "undecided"
+    assert audit.combine(["does not hold", "undecided"]) == "does not hold"
+    assert audit.combine(["undecided", "undecided"]) == "undecided"
+
+
+def _judge(part: audit.Part, data: dict, runs: int = 5) -> audit.Finding:
+    def fetch(setting, change):
+        return _frame(data[tuple(sorted(change.items()))])
+
+    return audit.judge_part(
+        part, fetch, {"sarsa_cartpole": {"alpha": sorted(a for ((_, a),) in data)}}, runs
+    )
+
+
+def test_best_needs_every_rival_beaten_and_says_tied_when_it_cannot_tell() -> None:
+    rng = np.random.default_rng(0)
+    clear = {
+        (("alpha", 0.001),): 400 + rng.normal(0, 5, (5, 20)),
+        (("alpha", 0.01),): 300 + rng.normal(0, 5, (5, 20)),
+    }
+    part = audit.Part(
+        "best", setting="sarsa_cartpole", sweep="alpha", measure="mean_return", rule={"best": 0.001}
+    )
+    assert _judge(part, clear).verdict == "holds"
+    tied = {
+        (("alpha", 0.001),): 400 + rng.normal(0, 50, (5, 20)),
+        (("alpha", 0.01),): 401 + rng.normal(0, 50, (5, 20)),
+    }
+    assert _judge(part, tied).verdict == "undecided"
+    worse = {
+        (("alpha", 0.001),): clear[(("alpha", 0.01),)],
+        (("alpha", 0.01),): clear[(("alpha", 0.001),)],
+    }
+    assert _judge(part, worse).verdict == "does not hold"
+    equal = {
+        (("alpha", 0.001),): np.full((5, 20), -500.0),
+        (("alpha", 0.01),): np.full((5, 20), -500.0),
+    }
+    assert _judge(part, equal).verdict == "does not hold"  # equal is not best
+    diverged = {
+        (("alpha", 0.001),): np.full((5, 20), 100.0) + rng.normal(0, 1, (5, 20)),
+        (("alpha", 0.01),): np.full((5, 20), np.nan),
+    }
+    assert _judge(part, diverged).verdict == "holds"  # a diverged setting ranks last
+
+
+def test_the_same_outcome_gets_the_same_verdict() -> None:
+    # both step sizes diverge in every run: one rule, one verdict, for each
+    data = {(("alpha", a),): np.full((30, 10), np.nan) for a in (0.1, 1.0)}
+    verdicts = {
+        _judge(
+            audit.Part(
+                f"alpha {a}",
+                setting="sarsa_cartpole",
+                change={"alpha": a},
+                measure="diverged",
+                rule={"at_least": 0.5},
+            ),
+            data,
+            30,
+        ).verdict
+        for a in (0.1, 1.0)
+    }
+    assert verdicts == {"holds"}
+
+
+def test_convergence_claim_judged_on_convergence_not_first_hit() -> None:
+    g = np.full((5, 500), 100.0)
+    g[:, 211] = 500.0
+    g[:, 360:] = 500.0
+    data = {(): g}
+
+    def fetch(setting, change):
+        return _frame(data[()])
+
+    claim = next(c for c in audit.load_claims() if c.id == "sarsa-cartpole-order2-350")
+    j = audit.judge(claim, fetch, {}, 5)
+    by_label = {label: verdict for label, verdict, _ in j.readings}
+    assert by_label["first episode with return 500"] == "does not hold"  # 212
+    assert j.verdict == "holds"  # converged at 361: around 350
