@@ -368,3 +368,63 @@ def check_page(algo: str, params: dict) -> dict:
         figures,
     )
     return p
+
+
+def cap_note(df, by=None) -> str:
+    """Say how many episodes the GridWorld's step cap cut, and what it did to their returns.
+
+    The study's GridWorld has no time limit; here an episode is cut after the
+    registered ``max_episode_steps`` (500), so that a policy that never finds the
+    goal cannot run forever. A cut episode's return is that of its first 500 steps.
+
+    Parameters
+    ----------
+    df : DataFrame
+        Rows of `rl687.run` / `rl687.sweep` on the GridWorld.
+    by : str or list of str, optional
+        Columns that tell its settings apart.
+
+    Returns
+    -------
+    str
+        Markdown: a sentence per setting, with the fraction of episodes cut (mean
+        over runs with its 95% interval) and the mean return of cut and of finished
+        episodes.
+    """
+    import gymnasium as gym
+    import numpy as np
+
+    from rl687 import measures, plots, stats
+
+    env_id = df["env_id"].iloc[0]
+    cap = int(gym.spec(env_id).max_episode_steps)
+    keys = [by] if isinstance(by, str) else list(by or [])
+    groups = df.groupby(keys) if keys else [((), df)]
+    lines = []
+    for values, sub in groups:
+        values = values if isinstance(values, tuple) else (values,)
+        name = plots.setting_name(keys, values) if keys else "This setting"
+        g, n = measures.matrices(sub)
+        frac = stats.mean_interval(measures.truncated_fraction(n, cap), bounds=(0.0, 1.0))
+        cut = (n >= cap) & np.isfinite(g)
+        done = (n > 0) & (n < cap) & np.isfinite(g)
+        total = int(cut.sum())
+        text = (
+            f"- **{name}**: {total} of {int((cut | done).sum())} episodes cut at {cap} steps "
+            f"(per run {100 * frac.estimate:.1f}% [{100 * frac.low:.1f}, {100 * frac.high:.1f}]%, "
+            f"{frac.n} runs)"
+        )
+        if total:
+            text += (
+                f"; a cut episode returned {g[cut].mean():.1f} on average, a finished one "
+                f"{g[done].mean():.1f}"
+                if done.any()
+                else "; no episode finished"
+            )
+        lines.append(text + ".")
+    head = (
+        f"**The step cap.** The study's GridWorld has no time limit; here an episode ends "
+        f"after {cap} steps if the goal was not reached, and its return is that of those "
+        f"{cap} steps (it would have gone on, and paid more water or the goal, without the cap)."
+    )
+    return head + "\n\n" + "\n".join(lines)

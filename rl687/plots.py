@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 
 from rl687.measures import return_range
-from rl687.stats import t_quantile
+from rl687.stats import mean_interval, t_quantile
 
 __all__ = [
     "CURVES",
@@ -460,6 +460,7 @@ def sensitivity(
     if not (isinstance(first_n, int) and 1 <= first_n <= episodes):
         raise ValueError(f"first_n must be an integer in 1..{episodes}; got {first_n!r}")
     keys = [*_keys(by), param]
+    bounds = return_range(df["env_id"].iloc[0]) if "env_id" in df and len(df) else None
     head = df[df["episode"] < first_n]
     per_run = head.groupby([*keys, "run"], sort=True).agg(
         value=("return", lambda s: float(np.mean(s.to_numpy()))),
@@ -473,11 +474,7 @@ def sensitivity(
         if k or len(x) == 0:
             mean = low = high = np.nan
         else:
-            mean = float(np.mean(x))
-            half = _half_width(
-                np.array([np.std(x, ddof=1) if len(x) > 1 else np.nan]), np.array([len(x)])
-            )[0]
-            low, high = mean - half, mean + half
+            mean, low, high = mean_interval(x, bounds=bounds)[:3]
         rows.append(
             {
                 **dict(zip(keys, values, strict=True)),
@@ -617,17 +614,18 @@ def summarize(
     DataFrame
         One row per setting: ``episodes``, ``runs``, ``diverged`` (runs),
         ``diverged_by`` (the latest episode on which one of them diverged, 1-based),
-        ``first_mean``/``first_ci``
-        and ``last_mean``/``last_ci`` (mean over runs of each run's mean return over
-        the first/last ``window`` episodes, and the half-width of its 95% interval;
-        NaN if a run diverged), ``best_mean`` (highest mean-over-runs return of any
-        episode before a divergence), ``best`` (highest return of any single
-        episode), ``window``; with ``target``: ``reached`` (runs) and
+        ``first_mean``/``first_low``/``first_high`` and ``last_mean``/``last_low``/
+        ``last_high`` (mean over runs of each run's mean return over the first/last
+        ``window`` episodes, and its 95% t-interval clipped to the returns the
+        environment can give; NaN if a run diverged), ``best_mean`` (highest
+        mean-over-runs return of any episode before a divergence), ``best`` (highest
+        return of any single episode), ``window``; with ``target``: ``reached`` (runs) and
         ``first_reach`` (median over those runs of the first such episode, 1-based).
     """
     keys = _keys(by)
     rows = []
     for values, sub in _groups(df, keys):
+        bounds = return_range(sub["env_id"].iloc[0]) if "env_id" in sub else None
         episodes = int(sub["episode"].max()) + 1
         w = window or max(1, episodes // 10)
         if not (isinstance(w, int) and 1 <= w <= episodes):
@@ -648,11 +646,10 @@ def summarize(
             per_run = part.groupby("run")["return"].apply(lambda s: float(np.mean(s.to_numpy())))
             x = per_run.to_numpy()
             if np.all(np.isfinite(x)) and len(x):
-                row[f"{name}_mean"] = float(np.mean(x))
-                std = np.std(x, ddof=1) if len(x) > 1 else np.nan
-                row[f"{name}_ci"] = float(_half_width(np.array([std]), np.array([len(x)]))[0])
+                ci = mean_interval(x, bounds=bounds)
+                row[f"{name}_mean"], row[f"{name}_low"], row[f"{name}_high"] = ci[:3]
             else:
-                row[f"{name}_mean"] = row[f"{name}_ci"] = np.nan
+                row[f"{name}_mean"] = row[f"{name}_low"] = row[f"{name}_high"] = np.nan
         stats, _ = _cut(curve_stats(sub))
         row["best_mean"] = float(stats["mean"].max()) if len(stats) else np.nan
         row["best"] = float(sub["return"].max()) if sub["return"].notna().any() else np.nan
@@ -682,7 +679,7 @@ def format_table(
     -------
     DataFrame
         Strings only, so that the text is the same on every execution: a mean is
-        written ``m ± h`` (the 95% interval), ``diverged`` where a run diverged.
+        written ``m [low, high]`` (the 95% interval), ``diverged`` where a run diverged.
     """
     fixed = (
         "episodes",
@@ -691,9 +688,11 @@ def format_table(
         "diverged_by",
         "window",
         "first_mean",
-        "first_ci",
+        "first_low",
+        "first_high",
         "last_mean",
-        "last_ci",
+        "last_low",
+        "last_high",
         "best_mean",
         "best",
         "reached",
@@ -707,10 +706,8 @@ def format_table(
         else:
             out[param_text(k)] = [_format_value(v) for v in summary[k]]
 
-    def mean_ci(m, h):
-        if not np.isfinite(m):
-            return "diverged"
-        return f"{m:.{digits}f}" if not np.isfinite(h) else f"{m:.{digits}f} ± {h:.{digits}f}"
+    def mean_ci(m, lo, hi):
+        return "diverged" if not np.isfinite(m) else _mean_ci_text(m, lo, hi, digits)
 
     def num(v):
         return "–" if not np.isfinite(v) else f"{v:.{digits}f}"
@@ -719,12 +716,16 @@ def format_table(
     same = len(set(w)) == 1
     first = f"first {w[0]} ep." if same else "first 10% ep."
     last = f"last {w[0]} ep." if same else "last 10% ep."
-    out[f"mean return, {first}"] = [
-        mean_ci(m, h) for m, h in zip(summary["first_mean"], summary["first_ci"], strict=True)
-    ]
-    out[f"mean return, {last}"] = [
-        mean_ci(m, h) for m, h in zip(summary["last_mean"], summary["last_ci"], strict=True)
-    ]
+    for name, text in (("first", first), ("last", last)):
+        out[f"mean return, {text}"] = [
+            mean_ci(*v)
+            for v in zip(
+                summary[f"{name}_mean"],
+                summary[f"{name}_low"],
+                summary[f"{name}_high"],
+                strict=True,
+            )
+        ]
     out["best mean return"] = [num(v) for v in summary["best_mean"]]
     out["diverged runs"] = [
         f"{d}/{r}" for d, r in zip(summary["diverged"], summary["runs"], strict=True)
@@ -740,8 +741,11 @@ def format_table(
     return out.reset_index(drop=True)
 
 
-def _mean_ci_text(m: float, h: float, digits: int) -> str:
-    return f"{m:.{digits}f}" if not np.isfinite(h) else f"{m:.{digits}f} ± {h:.{digits}f}"
+def _mean_ci_text(m: float, lo: float, hi: float, digits: int) -> str:
+    """``m [lo, hi]``: a mean and its 95% interval (the mean alone if there is none)."""
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return f"{m:.{digits}f}"
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
 def describe(
@@ -784,8 +788,9 @@ def describe(
         if np.isfinite(row["last_mean"]):
             parts.append(
                 f"mean return over the last {w} episodes "
-                f"{_mean_ci_text(row['last_mean'], row['last_ci'], digits)} "
-                f"(first {w}: {_mean_ci_text(row['first_mean'], row['first_ci'], digits)})"
+                f"{_mean_ci_text(row['last_mean'], row['last_low'], row['last_high'], digits)} "
+                f"(first {w}: "
+                f"{_mean_ci_text(row['first_mean'], row['first_low'], row['first_high'], digits)})"
             )
         parts.append(f"best single episode {row['best']:.{digits}f}")
         if target is not None and "reached" in row:
@@ -881,6 +886,7 @@ def plot_gridworld_values(
     vmin: float | None = None,
     vmax: float | None = None,
     colorbar: bool = True,
+    label: str = "state value",
 ) -> plt.Axes:
     """Draw state values and a policy on the 5 x 5 GridWorld.
 
@@ -906,6 +912,8 @@ def plot_gridworld_values(
         Limits of the colour scale (to put two grids on one scale).
     colorbar : bool
         Add a colour bar.
+    label : str
+        What the colours show, written on the colour bar.
 
     Returns
     -------
@@ -932,15 +940,15 @@ def plot_gridworld_values(
     lo, hi = image.get_clim()
     gr, gc = GOAL_CELL
     ax.add_patch(plt.Rectangle((gc - 0.5, gr - 0.5), 1, 1, facecolor="white", edgecolor="none"))
-    ax.text(gc, gr, "goal", ha="center", va="center", fontsize=9, fontweight="bold")
+    ax.text(gc, gr, "goal", ha="center", va="center", fontsize=11, fontweight="bold")
     for i, (r, c) in enumerate(CELLS):
         if (r, c) == GOAL_CELL:
             continue
         shade = (v[i] - lo) / (hi - lo) if hi > lo else 0.5
         ink = "black" if shade > 0.6 else "white"
-        ax.text(c, r - 0.27, f"{v[i]:.2f}", ha="center", va="center", fontsize=8, color=ink)
+        ax.text(c, r - 0.27, f"{v[i]:.2f}", ha="center", va="center", fontsize=11, color=ink)
         if (r, c) == WATER_CELL:
-            ax.text(c, r + 0.38, "water", ha="center", va="center", fontsize=6, color=ink)
+            ax.text(c, r + 0.36, "water", ha="center", va="center", fontsize=9, color=ink)
         if pi is not None:
             dr, dc = MOVES[int(pi[i])]
             arrow = "red" if correct is not None and not correct[i] else ink
@@ -951,7 +959,7 @@ def plot_gridworld_values(
                 arrowprops={"arrowstyle": "-|>", "color": arrow, "lw": 1.5},
             )
     for r, c in OBSTACLES:
-        ax.text(c, r, "obstacle", ha="center", va="center", fontsize=6, color="0.25")
+        ax.text(c, r, "obstacle", ha="center", va="center", fontsize=9, color="0.15")
     ax.set_xticks(range(N_COLS))
     ax.set_yticks(range(N_ROWS))
     ax.set_xlabel("column")
@@ -959,6 +967,7 @@ def plot_gridworld_values(
     if title:
         ax.set_title(title, fontsize="medium")
     if colorbar:
-        ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+        bar = ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04)
+        bar.set_label(label)
     ax.figure.tight_layout()
     return ax

@@ -62,7 +62,10 @@ claims:
     section: "4.3"
     says: "(0.001, 0.001) is best"
     parts:
-      - {setting: ac_gridworld, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.002]}}
+      - setting: ac_gridworld
+        sweep: alpha_pairs
+        measure: mean_return
+        rule: {best: [0.001, 0.002]}
 """,
         encoding="utf-8",
     )
@@ -76,11 +79,13 @@ claims:
         ("- {id: a, section: s, says: x}", "either parts"),
         ("- {id: a, section: s, says: x, colour: red, found: y}", "colour"),
         (
-            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: vibes, rule: {at_most: 1}}]}",
+            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: vibes,"
+            " rule: {at_most: 1}}]}",
             "measure must be one of",
         ),
         (
-            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: mean_return, rule: {best: 1}}]}",
+            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole,"
+            " measure: mean_return, rule: {best: 1}}]}",
             "need a sweep",
         ),
         (

@@ -246,3 +246,45 @@ def test_executed_notebook_reproduces(
         f"re-executing {path.name} from an empty cache changed its outputs:\n"
         f"{result.stdout[-20000:]}\n{result.stderr[-5000:]}"
     )
+
+
+def test_a_bad_override_stops_before_any_notebook_runs(executed_notebooks: Path) -> None:
+    import time
+
+    before = {p: p.stat().st_mtime_ns for p in GENERATED.glob("*.ipynb")}
+    assert before, "expected executed notebooks"
+    for value in ("runs=abc", "runs=0", "episodes=-5", "more_runs=1"):
+        start = time.perf_counter()
+        result = subprocess.run(
+            [str(BIN / "rl687"), "report", "--set", value],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        seconds = time.perf_counter() - start
+        key = value.split("=")[0]
+        assert result.returncode == 2, result.stderr
+        assert f"--set {key}" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+        assert "Traceback" not in result.stderr
+        assert seconds < 20, f"{value} took {seconds:.0f} s to be refused"
+    after = {p: p.stat().st_mtime_ns for p in GENERATED.glob("*.ipynb")}
+    assert after == before, "a refused override touched the generated notebooks"
+
+
+def test_a_failed_execution_keeps_the_good_notebook(tmp_path: Path) -> None:
+    from rl687.report import _execute, failed_path
+
+    good = tmp_path / "page.ipynb"
+    good.write_text("good", encoding="utf-8")
+    name, ok, _, message = _execute(
+        "page",
+        str(ROOT / "notebooks" / "gridworld_dp.ipynb"),
+        str(good),
+        {"gamma": 1.0},  # refused by the notebook itself
+        {},
+        str(ROOT),
+    )
+    assert not ok and "gamma" in message
+    assert good.read_text(encoding="utf-8") == "good"
+    assert failed_path(good).is_file()

@@ -234,3 +234,128 @@ def test_other_pages_render_in_browser(browser_context, built_site: BuiltSite) -
             f"{name}: {p}" for p in _problems_in_browser(browser_context, built_site, html_file)
         ]
     assert not problems, "\n".join(problems)
+
+
+# -- what a reader sees: tables, figures, the audit ------------------------------------------
+
+# A pipe table that was not turned into a table: a line of |---| cells in the text.
+_RAW_TABLE = re.compile(r"\|\s*:?-{3,}:?\s*\|")
+
+
+class _Page(HTMLParser):
+    """Collect a page's text outside code, its images with alt text, figures and tables."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.text: list[str] = []
+        self.images: list[dict[str, str]] = []
+        self.figures: list[dict] = []
+        self.tables: list[int] = []  # body rows of each table
+        self._skip = 0
+        self._in_caption = False
+        self._in_tbody = False
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = {k: v or "" for k, v in attrs}
+        if tag in ("pre", "code", "script", "style"):
+            self._skip += 1
+        elif tag == "img":
+            self.images.append(a)
+            if self.figures and self.figures[-1]["open"]:
+                self.figures[-1]["images"] += 1
+        elif tag == "figure":
+            self.figures.append({"id": a.get("id", ""), "caption": "", "images": 0, "open": True})
+        elif tag == "figcaption":
+            self._in_caption = True
+        elif tag == "table":
+            self.tables.append(0)
+        elif tag == "tbody":
+            self._in_tbody = True
+        elif tag == "tr" and self._in_tbody and self.tables:
+            self.tables[-1] += 1
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag in ("pre", "code", "script", "style"):
+            self._skip -= 1
+        elif tag == "figcaption":
+            self._in_caption = False
+        elif tag == "figure" and self.figures:
+            self.figures[-1]["open"] = False
+        elif tag == "tbody":
+            self._in_tbody = False
+
+    def handle_data(self, data: str) -> None:
+        if self._skip:
+            return
+        self.text.append(data)
+        if self._in_caption and self.figures:
+            self.figures[-1]["caption"] += data
+
+
+def _page(path: Path) -> _Page:
+    parser = _Page()
+    parser.feed(path.read_text(encoding="utf-8"))
+    return parser
+
+
+def _generated_pages(site: BuiltSite) -> list[Path]:
+    return [site.html_file(p) for p in site.pages if "_generated" in p]
+
+
+def test_no_page_shows_markdown_table_syntax_as_text(built_site: BuiltSite) -> None:
+    raw = []
+    for html_file in _html_files(built_site):
+        text = "\n".join(_page(html_file).text)
+        if _RAW_TABLE.search(text):
+            raw.append(str(html_file.relative_to(built_site.html)))
+    assert not raw, f"pages with a table rendered as text: {raw}"
+
+
+def test_every_image_has_alt_text_that_is_not_a_file_name(built_site: BuiltSite) -> None:
+    bad = []
+    for html_file in _generated_pages(built_site):
+        for img in _page(html_file).images:
+            alt = img.get("alt", "").strip()
+            if len(alt) < 20 or re.search(r"\.(png|svg|jpe?g)$", alt) or alt == img.get("src"):
+                bad.append(f"{html_file.name}: {img.get('src')} alt={alt!r}")
+    assert not bad, "images without a description:\n" + "\n".join(bad)
+
+
+def test_every_result_figure_is_a_captioned_labelled_figure(built_site: BuiltSite) -> None:
+    problems = []
+    for html_file in _generated_pages(built_site):
+        page = _page(html_file)
+        in_figures = sum(f["images"] for f in page.figures)
+        if in_figures != len(page.images):
+            problems.append(
+                f"{html_file.name}: {len(page.images) - in_figures} image(s) outside a figure"
+            )
+        for f in page.figures:
+            if not f["id"].startswith("fig-"):
+                problems.append(f"{html_file.name}: a figure without a label ({f['id']!r})")
+            if not re.search(r"(Study figs?\. \d|Not in the study)", f["caption"]):
+                problems.append(f"{html_file.name}: {f['id']} does not name the study's figure")
+    assert not problems, "\n".join(problems)
+
+
+def test_algorithm_page_captions_give_the_runs(built_site: BuiltSite) -> None:
+    page = _page(built_site.html_file("book/_generated/sarsa_cartpole"))
+    assert page.figures
+    for f in page.figures:
+        assert re.search(r"over \d+ (independent )?runs", f["caption"]), f["caption"]
+
+
+def test_the_audit_is_one_table_with_a_row_per_claim(built_site: BuiltSite) -> None:
+    from rl687.audit import VERDICTS, load_claims
+
+    html_file = built_site.html_file("book/_generated/audit")
+    page = _page(html_file)
+    assert page.tables == [len(load_claims())]
+    text = " ".join(page.text)
+    for verdict in ("holds", "does not hold", "inconsistent"):
+        assert verdict in text
+    assert set(VERDICTS) >= {"holds", "partly", "undecided", "does not hold", "inconsistent"}
+    # every row links to how it was measured
+    html = html_file.read_text(encoding="utf-8")
+    for claim in load_claims():
+        assert f'id="audit-{claim.id}"' in html, claim.id
