@@ -768,6 +768,14 @@ def measure_setting(df: pd.DataFrame, part: Part, env_id: str) -> Values:
     notes = []
     if m.kind == "divergence":
         interval = stats.proportion_interval(int(values.sum()), len(values))
+        when = measures.divergence_episode(g)
+        when = when[np.isfinite(when)]
+        if len(when):
+            notes.append(
+                f"diverged on episode {int(when.min())}"
+                if when.min() == when.max()
+                else f"diverged between episodes {int(when.min())} and {int(when.max())}"
+            )
     else:
         finite = values[np.isfinite(values)]
         if len(finite) < len(values):
@@ -824,6 +832,20 @@ def _pair_verdict(adv: stats.Interval) -> str:
     return "undecided"
 
 
+def rule_text(rule: dict) -> str:
+    """What a scalar rule asks, in words: what the interval must do for the verdict to hold."""
+    name, value = next(iter(rule.items()))
+    if name == "equals":
+        return f"the study says {value:g}"
+    if name == "between":
+        return f"holds if the interval lies within [{value[0]:g}, {value[1]:g}]"
+    if name == "at_least":
+        return f"holds if the interval lies at or above {value:g}"
+    if name == "at_most":
+        return f"holds if the interval lies at or below {value:g}"
+    raise ValueError(f"{name} is not a rule on one value")
+
+
 def judge_part(
     part: Part, fetch: Callable[[str, dict], pd.DataFrame], sweeps: dict, runs: int
 ) -> Finding:
@@ -832,13 +854,14 @@ def judge_part(
         value, how = fact(part.fact)
         interval = stats.Interval(value, value, value, 0, "exact")
         verdict = scalar_verdict(interval, part.rule)
-        return Finding(verdict, f"{part.label}: {value:g} ({how}; exact)")
+        return Finding(verdict, f"{part.label}: {value:g} ({how}; exact); {rule_text(part.rule)}")
     env_id = SETTINGS[part.setting][1]
     m = MEASURES[part.measure]
     if part.sweep is None:
         v = measure_setting(fetch(part.setting, dict(part.change)), part, env_id)
         return Finding(
-            scalar_verdict(v.interval, part.rule), f"{part.label}: {_text_of(part, v, runs)}"
+            scalar_verdict(v.interval, part.rule),
+            f"{part.label}: {_text_of(part, v, runs)}; {rule_text(part.rule)}",
         )
     changes = changes_of(part, sweeps)
     found = {
@@ -999,8 +1022,15 @@ def details(
         if c.textual:
             out.append(f"{badge('inconsistent')} {c.found}\n")
             continue
-        for runs_, j in zip(runs, (few[c.id], many[c.id]), strict=True):
-            out.append(f"- **{runs_} runs:** {badge(j.verdict)}")
+        measured = any(
+            p.setting is not None
+            for k in range(max(1, len(c.readings)))
+            for p in c.resolved(k if c.readings else None)
+        )
+        shown = zip(runs, (few[c.id], many[c.id]), strict=True) if measured else [(0, few[c.id])]
+        for runs_, j in shown:
+            head = f"{runs_} runs" if measured else "exact, on the environment (no runs)"
+            out.append(f"- **{head}:** {badge(j.verdict)}")
             for k, (label, verdict, findings) in enumerate(j.readings):
                 indent = "  "
                 if label:
