@@ -1,6 +1,7 @@
 # rl687 — build the report, run the checks.
 #
 #   make report   build the whole report into _build/html (creates .venv first)
+#   make pdf      the same, and the report as one PDF, _build/pdf/rl687-report.pdf
 #   make test     ruff + pytest (unit, equivalence, notebook and site checks)
 #   make bench    time the batched engine
 #   make clean    remove the built site, generated notebooks and the results cache
@@ -15,7 +16,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.stamp
 CHROMIUM := /usr/bin/chromium
 
-.PHONY: venv browser report test bench clean
+.PHONY: venv browser report pdf test bench clean
 
 venv: $(STAMP)
 
@@ -39,6 +40,11 @@ browser:
 report: venv
 	$(BIN)/rl687 report
 	@echo "The report is at $(CURDIR)/_build/html/index.html"
+
+# The site, and the report printed to one PDF by the system chromium; the site
+# links the PDF and carries a copy of it.
+pdf: venv browser
+	$(BIN)/rl687 report --pdf
 
 test: venv browser
 	$(BIN)/ruff check .

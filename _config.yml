@@ -59,6 +59,8 @@ sphinx:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
     - sphinx.ext.viewcode
+    # the report-pdf directive, and the PDF copied into the site (rl687/pdf.py)
+    - rl687.pdf
   config:
     nitpicky: false
     html_show_copyright: false
@@ -97,7 +99,11 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
       - sphinx.ext.viewcode
+      - rl687.pdf
     # The light/dark switch starts from the reader's system setting; without a
     # default the theme's script logs an "invalid theme mode" error on first visit.
     html_context:
       default_mode: auto
+    # Markdown that a notebook displays (e.g. the audit's table) is read as GitHub
+    # Flavoured Markdown, so that pipe tables become tables (CommonMark has none).
+    nb_render_markdown_format: gfm

@@ -102,6 +102,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a notebook parameter in every execution that has it",
     )
     report.add_argument("--no-build", action="store_true", help="execute notebooks only")
+    report.add_argument(
+        "--pdf",
+        action="store_true",
+        help="also print the whole report to _build/pdf/rl687-report.pdf (needs chromium)",
+    )
     report.add_argument("--no-cache", action="store_true", help="recompute every result")
     report.add_argument("--workers", type=int, default=None)
     return parser
@@ -153,6 +158,14 @@ def main(argv: list[str] | None = None) -> int:
             from rl687.bench import main as bench_main
 
             return bench_main(quick=args.quick, json_path=args.json, report=args.report)
+        if args.pdf:
+            if args.no_build:
+                raise UsageError("--pdf prints the built book, so it cannot go with --no-build")
+            from rl687.pdf import report_with_pdf
+
+            return report_with_pdf(
+                overrides=args.set, cache=not args.no_cache, workers=args.workers
+            )
         from rl687.report import main as report_main
 
         return report_main(
