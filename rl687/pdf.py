@@ -87,7 +87,7 @@ PRINT_CSS = """
   .output_html { overflow: visible !important; max-width: 100% !important; }
   table { font-size: 0.8rem; width: 100% !important; max-width: 100% !important;
     table-layout: auto; }
-  th, td { overflow-wrap: anywhere; word-break: normal; padding: 0.2rem 0.3rem !important; }
+  th, td { overflow-wrap: break-word; word-break: normal; padding: 0.2rem 0.3rem !important; }
   pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }
   /* the theme's printed table of contents, with the sections of each chapter too,
      alone on the first page */
@@ -108,19 +108,35 @@ async () => {
 }
 """
 
-# Runs in the page once it is laid out for print: everything wider than its column
-# (a table or a figure that the paper would cut), as "tag: text".
+# Runs in the page once it is laid out at the width of the paper: what is wider than
+# the text, as "tag: text". Chromium would shrink every page to make room for it (all
+# text and figures smaller), and a table cut by its container would lose columns.
 _TOO_WIDE = """
 () => {
-  const article = document.querySelector("article.bd-article") || document.body;
-  const width = article.getBoundingClientRect().width;
+  const root = document.documentElement;
+  const width = root.clientWidth;
+  const describe = (el) => {
+    const text = el.tagName === "IMG" ? el.getAttribute("src") : el.textContent;
+    return el.tagName.toLowerCase() + ": " + text.trim().replace(/\\s+/g, " ").slice(0, 80);
+  };
   const wide = [];
-  for (const el of article.querySelectorAll("table, img")) {
-    const box = el.getBoundingClientRect();
-    if (box.width > width + 1 || el.scrollWidth > el.clientWidth + 1) {
-      const text = el.tagName === "IMG" ? el.getAttribute("src") : el.textContent;
-      wide.push(el.tagName.toLowerCase() + ": " + text.trim().replace(/\\s+/g, " ").slice(0, 80));
+  for (const el of document.querySelectorAll("article table, article img")) {
+    if (el.scrollWidth > el.clientWidth + 1 || el.getBoundingClientRect().right > width + 1) {
+      wide.push(describe(el));
     }
+  }
+  if (root.scrollWidth > width + 1) {
+    // the innermost elements that stick out, or whose content does (MathJax's hidden
+    // copy for screen readers is clipped to nothing)
+    const sticksOut = (el) =>
+      el.getBoundingClientRect().right > width + 1 ||
+      (getComputedStyle(el).display !== "inline" && el.scrollWidth > el.clientWidth + 1);
+    for (const el of document.querySelectorAll("article *")) {
+      if (el.closest("mjx-assistive-mml") || !sticksOut(el)) continue;
+      if (!Array.from(el.children).some(sticksOut)) wide.push(describe(el));
+      if (wide.length >= 10) break;
+    }
+    if (!wide.length) wide.push(`the page: ${root.scrollWidth} px for ${width} px of paper`);
   }
   return wide;
 }
@@ -303,10 +319,9 @@ def _make_directive():
     class ReportPdf(SphinxDirective):
         """The ``report-pdf`` directive: a link to the PDF, or how to make it.
 
-        In the html site the paragraph links the PDF when ``_build/pdf/rl687-report.pdf``
-        exists and says that ``make pdf`` makes it otherwise; in other builds (the single
-        page that is printed) it is left out. The page is read again whenever the PDF
-        appears, changes or disappears.
+        The paragraph links the PDF when ``_build/pdf/rl687-report.pdf`` exists and says
+        that ``make pdf`` makes it otherwise; the page is read again whenever the PDF
+        appears, changes or disappears. `PRINT_CSS` leaves it out of the PDF itself.
         """
 
         has_content = False
@@ -314,8 +329,6 @@ def _make_directive():
         def run(self) -> list[nodes.Node]:
             pdf = _source_pdf(self.env.srcdir)
             self.env.note_dependency(str(pdf))
-            if self.env.app.builder.name != "html":
-                return []
             paragraph = nodes.paragraph(ids=["rl687-report-pdf"])
             if pdf.is_file():
                 href = posixpath.relpath(PDF_NAME, posixpath.dirname(self.env.docname) or ".")
