@@ -14,7 +14,7 @@ repos:
         require_serial: true
       - id: ruff-format
         name: ruff format
-        entry: ruff format --force-exclude --check
+        entry: ruff format --force-exclude
         language: system
         types_or: [python, pyi, jupyter]
         require_serial: true
