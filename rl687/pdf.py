@@ -5,11 +5,13 @@ The book is built a second time as a single html page (Jupyter Book's
 prints through playwright into ``_build/pdf/rl687-report.pdf``. Jupyter Book's own
 ``pdfhtml`` builder would download a browser of its own, which cannot work offline.
 
-Before printing, the page gets print styles (`PRINT_CSS`): a table of contents
-made from the chapters and sections of ``_toc.yml``, each chapter on a new page,
-figures at their full width, and wide tables set small and wrapped rather than
-cut at the margin. Printing refuses a page where a table or a figure is still
-wider than the paper. Each page's footer has its number.
+Before printing, the page gets print styles (`PRINT_CSS`): the theme's printed
+table of contents on the first page, with the sections of every chapter; each
+document of ``_toc.yml`` on a new page; figures at their size on the site (drawn
+with twice the pixels, so about 190 per inch on paper), never wider than the text;
+wide tables set small and wrapped rather than cut at the margin; the code that the
+site folds away left out. Printing refuses a page where anything is still wider
+than the paper. Each page's footer has its number, "page / pages".
 
 This module is also a Sphinx extension (listed in ``_config.yml``): the directive
 ``report-pdf`` links the PDF from a page of the html site when the PDF exists, and
@@ -73,8 +75,11 @@ PRINT_CSS = """
   .bd-article { max-width: none !important; width: 100% !important; padding: 0 !important;
     margin: 0 !important; }
   .bd-sidebar-primary, .bd-sidebar-secondary, .bd-header-article, .bd-footer-article,
-  .prev-next-area, .bd-footer, .headerlink, .toggle-details__summary, .cell_input,
-  .sd-btn, .copybtn, #rl687-report-pdf { display: none !important; }
+  .prev-next-area, .bd-footer, .headerlink, .sd-btn, .copybtn,
+  #rl687-report-pdf { display: none !important; }
+  /* code that the site folds away (cells tagged hide-input) stays out; the shown cells,
+     such as each page's parameters, are printed */
+  details.hide.above-input, details.hide.below-input { display: none !important; }
   /* every document of the book on a new page: the builder puts an anchor
      "document-<name>" before each */
   span[id^="document-"] + section { break-before: page; }
