@@ -84,7 +84,7 @@ PRINT_CSS = """
      "document-<name>" before each */
   span[id^="document-"] + section { break-before: page; }
   h1, h2, h3, h4 { break-after: avoid; }
-  figure, img, .cell_output img, tr { break-inside: avoid; }
+  figure, img, .cell_output img, tr, .cell_input { break-inside: avoid; }
   /* figures as wide as the text at most, never cut */
   img { max-width: 100% !important; height: auto !important; }
   /* wide tables: nothing scrolls or is hidden on paper; small type, wrapped cells */
