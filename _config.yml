@@ -108,6 +108,3 @@ sphinx:
     # default the theme's script logs an "invalid theme mode" error on first visit.
     html_context:
       default_mode: auto
-    # Markdown that a notebook displays (e.g. the audit's table) is read as GitHub
-    # Flavoured Markdown, so that pipe tables become tables (CommonMark has none).
-    nb_render_markdown_format: gfm

@@ -194,12 +194,12 @@ def _audit_table(built_site: BuiltSite) -> tuple[list[str], list[list[str]]]:
     soup = BeautifulSoup(html_file.read_text(encoding="utf-8"), "html.parser")
     for table in soup.select("article table"):
         header = [_words(th.get_text()) for th in table.select("thead th")]
-        if "verdict" in header:
+        if any(re.fullmatch(r"at \d+ runs", h) for h in header):
             rows = [
                 [_words(td.get_text()) for td in tr.select("td")] for tr in table.select("tbody tr")
             ]
             return header, rows
-    pytest.fail(f"{html_file} has no table with a 'verdict' column", pytrace=False)
+    pytest.fail(f"{html_file} has no table with an 'at N runs' verdict column", pytrace=False)
 
 
 def test_pdf_has_the_audit_table_whole(
@@ -218,8 +218,11 @@ def test_pdf_has_the_audit_table_whole(
     assert not missing_columns, (
         f"columns of the audit table missing from the PDF: {missing_columns}"
     )
-    verdict = header.index("verdict") - (len(header) - len(rows[0]))
-    verdicts = Counter(row[verdict] for row in rows)
+    columns = [i for i, h in enumerate(header) if re.fullmatch(r"at \d+ runs", h)]
+    offset = len(header) - len(rows[0])
+    verdicts = Counter(
+        row[i - offset].removesuffix(" changed") for row in rows for i in columns
+    )
     short = {v: k for v, k in verdicts.items() if audit.count(v) < k}
     assert not short, f"verdicts of the audit (verdict: rows) not all in the PDF: {short}"
 
