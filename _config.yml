@@ -64,8 +64,6 @@ sphinx:
   config:
     # Markdown outputs of the notebooks are MyST: tables, figures (glue:figure), roles
     nb_render_markdown_format: myst
-    # figures are named by the study's numbers in their captions, not numbered again
-    numfig: false
     nitpicky: false
     html_show_copyright: false
     autodoc_typehints: description

@@ -249,14 +249,17 @@ def _finish(ax, title: str | None, xlabel: str, ylabel: str, n_runs: int) -> Non
         ax.set_title(title, fontsize="medium")
     legend_title = f"mean of {n_runs} runs, 95% interval"
     # below the axes, so that it never covers a curve
-    handles, _ = ax.get_legend_handles_labels()
+    handles, labels = ax.get_legend_handles_labels()
+    # as many columns as fit under the axes: long labels (a divergence note) get one each
+    widest = max((len(label) for label in labels), default=0)
+    columns = 1 if widest > 32 else 2 if widest > 16 else 3
     ax.legend(
         fontsize="small",
         title=legend_title,
         title_fontsize="small",
         loc="upper center",
         bbox_to_anchor=(0.5, -0.16),
-        ncol=min(3, max(1, len(handles))),
+        ncol=min(columns, max(1, len(handles))),
         frameon=False,
     )
     ax.grid(alpha=0.3)
