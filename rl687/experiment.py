@@ -2,16 +2,17 @@
 
 A setting is a validated configuration (`rl687.config`); its ``runs`` lanes are
 run by the batched engine, grouped with every other lane that can share a batch
-and spread over worker processes. Lanes are independent, so how they are grouped
-or spread changes no number. One row of the result is one episode::
+and spread over worker processes, or over a Dask cluster (``client=``). Lanes are
+independent, so how they are grouped or spread changes no number. One row of the
+result is one episode::
 
     algo, env_id, <every hyperparameter>, episodes, runs, seed, run, episode,
     return, length, diverged
 
-Results are cached per setting in ``RL687_CACHE_DIR`` (default ``.rl687-cache`` in
-the working directory) as ``.npz`` files, read without pickle, keyed by a hash of
-the full configuration, the library version and the source of the modules that
-compute results.
+Each run is cached on its own as soon as its batch finishes (`rl687.cache`), so an
+interrupted sweep keeps the runs it finished and computes only the rest when asked
+again. An entry's key is a hash of the setting's full configuration, the run's
+index, the library version and the source of the modules that compute results.
 """
 
 from __future__ import annotations
@@ -21,29 +22,32 @@ import functools
 import hashlib
 import itertools
 import json
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from rl687 import __version__
+from rl687 import __version__, budget, warmup
+from rl687 import cache as store
 from rl687.agents.common import Episodes
+from rl687.cache import cache_dir
 from rl687.config import ConfigError, make_config
+from rl687.distributed import connect, scheduler_from_env
 from rl687.engine import batch_key, run_lanes
 from rl687.features import make_features
-
-
-def cache_dir() -> Path:
-    """The results cache directory: ``$RL687_CACHE_DIR`` or ``./.rl687-cache``."""
-    return Path(os.environ.get("RL687_CACHE_DIR", ".rl687-cache"))
-
+from rl687.progress import Progress
 
 #: The modules whose code decides a result; the cache key hashes their source too.
 RESULT_MODULES = ("agents", "engine", "envs", "features.py", "config.py")
+
+#: Chunks per worker that a computation's lanes are cut into, at least: the work
+#: lost to an interrupt is at most the chunks running, about 1 / PIECES of it.
+PIECES = 8
+
+#: The most lanes in one chunk: bounds a worker's memory, whatever ``runs`` is.
+MAX_CHUNK_LANES = 256
 
 
 @functools.cache
@@ -68,38 +72,13 @@ def config_key(config) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def _save(path: Path, runs: list[Episodes]) -> None:
-    arrays = {
-        "returns": np.stack([r.returns for r in runs]),
-        "lengths": np.stack([r.lengths for r in runs]),
-        "diverged": np.stack([r.diverged for r in runs]),
-    }
-    for name in runs[0].weights:
-        arrays[f"weights_{name}"] = np.stack([r.weights[name] for r in runs])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
-
-
-def _load(path: Path) -> list[Episodes] | None:
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            names = [k[len("weights_") :] for k in z.files if k.startswith("weights_")]
-            return [
-                Episodes(
-                    z["returns"][i],
-                    z["lengths"][i],
-                    z["diverged"][i],
-                    {k: z[f"weights_{k}"][i] for k in names},
-                )
-                for i in range(len(z["returns"]))
-            ]
-    except (OSError, ValueError, KeyError):
-        return None
+def run_key(config, run: int) -> str:
+    """The cache key of run ``run`` of ``config``: `config_key` and the run's index."""
+    return hashlib.sha256(f"{config_key(config)}/run/{run}".encode()).hexdigest()[:24]
 
 
 def _run_chunk(lanes: list[tuple]) -> tuple[list[Episodes], int]:
+    warmup.ensure_compiled([lanes[0][0]])
     batch = run_lanes(lanes)
     return batch.results, batch.steps
 
@@ -109,95 +88,163 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
+@functools.cache
+def _dims_of(key: tuple) -> tuple[int, int]:
+    algo, env_id, features, order, bounds = key
+    env = gym.make(env_id)
+    try:
+        config = make_config(algo, env_id=env_id, features=features, order=order, bounds=bounds)
+        return make_features(config, env.observation_space).n_features, int(env.action_space.n)
+    finally:
+        env.close()
+
+
+def dims(config) -> tuple[int, int]:
+    """(number of features, number of actions) of ``config``'s lanes."""
+    return _dims_of(batch_key(config))
+
+
+def expected_entry(config) -> store.Expected:
+    """What a valid cache entry of a run of ``config`` holds."""
+    n_features, n_actions = dims(config)
+    weights = {"w": (n_actions, n_features)}
+    if config.algo == "actor-critic":
+        weights = {"w": (n_features,), "theta": (n_actions, n_features)}
+    return store.Expected(config.episodes, weights)
+
+
 def compute(
-    configs: list, *, workers: int | None = None, cache: bool = True, stats: dict | None = None
+    configs: list,
+    *,
+    workers: int | None = None,
+    cache: bool = True,
+    stats: dict | None = None,
+    client=None,
+    progress: Progress | None = None,
 ) -> list[list[Episodes]]:
     """Return, for each configuration, the `Episodes` of each of its runs.
 
-    Cached settings are read; the others are run by the batched engine, their
-    lanes grouped by `rl687.engine.batch_key` and split over ``workers`` processes
-    (default: all cores). ``stats``, if given, receives ``steps`` (environment
-    steps taken) and ``lanes`` (lanes run).
+    Cached runs are read; the others are run by the batched engine, their lanes
+    grouped by `rl687.engine.batch_key`, cut into chunks and run over ``workers``
+    processes (default: all cores), or as tasks of the Dask ``client`` (or of the
+    scheduler named by ``RL687_SCHEDULER``). Each run is cached as soon as its
+    chunk is done. ``stats``, if given, is kept up to date as the work goes, so
+    that it is right even after an interrupt: ``runs`` (of all settings),
+    ``cached`` (read from the cache), ``saved`` (computed and cached), ``steps``
+    (environment steps taken) and ``lanes`` (lanes run).
+
+    Raises
+    ------
+    ConfigError
+        Before any work: ``workers`` not a positive integer, a cache directory
+        that cannot be written, or a request too large for the memory available.
     """
     workers = default_workers() if workers is None else workers
-    if not isinstance(workers, int) or workers < 1:
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
         raise ConfigError(f"workers must be an integer >= 1; got {workers!r}")
-    out: list[list[Episodes] | None] = [None] * len(configs)
+    directory = cache_dir()
+    if cache:
+        store.check_writable(directory)
+    stats = {} if stats is None else stats
+    stats.update(runs=sum(c.runs for c in configs), cached=0, saved=0, steps=0, lanes=0)
+    out: list[list[Episodes | None]] = [[None] * c.runs for c in configs]
     todo: dict[tuple, list[tuple]] = {}
+    complete = 0
     for i, c in enumerate(configs):
-        if cache and (hit := _load(cache_dir() / f"{config_key(c)}.npz")) is not None:
-            out[i] = hit
-            continue
-        todo.setdefault(batch_key(c), []).extend((c, run, i) for run in range(c.runs))
+        expected = expected_entry(c) if cache else None
+        for r in range(c.runs):
+            if cache and (hit := store.load(directory, run_key(c, r), expected)) is not None:
+                out[i][r] = hit
+                stats["cached"] += 1
+            else:
+                todo.setdefault(batch_key(c), []).append((c, r, i))
+        complete += all(x is not None for x in out[i])
     chunks = split_batches(
-        list(todo.values()), workers, cost=lambda ch: sum(lane_cost(lane) for lane in ch)
+        list(todo.values()),
+        workers,
+        cost=lambda ch: sum(lane_cost(lane) for lane in ch),
+        pieces=PIECES,
+        max_lanes=MAX_CHUNK_LANES,
     )
-    partial: dict[int, dict[int, Episodes]] = {}
-    steps = 0
+    if client is None and (address := scheduler_from_env()):
+        client = connect(address)
+    running = workers if client is None else sum(client.nthreads().values())
+    budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
+    if progress is not None:
+        progress.start(len(configs), complete, stats["runs"], stats["cached"])
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
-    for k, (episodes, n_steps) in _map_chunks(lane_lists, workers):
-        steps += n_steps
-        for (_, run, i), ep in zip(chunks[k], episodes, strict=True):
-            runs = partial.setdefault(i, {})
-            runs[run] = ep
-            if len(runs) == configs[i].runs:  # stored as soon as complete, not at the end
-                out[i] = [runs[r] for r in range(configs[i].runs)]
-                if cache:
-                    _save(cache_dir() / f"{config_key(configs[i])}.npz", out[i])
-    if stats is not None:
-        stats.update(steps=steps, lanes=sum(len(ch) for ch in chunks))
+    try:
+        if chunks and client is None:
+            warmup.ensure_compiled(
+                {batch_key(ch[0][0]): ch[0][0] for ch in chunks}.values(),
+                announce=progress.say if progress is not None else None,
+            )
+        for k, (episodes, n_steps) in _map_chunks(lane_lists, workers, client):
+            stats["steps"] += n_steps
+            stats["lanes"] += len(episodes)
+            for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
+                out[i][run] = ep
+                if cache and store.save(directory, run_key(c, run), ep):
+                    stats["saved"] += 1
+            if progress is not None:
+                progress.update(len(episodes), n_steps)
+    finally:
+        if progress is not None:
+            progress.close()
     return out
 
 
-def _map_chunks(lane_lists: list[list], workers: int):
-    """Run each chunk of lanes, in this process or over a pool of ``workers``.
+def _map_chunks(lane_lists: list[list], workers: int, client=None):
+    """Run each chunk of lanes: in this process, over ``workers`` processes, or on ``client``.
 
     Yields (index of the chunk, its result) as each finishes, so that the caller
     can keep what is done even if a later chunk fails or is interrupted.
     """
+    if client is not None:
+        from rl687.distributed import map_unordered as on_cluster
+
+        yield from on_cluster(client, _run_chunk, lane_lists)
+        return
     if workers == 1 or len(lane_lists) <= 1:
         for k, lanes in enumerate(lane_lists):
             yield k, _run_chunk(lanes)
         return
-    with ProcessPoolExecutor(min(workers, len(lane_lists)), mp_context=_context()) as pool:
-        futures = {pool.submit(_run_chunk, lanes): k for k, lanes in enumerate(lane_lists)}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+    from rl687.pool import map_unordered
 
-
-_N_FEATURES: dict[tuple, int] = {}
+    yield from map_unordered(_run_chunk, lane_lists, workers)
 
 
 def lane_cost(lane: tuple) -> int:
     """A lane's expected work, for sharing it out: episodes × features of its config."""
     c = lane[0]
-    key = batch_key(c)
-    if key not in _N_FEATURES:
-        _N_FEATURES[key] = make_features(c, gym.make(c.env_id).observation_space).n_features
-    return c.episodes * _N_FEATURES[key]
+    return c.episodes * dims(c)[0]
 
 
-def split_batches(groups: list[list], workers: int, cost=len) -> list[list]:
+def split_batches(
+    groups: list[list], workers: int, cost=len, pieces: int = 1, max_lanes: int | None = None
+) -> list[list]:
     """Chunks of lanes to run, each within one group, costliest first.
 
     The costliest chunk is halved while there are fewer chunks than workers, or
-    while it alone costs more than a worker's share, so that no worker is left
-    with one long batch at the end. ``cost(chunk)`` is a chunk's expected work.
+    while it alone costs more than 1 / ``pieces`` of a worker's share, so that no
+    worker is left with one long batch at the end (and an interrupt loses little),
+    or while it has more than ``max_lanes`` lanes. ``cost(chunk)`` is a chunk's
+    expected work.
     """
     chunks = [g for g in groups if g]
-    share = sum(cost(g) for g in chunks) / workers
+    share = sum(cost(g) for g in chunks) / (workers * pieces)
     while chunks:
         chunks.sort(key=cost, reverse=True)
         big = chunks[0]
-        if len(big) < 2 or (len(chunks) >= workers and cost(big) <= share):
+        too_long = max_lanes is not None and len(big) > max_lanes
+        if too_long:
+            big = max(chunks, key=len)
+            chunks.remove(big)
+            chunks.insert(0, big)
+        elif len(big) < 2 or (len(chunks) >= workers and cost(big) <= share):
             break
         chunks = chunks[1:] + [big[0::2], big[1::2]]
     return sorted(chunks, key=cost, reverse=True)
-
-
-def _context():
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
 def to_frame(config, runs: list[Episodes]) -> pd.DataFrame:
@@ -235,7 +282,13 @@ def settings(algo: str, env_id: str, **params) -> list:
 
 
 def run(
-    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+    algo: str,
+    env_id: str,
+    *,
+    workers: int | None = None,
+    cache: bool = True,
+    client=None,
+    **params,
 ) -> pd.DataFrame:
     """Run one setting of ``algo`` on ``env_id`` for ``runs`` seeds; one row per episode.
 
@@ -247,7 +300,10 @@ def run(
     workers : int, optional
         Worker processes (default: all cores). Results do not depend on it.
     cache : bool
-        Read and write the results cache.
+        Read and write the results cache (`rl687.cache`).
+    client : distributed.Client, optional
+        Run the lanes on this Dask cluster instead of local processes; the same
+        results, bit for bit.
     **params
         Any field of `rl687.config.SarsaConfig` or `rl687.config.ActorCriticConfig`.
 
@@ -257,23 +313,38 @@ def run(
         Before any work, for a parameter outside what is allowed.
     """
     config = make_config(algo, env_id=env_id, **params)
-    return to_frame(config, compute([config], workers=workers, cache=cache)[0])
+    return to_frame(config, compute([config], workers=workers, cache=cache, client=client)[0])
 
 
 def sweep(
-    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+    algo: str,
+    env_id: str,
+    *,
+    workers: int | None = None,
+    cache: bool = True,
+    client=None,
+    **params,
 ) -> pd.DataFrame:
-    """Run every combination of the list-valued ``params``; the rows of all settings."""
+    """Run every combination of the list-valued ``params``; the rows of all settings.
+
+    ``workers``, ``cache`` and ``client`` are as in `run`.
+    """
     configs = settings(algo, env_id, **params)
-    results = compute(configs, workers=workers, cache=cache)
+    results = compute(configs, workers=workers, cache=cache, client=client)
     return pd.concat(
         [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
     )
 
 
 def learned(
-    algo: str, env_id: str, *, workers: int | None = None, cache: bool = True, **params
+    algo: str,
+    env_id: str,
+    *,
+    workers: int | None = None,
+    cache: bool = True,
+    client=None,
+    **params,
 ) -> list[Episodes]:
     """Like `run`, but return each run's `Episodes`, learned weights included."""
     config = make_config(algo, env_id=env_id, **params)
-    return compute([config], workers=workers, cache=cache)[0]
+    return compute([config], workers=workers, cache=cache, client=client)[0]

@@ -1,0 +1,68 @@
+"""Lane batches on a Dask cluster (``dask.distributed``), when one machine is not enough.
+
+Only the computation goes to the cluster: each batch of lanes is one task, and
+its `Episodes` come back to the client, which reads and writes the results
+cache; workers need no shared file system, only rl687 installed. A task whose
+worker is lost is run again on another (Dask's own retry), and since a lane's
+numbers depend only on its configuration and seed, the result is the same.
+
+Nothing of Dask is imported unless a scheduler is given, as ``client=`` or as
+``RL687_SCHEDULER`` / ``--scheduler`` (an address such as ``tcp://host:8786``).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+
+from rl687.config import ConfigError
+
+#: The environment variable naming a scheduler for every `rl687.run` / `sweep`.
+SCHEDULER_ENV = "RL687_SCHEDULER"
+
+
+def connect(address: str, timeout: float = 10.0):
+    """A ``distributed.Client`` of the scheduler at ``address``.
+
+    Raises
+    ------
+    ConfigError
+        If ``dask.distributed`` is not installed or no scheduler answers there.
+    """
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ConfigError(
+            "scheduler needs dask.distributed; install it with 'pip install distributed'"
+        ) from None
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError, TypeError) as err:
+        raise ConfigError(
+            f"scheduler must be the address of a running Dask scheduler "
+            f"(e.g. tcp://127.0.0.1:8786); got {address!r} ({type(err).__name__}: {err})"
+        ) from None
+
+
+def scheduler_from_env() -> str | None:
+    """The address in ``RL687_SCHEDULER``, if set."""
+    return os.environ.get(SCHEDULER_ENV, "").strip() or None
+
+
+def map_unordered(client, fn: Callable, items: list) -> Iterator[tuple[int, object]]:
+    """Yield (index of the item, ``fn(item)``) as each task finishes on ``client``'s cluster.
+
+    The tasks still pending are cancelled if the caller stops early.
+    """
+    from distributed import as_completed
+
+    futures = [client.submit(fn, item, pure=False) for item in items]
+    index = {f.key: k for k, f in enumerate(futures)}
+    finished = False
+    try:
+        for future in as_completed(futures):
+            yield index[future.key], future.result()
+        finished = True
+    finally:
+        if not finished:
+            client.cancel(futures)

@@ -1,0 +1,67 @@
+"""Compile (or load) the engine once per process, before it takes any lanes.
+
+numba compiles a function the first time it is called with new types, and
+writes the result to its on-disk cache (`rl687.jit.CACHE_DIR`). Several
+processes compiling and writing the same cache at once can crash (numba issue
+4807), so `ensure_compiled` runs one tiny lane per batch group under a file lock:
+the first process compiles and writes the cache, the others wait and then load
+it. A forked child inherits what its parent compiled, so a local pool whose
+parent has warmed up compiles nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from rl687 import jit
+from rl687.engine import batch_key, run_lanes
+
+_ready: set[tuple] = set()
+
+
+def engine_on_disk() -> bool:
+    """Whether numba's cache already holds compiled code of this version of the engine."""
+    directory = Path(jit.CACHE_DIR)
+    return directory.is_dir() and any(directory.glob("*.nbi"))
+
+
+@contextlib.contextmanager
+def _compile_lock():
+    try:
+        import fcntl
+    except ImportError:  # no file locks: compile without one
+        yield
+        return
+    lock = Path(jit.CACHE_DIR).with_suffix(".lock")
+    try:
+        lock.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:  # an unwritable cache: numba compiles in memory, nothing to share
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def ensure_compiled(configs: Iterable, announce: Callable[[str], None] | None = None) -> None:
+    """Compile or load the engine for each batch group of ``configs`` not yet ready here.
+
+    ``announce`` is told, once, when the engine is about to be compiled rather
+    than loaded from numba's cache.
+    """
+    for config in configs:
+        key = batch_key(config)
+        if key in _ready:
+            continue
+        with _compile_lock():
+            if announce is not None and not engine_on_disk():
+                announce("compiling the engine (the first run only; about 20 s)")
+                announce = None
+            run_lanes([(config.replace(episodes=1, runs=1), 0)])
+        _ready.add(key)
