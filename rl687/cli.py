@@ -1,18 +1,26 @@
-"""The ``rl687`` command: ``run``, ``sweep``, ``bench`` and ``report``.
+"""The ``rl687`` command: ``run``, ``sweep``, ``bench``, ``report`` and ``cache``.
 
 Bad input is refused before any work with a message that names the parameter
-and what is allowed, and exit status 2.
+and what is allowed, and exit status 2. Ctrl-C or SIGTERM stops with one line
+saying what was kept, and exit status 130; a closed standard output ends
+quietly.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import time
+import warnings
 
 import pandas as pd
 
 from rl687.config import ConfigError
+
+#: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
+INTERRUPTED = 130
 
 #: Command-line options of the hyperparameters: (flag, config field, type).
 PARAMS = [
@@ -72,9 +80,22 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--alpha-scaling", action="store_true", help="scale step sizes by 1/‖c‖ per Fourier feature"
     )
-    p.add_argument("--out", help="write the per-episode results to this CSV file")
+    p.add_argument(
+        "--out",
+        help="write the per-episode results here once complete: .csv, .csv.gz, .parquet "
+        "(with pyarrow), or - for CSV on standard output",
+    )
     p.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all)")
+    _add_scheduler(p)
+
+
+def _add_scheduler(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the lanes on this Dask scheduler (e.g. tcp://10.0.0.1:8786) instead of locally",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -104,6 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--no-build", action="store_true", help="execute notebooks only")
     report.add_argument("--no-cache", action="store_true", help="recompute every result")
     report.add_argument("--workers", type=int, default=None)
+    _add_scheduler(report)
+    cache = sub.add_parser("cache", help="the results cache: where it is, its size; clear it")
+    cache.add_argument("action", choices=("info", "clear"))
     return parser
 
 
@@ -142,53 +166,150 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"rl687: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rl687`` and ``python -m rl687``."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    show = warnings.showwarning
+    warnings.showwarning = _show_warning
+    stats: dict = {}
     try:
-        if args.command in ("run", "sweep"):
-            return _run_or_sweep(args)
-        if args.command == "bench":
-            from rl687.bench import main as bench_main
-
-            return bench_main(quick=args.quick, json_path=args.json, report=args.report)
-        from rl687.report import main as report_main
-
-        return report_main(
-            overrides=args.set,
-            build=not args.no_build,
-            cache=not args.no_cache,
-            workers=args.workers,
-        )
+        return _dispatch(args, stats)
     except (ConfigError, UsageError) as err:
         print(f"rl687 {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"rl687 {args.command}: interrupted; {_kept(args, stats)}", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:
+        # the reader went away (e.g. `| head`): say nothing, and let no flush at exit fail
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        warnings.showwarning = show
 
 
-def _run_or_sweep(args) -> int:
+def _kept(args, stats: dict) -> str:
+    """What an interrupted command kept, and how to go on."""
+    if args.command not in ("run", "sweep"):
+        return "run the same command again to go on"
+    if "runs" not in stats:
+        return "nothing had been computed yet"
+    if args.no_cache:
+        return "nothing was kept (--no-cache)"
+    from rl687.cache import cache_dir
+
+    done = stats["cached"] + stats["saved"]
+    return (
+        f"{done} of {stats['runs']} runs are in the cache ({cache_dir()}), "
+        f"{stats['saved']} of them computed now; run the same command again to compute "
+        f"only the other {stats['runs'] - done}"
+    )
+
+
+def _dispatch(args, stats: dict) -> int:
+    if args.command in ("run", "sweep"):
+        return _run_or_sweep(args, stats)
+    if args.command == "cache":
+        return _cache(args.action)
+    if args.command == "bench":
+        from rl687.bench import main as bench_main
+
+        return bench_main(quick=args.quick, json_path=args.json, report=args.report)
+    from rl687.report import main as report_main
+
+    if args.scheduler:
+        from rl687.distributed import SCHEDULER_ENV, connect
+
+        connect(args.scheduler).close()  # refuse an address with no scheduler before any work
+        os.environ[SCHEDULER_ENV] = args.scheduler  # the notebooks' kernels inherit it
+    return report_main(
+        overrides=args.set,
+        build=not args.no_build,
+        cache=not args.no_cache,
+        workers=args.workers,
+    )
+
+
+def _cache(action: str) -> int:
+    from rl687 import cache
+
+    directory = cache.cache_dir()
+    if action == "clear":
+        print(f"removed {cache.clear(directory)} files from {directory.resolve()}")
+        return 0
+    info = cache.info(directory)
+    print(f"location: {info['location']} (set {cache.CACHE_ENV} to move it)")
+    print(f"entries:  {info['entries']} runs")
+    print(f"size:     {info['bytes'] / 2**20:.1f} MiB")
+    return 0
+
+
+def _run_or_sweep(args, stats: dict) -> int:
     from rl687.experiment import compute, settings, to_frame
+    from rl687.output import check_out, write_out
+    from rl687.progress import Progress
 
     many = args.command == "sweep"
     params = _params(args, many)
     configs = settings(args.algo, args.env_id, **params)  # validates everything first
     if args.out:
-        try:
-            open(args.out, "a").close()
-        except OSError as err:
-            raise UsageError(
-                f"--out must be a writable file path; got {args.out!r} ({err})"
-            ) from None
+        check_out(args.out)
+    client = None
+    if args.scheduler:
+        from rl687.distributed import connect
+
+        client = connect(args.scheduler)
     start = time.perf_counter()
-    results = compute(configs, workers=args.workers, cache=not args.no_cache)
+    try:
+        results = compute(
+            configs,
+            workers=args.workers,
+            cache=not args.no_cache,
+            stats=stats,
+            client=client,
+            progress=Progress(),
+        )
+    finally:
+        if client is not None:
+            client.close()
     df = pd.concat(
         [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
     )
     elapsed = time.perf_counter() - start
+    report = sys.stderr if args.out == "-" else sys.stdout  # keep stdout for the CSV
     with pd.option_context("display.width", 200, "display.max_columns", 20):
-        print(summary(df).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    print(f"{len(df)} episodes, {int(df['length'].sum())} steps in {elapsed:.1f} s")
+        text = summary(df).to_string(index=False, float_format=lambda v: f"{v:.4g}")
+        print(text, file=report)
+    cached = (
+        f", {stats['cached']} of {stats['runs']} runs from the cache" if stats["cached"] else ""
+    )
+    print(
+        f"{len(df)} episodes, {int(df['length'].sum())} steps in {elapsed:.1f} s{cached}",
+        file=report,
+    )
     if args.out:
-        df.to_csv(args.out, index=False)
-        print(f"wrote {args.out}")
+        try:
+            write_out(df, args.out)
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            print(
+                f"rl687 {args.command}: error: could not write --out {args.out!r} "
+                f"({err.strerror or err}); the runs are kept in the cache",
+                file=sys.stderr,
+            )
+            return 1
+        if args.out != "-":
+            print(f"wrote {args.out}", file=report)
     return 0

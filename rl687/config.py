@@ -72,7 +72,13 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
             f"actions (e.g. CartPole-v1, Acrobot-v1, MountainCar-v0, "
             f"rl687/GridWorld687-v0); got {env_id!r}"
         )
-    env = gym.make(env_id)
+    try:
+        env = gym.make(env_id)
+    except gym.error.DependencyNotInstalled as err:
+        reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise ConfigError(
+            f"env_id {env_id!r} needs an optional package that is not installed: {reason}"
+        ) from None
     try:
         obs_space, act_space = env.observation_space, env.action_space
     finally:

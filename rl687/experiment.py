@@ -170,15 +170,15 @@ def compute(
         client = connect(address)
     running = workers if client is None else sum(client.nthreads().values())
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
+    lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
+    if chunks and client is None:  # workers forked after this compile nothing
+        warmup.ensure_compiled(
+            {batch_key(ch[0][0]): ch[0][0] for ch in chunks}.values(),
+            announce=progress.say if progress is not None else None,
+        )
     if progress is not None:
         progress.start(len(configs), complete, stats["runs"], stats["cached"])
-    lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     try:
-        if chunks and client is None:
-            warmup.ensure_compiled(
-                {batch_key(ch[0][0]): ch[0][0] for ch in chunks}.values(),
-                announce=progress.say if progress is not None else None,
-            )
         for k, (episodes, n_steps) in _map_chunks(lane_lists, workers, client):
             stats["steps"] += n_steps
             stats["lanes"] += len(episodes)

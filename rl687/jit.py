@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import tempfile
 from pathlib import Path
 
 import numba
@@ -32,18 +33,46 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 _PACKAGE = Path(__file__).parent
 
 
-def _cache_dir() -> str:
+def _writable(directory: Path) -> bool:
+    """Whether ``directory`` exists or can be created, and can be written to."""
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(directory, os.W_OK)
+
+
+def _cache_dir() -> str | None:
+    """Where numba keeps rl687's compiled code, or None if nowhere is writable.
+
+    The first writable of: ``$NUMBA_CACHE_DIR``, the package's ``__pycache__``,
+    ``$XDG_CACHE_HOME/rl687`` (``~/.cache/rl687``), and the temporary directory,
+    each in a subdirectory named after the source hash.
+    """
     h = hashlib.sha256(numba.__version__.encode())
     for f in sorted(_PACKAGE.rglob("*.py")):
         h.update(f.relative_to(_PACKAGE).as_posix().encode())
         h.update(f.read_bytes())
     name = f"numba-{h.hexdigest()[:16]}"
-    if os.access(_PACKAGE, os.W_OK):
-        return str(_PACKAGE / "__pycache__" / name)
-    return str(Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "rl687" / name)
+    candidates = []
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        candidates.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "rl687")
+    candidates.append(_PACKAGE / "__pycache__")
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    candidates.append(Path(xdg) / "rl687" if xdg else Path.home() / ".cache" / "rl687")
+    candidates.append(
+        Path(tempfile.gettempdir()) / f"rl687-{os.getuid() if hasattr(os, 'getuid') else 0}"
+    )
+    for base in candidates:
+        if _writable(base / name):
+            return str(base / name)
+    return None
 
 
 CACHE_DIR = _cache_dir()
+if CACHE_DIR is None:  # nowhere to keep compiled code: compile in every process
+    JIT = {**JIT, "cache": False}
+    CACHE_DIR = ""
 
 
 def compiled(fn=None, *, inline: bool = False):

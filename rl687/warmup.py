@@ -24,6 +24,8 @@ _ready: set[tuple] = set()
 
 def engine_on_disk() -> bool:
     """Whether numba's cache already holds compiled code of this version of the engine."""
+    if not jit.CACHE_DIR:
+        return False
     directory = Path(jit.CACHE_DIR)
     return directory.is_dir() and any(directory.glob("*.nbi"))
 
@@ -33,6 +35,8 @@ def _compile_lock():
     try:
         import fcntl
     except ImportError:  # no file locks: compile without one
+        fcntl = None
+    if fcntl is None or not jit.CACHE_DIR:  # nothing shared on disk: nothing to guard
         yield
         return
     lock = Path(jit.CACHE_DIR).with_suffix(".lock")

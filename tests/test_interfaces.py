@@ -9,7 +9,7 @@ import pytest
 
 import rl687
 from rl687.cli import main
-from rl687.experiment import cache_dir, config_key
+from rl687.experiment import cache_dir, config_key, run_key
 
 BAD = [
     (dict(algo="q-learning"), "algo must be one of"),
@@ -83,7 +83,7 @@ def test_run_returns_one_tidy_row_per_episode(tmp_path, monkeypatch):
     config = rl687.make_config(
         "sarsa", env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=7, runs=3
     )
-    assert (cache_dir() / f"{config_key(config)}.npz").exists()
+    assert all((cache_dir() / f"{run_key(config, r)}.npz").exists() for r in range(3))
     pd.testing.assert_frame_equal(
         df, rl687.run("sarsa", "CartPole-v1", alpha=0.01, order=1, n=2, episodes=7, runs=3)
     )
@@ -245,6 +245,11 @@ def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         experiment.compute([grid, pole], workers=1)
     first = grid if calls[0] == grid.env_id else pole
-    second = pole if first is grid else grid
-    assert (cache_dir() / f"{config_key(first)}.npz").exists()
-    assert not (cache_dir() / f"{config_key(second)}.npz").exists()
+    # each run is its own chunk and entry: the first is kept, the one that failed is not
+    kept = [
+        (c, r)
+        for c in (grid, pole)
+        for r in range(2)
+        if (cache_dir() / f"{run_key(c, r)}.npz").exists()
+    ]
+    assert len(kept) == 1 and kept[0][0] is first
