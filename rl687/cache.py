@@ -20,7 +20,6 @@ import hashlib
 import os
 import tempfile
 import warnings
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -126,7 +125,7 @@ def load(directory: Path, key: str, expected: Expected) -> Episodes | None:
             stored = {name: z[name] for name in z.files}
     except FileNotFoundError:
         return None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as err:
+    except Exception as err:  # a damaged file can fail in zipfile, zlib, numpy's format...
         _report(path, f"cannot be read ({type(err).__name__}: {err}); its run is computed again")
         return None
     problem = _check(stored, key, expected)

@@ -1,0 +1,217 @@
+"""The results cache loses nothing and misreads nothing: real files, real processes."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import rl687
+from rl687 import cache
+from rl687.cache import CacheWarning
+from rl687.experiment import compute, expected_entry, run_key
+
+SETTING = dict(env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=6, runs=3)
+
+
+@pytest.fixture
+def cache_path(tmp_path, monkeypatch):
+    path = tmp_path / "cache"
+    monkeypatch.setenv("RL687_CACHE_DIR", str(path))
+    return path
+
+
+def _config():
+    return rl687.make_config("sarsa", **SETTING)
+
+
+def _entry(path, config, run):
+    return path / f"{run_key(config, run)}.npz"
+
+
+def _frame():
+    return rl687.run("sarsa", workers=1, **SETTING)
+
+
+def _recomputed_with_warning(path, damaged):
+    """Run again: the result is the reference, with one warning naming the damaged file."""
+    reference = rl687.run("sarsa", workers=1, cache=False, **SETTING)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        df = _frame()
+    pd.testing.assert_frame_equal(df, reference)
+    messages = [str(w.message) for w in caught if issubclass(w.category, CacheWarning)]
+    assert len(messages) == 1 and str(damaged) in messages[0], messages
+    # the bad entry was replaced by a valid one: a third run reads it, silently
+    config = _config()
+    assert cache.load(path, run_key(config, 0), expected_entry(config)) is not None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CacheWarning)
+        pd.testing.assert_frame_equal(_frame(), reference)
+    return messages[0]
+
+
+def test_each_run_is_one_entry_recording_its_key_and_checksum(cache_path):
+    _frame()
+    config = _config()
+    files = sorted(cache_path.glob("*.npz"))
+    assert files == sorted(_entry(cache_path, config, r) for r in range(3))
+    with np.load(files[0], allow_pickle=False) as z:
+        assert str(z["key"]) in {run_key(config, r) for r in range(3)}
+        arrays = {k: z[k] for k in z.files if k not in ("key", "checksum")}
+        assert str(z["checksum"]) == cache.checksum(arrays)
+    assert not list(cache_path.glob(f"*{cache.TMP_SUFFIX}"))
+
+
+def test_a_truncated_entry_is_reported_and_recomputed(cache_path):
+    _frame()
+    bad = _entry(cache_path, _config(), 0)
+    os.truncate(bad, 1000)
+    assert "cannot be read" in _recomputed_with_warning(cache_path, bad)
+
+
+def test_a_flipped_byte_is_reported_and_recomputed(cache_path):
+    _frame()
+    bad = _entry(cache_path, _config(), 0)
+    data = bytearray(bad.read_bytes())
+    data[len(data) // 3] ^= 0xFF
+    bad.write_bytes(bytes(data))
+    _recomputed_with_warning(cache_path, bad)
+
+
+def test_another_runs_entry_under_this_key_is_not_used(cache_path):
+    _frame()
+    config = _config()
+    bad = _entry(cache_path, config, 0)
+    shutil.copyfile(_entry(cache_path, config, 1), bad)
+    assert "another key" in _recomputed_with_warning(cache_path, bad)
+
+
+def test_a_valid_entry_of_the_wrong_shape_is_not_used(cache_path):
+    _frame()
+    config = _config()
+    bad = _entry(cache_path, config, 0)
+    with np.load(bad, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files if k not in ("key", "checksum")}
+    arrays["returns"] = arrays["returns"][:-1]  # one episode short, checksum made to match
+    np.savez(
+        bad, key=np.array(run_key(config, 0)), checksum=np.array(cache.checksum(arrays)), **arrays
+    )
+    assert "has returns of float64[5]" in _recomputed_with_warning(cache_path, bad)
+
+
+WRITER = textwrap.dedent(
+    """
+    import sys
+    from pathlib import Path
+    import numpy as np
+    from rl687 import cache
+    from rl687.agents.common import Episodes
+    run = Episodes(np.arange(50.0), np.arange(50), np.zeros(50, bool), {"w": np.ones((2, 16))})
+    for _ in range(int(sys.argv[2])):
+        assert cache.save(Path(sys.argv[1]), "k" * 24, run)
+    """
+)
+
+
+def test_two_processes_writing_one_entry_leave_one_valid_entry(tmp_path):
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", WRITER, str(tmp_path), "150"], stderr=subprocess.PIPE
+        )
+        for _ in range(2)
+    ]
+    errors = [p.communicate()[1].decode() for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errors
+    assert [f.name for f in tmp_path.iterdir()] == ["k" * 24 + ".npz"]  # no temporary left
+    got = cache.load(tmp_path, "k" * 24, cache.Expected(50, {"w": (2, 16)}))
+    np.testing.assert_array_equal(got.returns, np.arange(50.0))
+
+
+def test_two_identical_sweeps_at_once_both_succeed_with_the_same_result(tmp_path):
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "cache"))
+    args = [sys.executable, "-m", "rl687", "sweep", "--algo", "sarsa", "--env", "CartPole-v1"]
+    args += ["--alpha", "0.01,0.02", "--episodes", "5", "--runs", "3", "--workers", "1"]
+    procs = [
+        subprocess.Popen(
+            [*args, "--out", str(tmp_path / f"{k}.csv")], env=env, stderr=subprocess.PIPE
+        )
+        for k in range(2)
+    ]
+    errors = [p.communicate()[1].decode() for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errors
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "0.csv"), pd.read_csv(tmp_path / "1.csv"))
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 6
+
+
+def test_cache_info_and_clear_follow_rl687_cache_dir(tmp_path):
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "elsewhere"))
+    run = [sys.executable, "-m", "rl687", "run", "--algo", "sarsa", "--env", "CartPole-v1"]
+    assert (
+        subprocess.run(
+            [*run, "--episodes", "2", "--runs", "2"], env=env, capture_output=True
+        ).returncode
+        == 0
+    )
+    info = subprocess.run(
+        [sys.executable, "-m", "rl687", "cache", "info"], env=env, capture_output=True, text=True
+    )
+    assert str(tmp_path / "elsewhere") in info.stdout and "entries:  2 runs" in info.stdout
+    clear = subprocess.run(
+        [sys.executable, "-m", "rl687", "cache", "clear"], env=env, capture_output=True, text=True
+    )
+    assert clear.returncode == 0 and "removed 2 files" in clear.stdout
+    assert not list((tmp_path / "elsewhere").glob("*.npz"))
+
+
+def test_an_unwritable_cache_is_refused_before_any_work(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a directory")
+    env = dict(os.environ, RL687_CACHE_DIR=str(blocker / "cache"))
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rl687",
+            "run",
+            "--algo",
+            "sarsa",
+            "--env",
+            "CartPole-v1",
+            "--episodes",
+            "100000",
+            "--runs",
+            "50",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert "the results cache" in proc.stderr and "RL687_CACHE_DIR" in proc.stderr
+    assert "Traceback" not in proc.stderr and "runs done" not in proc.stderr
+
+
+def test_a_run_that_cannot_be_cached_is_still_returned(cache_path):
+    cache_path.mkdir()
+    config = _config()
+    # the entry's name is taken by a directory: the write fails, the result does not
+    _entry(cache_path, config, 1).mkdir()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        runs = compute([config], workers=1)[0]
+    messages = [str(w.message) for w in caught]
+    assert any("could not be written" in m for m in messages), messages
+    assert all(r is not None for r in runs)
+    pd.testing.assert_frame_equal(
+        rl687.experiment.to_frame(config, runs),
+        rl687.run("sarsa", workers=1, cache=False, **SETTING),
+    )
