@@ -21,7 +21,7 @@ from rl687.config import ConfigError
 SCHEDULER_ENV = "RL687_SCHEDULER"
 
 
-def connect(address: str, timeout: float = 10.0):
+def connect(address: str, timeout: float = 5.0):
     """A ``distributed.Client`` of the scheduler at ``address``.
 
     Raises

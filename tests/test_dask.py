@@ -1,0 +1,79 @@
+"""Sweeps on a real Dask cluster: two worker processes on loopback, started here."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pandas as pd
+import pytest
+
+import rl687
+
+distributed = pytest.importorskip("distributed")
+
+SWEEP = dict(alpha=[0.001, 0.004, 0.016], episodes=120, runs=4, workers=2, cache=False)
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=50,
+    )
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def local():
+    return rl687.sweep("sarsa", "Acrobot-v1", **SWEEP)
+
+
+def test_a_sweep_on_the_cluster_equals_the_local_one(client, local):
+    pd.testing.assert_frame_equal(rl687.sweep("sarsa", "Acrobot-v1", client=client, **SWEEP), local)
+
+
+def test_a_worker_killed_mid_sweep_loses_nothing(client, local):
+    pids = client.run(os.getpid)
+    victim = sorted(pids.values())[0]
+    killed = {}
+
+    def kill_once_busy():
+        while not any(client.processing().values()):
+            time.sleep(0.01)
+        time.sleep(0.3)
+        os.kill(victim, signal.SIGKILL)
+        killed["at"] = time.monotonic()
+
+    killer = threading.Thread(target=kill_once_busy, daemon=True)
+    killer.start()
+    df = rl687.sweep("sarsa", "Acrobot-v1", client=client, **SWEEP)
+    finished = time.monotonic()
+    killer.join(timeout=5)
+    assert "at" in killed and killed["at"] < finished, "the worker was not killed mid-sweep"
+    pd.testing.assert_frame_equal(df, local)
+    client.wait_for_workers(2, timeout=60)  # the nanny brought a new worker up
+    assert victim not in client.run(os.getpid).values()
+
+
+def test_the_scheduler_option_refuses_an_address_with_no_scheduler(tmp_path):
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl687", "sweep", "--algo", "sarsa", "--env", "CartPole-v1",
+         "--episodes", "2", "--scheduler", "tcp://127.0.0.1:9"],
+        capture_output=True, text=True, timeout=60,
+        env=dict(os.environ, RL687_CACHE_DIR=str(tmp_path)),
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert "scheduler must be the address of a running Dask scheduler" in proc.stderr
+    assert "Traceback" not in proc.stderr
