@@ -1,0 +1,243 @@
+"""--out, standard output, refusals before work, and bad input at every entry point."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import rl687
+from rl687 import cache
+from rl687.cli import PARAMS, main
+from rl687.output import parquet_engine
+from rl687.report import parse_overrides
+
+RUN = ["run", "--algo", "sarsa", "--env", "CartPole-v1"]
+
+
+def _cli(*args, cwd=None, env=None, **kwargs):
+    return subprocess.run(
+        [sys.executable, "-m", "rl687", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=cwd,
+        env=dict(os.environ, **(env or {})),
+        **kwargs,
+    )
+
+
+@pytest.fixture
+def cache_path(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_the_extension_picks_the_format(tmp_path, cache_path):
+    base = [*RUN, "--episodes", "4", "--runs", "2"]
+    assert main([*base, "--out", str(tmp_path / "a.csv")]) == 0
+    assert main([*base, "--out", str(tmp_path / "a.csv.gz")]) == 0
+    with open(tmp_path / "a.csv.gz", "rb") as f:
+        assert f.read(2) == b"\x1f\x8b"  # gzip
+    plain = pd.read_csv(tmp_path / "a.csv")
+    assert len(plain) == 8
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "a.csv.gz"), plain)
+    code = main([*base, "--out", str(tmp_path / "a.parquet")])
+    if parquet_engine() is None:
+        assert code == 2 and not (tmp_path / "a.parquet").exists()
+    else:
+        assert code == 0
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "a.parquet"), plain)
+
+
+@pytest.mark.parametrize("name", ["a.json", "a.parquet.txt", "a", "dir/"])
+def test_an_unknown_or_unwritable_out_is_refused_before_work(tmp_path, cache_path, capsys, name):
+    (tmp_path / "dir").mkdir()
+    out = str(tmp_path / name)
+    assert main([*RUN, "--episodes", "3", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert "--out must" in err and repr(out) in err
+    assert not cache_path.exists() or not list(cache_path.glob("*.npz"))  # nothing was run
+    assert not Path(out).is_file()
+
+
+def test_parquet_without_an_engine_names_what_to_install(tmp_path, capsys):
+    if parquet_engine() is not None:
+        pytest.skip("a parquet engine is installed")
+    assert main([*RUN, "--out", str(tmp_path / "a.parquet")]) == 2
+    assert "pyarrow" in capsys.readouterr().err
+
+
+def test_out_dash_writes_csv_to_standard_output(tmp_path):
+    proc = _cli(
+        *RUN, "--episodes", "3", "--runs", "2", "--out", "-", env={"RL687_CACHE_DIR": str(tmp_path)}
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("algo,env_id,") and len(lines) == 1 + 6
+    assert "episodes," in proc.stderr and not (tmp_path / "-").exists()
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rl687", *RUN, "--episodes", "60", "--runs", "20", "--out", "-"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=dict(os.environ, RL687_CACHE_DIR=str(tmp_path)),
+    )
+    assert proc.stdout.readline().startswith(b"algo,")
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    proc.wait(timeout=120)
+    assert proc.returncode == 141
+    assert "Traceback" not in err and "Error" not in err, err
+
+
+def test_a_full_device_is_one_line_and_keeps_the_runs(tmp_path):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [sys.executable, "-m", "rl687", *RUN, "--episodes", "60", "--runs", "20", "--out", "-"],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=dict(os.environ, RL687_CACHE_DIR=str(tmp_path)),
+            timeout=120,
+        )
+    assert proc.returncode == 1
+    assert "could not write --out '-'" in proc.stderr and "Traceback" not in proc.stderr
+    assert "Exception ignored" not in proc.stderr
+    assert len(list(tmp_path.glob("*.npz"))) == 20
+
+
+def test_a_missing_optional_package_is_one_line(tmp_path):
+    proc = _cli(
+        "run", "--algo", "sarsa", "--env", "LunarLander-v3", env={"RL687_CACHE_DIR": str(tmp_path)}
+    )
+    if proc.returncode == 0:
+        pytest.skip("box2d is installed")
+    assert proc.returncode == 2
+    assert (
+        proc.stderr.count("\n") == 1 and "not installed" in proc.stderr and "box2d" in proc.stderr
+    )
+
+
+@pytest.mark.parametrize(
+    "args,name",
+    [
+        (["--episodes", "1000000000000"], "episodes"),
+        (["--n", "1000000000", "--episodes", "3"], "n"),
+    ],
+)
+def test_a_request_that_cannot_fit_is_refused_naming_the_parameter(cache_path, capsys, args, name):
+    assert main([*RUN, *args]) == 2
+    err = capsys.readouterr().err
+    assert f"error: {name} must be smaller" in err and "of memory" in err and "available" in err
+
+
+def test_a_request_that_fits_is_accepted(tmp_path, cache_path):
+    out = tmp_path / "many.csv"
+    assert main([*RUN, "--runs", "300", "--episodes", "1", "--no-cache", "--out", str(out)]) == 0
+    assert len(pd.read_csv(out)) == 300
+
+
+# --- bad input, generated ---------------------------------------------------------------
+
+#: Texts that look like numbers, lists and words, and numbers of every size.
+TEXTS = st.one_of(
+    st.text(max_size=8),
+    st.sampled_from(
+        ["nan", "inf", "-inf", "1e400", "0", "-0", "1,2", ",", " ", "0x10", "1_0", "٣"]
+    ),
+    st.integers(-(10**20), 10**20).map(str),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+)
+#: Parameters whose valid values cost time in proportion: kept small when valid.
+COSTLY = {"episodes": 30, "runs": 30, "n": 10**6}
+
+
+def _valid_but_costly(name, value) -> bool:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return False
+    return name in COSTLY and number == number and abs(number) > COSTLY[name]
+
+
+def _entries_are_sound(directory: Path) -> None:
+    assert not list(directory.glob(f"*{cache.TMP_SUFFIX}"))
+    for f in directory.glob("*.npz"):
+        with np.load(f, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files if k not in ("key", "checksum")}
+            assert str(z["checksum"]) == cache.checksum(arrays), f
+
+
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(param=st.sampled_from(PARAMS), text=TEXTS, command=st.sampled_from(["run", "sweep"]))
+def test_the_cli_gives_a_clear_error_or_a_result_never_a_traceback(
+    cache_path, param, text, command
+):
+    flag, name, _, _ = param
+    assume(not _valid_but_costly(name, text.split(",")[0] if command == "sweep" else text))
+    budget = [] if flag in ("--episodes", "--runs") else ["--episodes", "2", "--runs", "1"]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.csv"
+        argv = [command, "--algo", "sarsa", "--env", "CartPole-v1", *budget, f"{flag}={text}"]
+        try:
+            code = main([*argv, "--out", str(out), "--workers", "1"])
+        except SystemExit as exit_:  # argparse's own refusals
+            code = exit_.code
+        assert code in (0, 2)
+        if code == 0:
+            assert len(pd.read_csv(out)) >= 1
+        else:
+            assert not out.exists()
+    _entries_are_sound(cache_path)
+
+
+VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=6),
+    st.lists(st.integers(-3, 3), max_size=3),
+    st.lists(st.tuples(st.floats(), st.text(max_size=2)), max_size=5),
+)
+NAMES = [name for _, name, _, _ in PARAMS] + ["bounds", "alpha_scaling", "workers", "unknown"]
+
+
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(name=st.sampled_from(NAMES), value=VALUES)
+def test_the_python_api_gives_a_config_error_or_a_result(cache_path, name, value):
+    assume(not _valid_but_costly(name, value) or isinstance(value, bool))
+    params = {"episodes": 2, "runs": 1, "workers": 1, name: value}
+    try:
+        df = rl687.run("sarsa", "CartPole-v1", **params)
+    except rl687.ConfigError as err:
+        assert str(err)
+    else:
+        assert len(df) >= 1
+    _entries_are_sound(cache_path)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.text(max_size=12), max_size=3))
+def test_report_set_gives_a_config_error_or_overrides(texts):
+    try:
+        overrides = parse_overrides(texts)
+    except rl687.ConfigError as err:
+        assert "--set" in str(err)
+    else:
+        assert isinstance(overrides, dict)
