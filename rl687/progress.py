@@ -30,13 +30,17 @@ class Progress:
     stream : file, optional
         Where to write (default: standard error).
     bar : bool, optional
-        A tqdm bar (default: when ``stream`` is a terminal) or plain lines every
-        `EVERY` seconds.
+        A tqdm bar (default: when ``stream`` is a terminal) or plain lines.
+    every : float
+        Seconds between two plain lines.
     """
 
-    def __init__(self, stream: TextIO | None = None, bar: bool | None = None) -> None:
+    def __init__(
+        self, stream: TextIO | None = None, bar: bool | None = None, every: float = EVERY
+    ) -> None:
         self.stream = stream or sys.stderr
         self.bar = self.stream.isatty() if bar is None else bar
+        self.every = every
         self._tqdm = None
         self.total = self.done = self.steps = 0
         self._start = self._last = time.monotonic()
@@ -71,7 +75,7 @@ class Progress:
         if self._tqdm is not None:
             self._tqdm.set_postfix_str(f"{rate:,.0f} steps/s", refresh=False)
             self._tqdm.update(runs)
-        elif now - self._last >= EVERY and self.done < self.total:
+        elif now - self._last >= self.every and self.done < self.total:
             self._last = now
             left = (now - self._start) / self.done * (self.total - self.done)
             self.say(
