@@ -2,7 +2,7 @@
 
 `map_unordered` runs a function over items in ``workers`` processes and yields
 results as they finish. Workers ignore SIGINT (the parent decides what an
-interrupt means), and each watches its parent's pid: when the parent is gone,
+interrupt means) and die of SIGTERM, and each watches its parent's pid: when the parent is gone,
 killed by SIGKILL or otherwise, the worker exits within a fraction of a second.
 If the caller stops early (an interrupt, an error, a closed generator), the
 workers are terminated at once rather than left to finish their work.
@@ -35,6 +35,7 @@ def _watch_parent(parent: int) -> None:
 
 def _init_worker(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, if it forked one
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
@@ -45,6 +46,9 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
             p.terminate()
     for p in processes:
         p.join(timeout=2)
+        if p.is_alive():
+            p.kill()
+            p.join()
     pool.shutdown(wait=False, cancel_futures=True)
 
 

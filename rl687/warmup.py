@@ -27,7 +27,7 @@ def engine_on_disk() -> bool:
     if not jit.CACHE_DIR:
         return False
     directory = Path(jit.CACHE_DIR)
-    return directory.is_dir() and any(directory.glob("*.nbi"))
+    return directory.is_dir() and any(directory.rglob("*.nbi"))
 
 
 @contextlib.contextmanager

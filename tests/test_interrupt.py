@@ -48,9 +48,12 @@ def test_an_interrupted_sweep_keeps_its_finished_runs_and_resumes(tmp_path, sig)
     out.write_text("the previous results\n")
     proc = _start(tmp_path, "--out", str(out))
     _wait_for_entries(tmp_path, proc)
+    workers = psutil.Process(proc.pid).children(recursive=True)
     proc.send_signal(sig)
-    stdout, stderr = proc.communicate(timeout=30)
+    stdout, stderr = proc.communicate(timeout=15)
     assert proc.returncode == 130, stderr
+    gone, alive = psutil.wait_procs(workers, timeout=5)
+    assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE]  # its workers ended too
     lines = [line for line in stderr.splitlines() if not line.startswith("rl687: ")]
     assert len(lines) == 1 and "interrupted;" in lines[0] and "again" in lines[0], stderr
     assert "Traceback" not in stderr
