@@ -21,8 +21,11 @@ from rl687.config import ConfigError
 SCHEDULER_ENV = "RL687_SCHEDULER"
 
 
+_clients: dict = {}
+
+
 def connect(address: str, timeout: float = 5.0):
-    """A ``distributed.Client`` of the scheduler at ``address``.
+    """A ``distributed.Client`` of the scheduler at ``address`` (one per address and process).
 
     Raises
     ------
@@ -35,8 +38,12 @@ def connect(address: str, timeout: float = 5.0):
         raise ConfigError(
             "scheduler needs dask.distributed; install it with 'pip install distributed'"
         ) from None
+    client = _clients.get(address)
+    if client is not None and client.status == "running":
+        return client
     try:
-        return Client(address, timeout=timeout)
+        client = _clients[address] = Client(address, timeout=timeout, set_as_default=False)
+        return client
     except (OSError, TimeoutError, ValueError, TypeError) as err:
         raise ConfigError(
             f"scheduler must be the address of a running Dask scheduler "
@@ -60,7 +67,7 @@ def map_unordered(client, fn: Callable, items: list) -> Iterator[tuple[int, obje
     index = {f.key: k for k, f in enumerate(futures)}
     finished = False
     try:
-        for future in as_completed(futures):
+        for future in as_completed(futures, loop=client.loop):
             yield index[future.key], future.result()
         finished = True
     finally:

@@ -83,6 +83,11 @@ def _run_chunk(lanes: list[tuple]) -> tuple[list[Episodes], int]:
     return batch.results, batch.steps
 
 
+def _run_remote(lanes: list[tuple]) -> tuple[str, tuple[list[Episodes], int]]:
+    """`_run_chunk` on a cluster's worker, with the digest of the code it ran."""
+    return code_digest(), _run_chunk(lanes)
+
+
 def default_workers() -> int:
     """All cores this process may use."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
@@ -203,7 +208,13 @@ def _map_chunks(lane_lists: list[list], workers: int, client=None):
     if client is not None:
         from rl687.distributed import map_unordered as on_cluster
 
-        yield from on_cluster(client, _run_chunk, lane_lists)
+        for k, (digest, result) in on_cluster(client, _run_remote, lane_lists):
+            if digest != code_digest():
+                raise ConfigError(
+                    f"client: its workers run other code of rl687 (digest {digest}, here "
+                    f"{code_digest()}); install the same version on the workers"
+                )
+            yield k, result
         return
     if workers == 1 or len(lane_lists) <= 1:
         for k, lanes in enumerate(lane_lists):

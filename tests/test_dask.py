@@ -77,3 +77,26 @@ def test_the_scheduler_option_refuses_an_address_with_no_scheduler(tmp_path):
     assert proc.returncode == 2
     assert "scheduler must be the address of a running Dask scheduler" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_rl687_sweep_scheduler_equals_the_local_command(client, tmp_path):
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "rl687", "sweep", "--algo", "sarsa", "--env", "CartPole-v1",
+            "--alpha", "0.01,0.02", "--episodes", "20", "--runs", "3"]  # fmt: skip
+    address = client.scheduler.address
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "a"))
+    there = subprocess.run(
+        [*args, "--scheduler", address, "--out", str(tmp_path / "a.csv")],
+        capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+    assert there.returncode == 0, there.stderr
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "b"))
+    here = subprocess.run(
+        [*args, "--workers", "1", "--out", str(tmp_path / "b.csv")],
+        capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+    assert here.returncode == 0, here.stderr
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+    assert len(list((tmp_path / "a").glob("*.npz"))) == 6  # cached on the client's side
