@@ -72,9 +72,10 @@ def config_key(config) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def run_key(config, run: int) -> str:
-    """The cache key of run ``run`` of ``config``: `config_key` and the run's index."""
-    return hashlib.sha256(f"{config_key(config)}/run/{run}".encode()).hexdigest()[:24]
+def run_key(config, run: int, setting_key: str | None = None) -> str:
+    """The cache key of run ``run`` of ``config``: `config_key` (or ``setting_key``) and the run."""
+    setting_key = config_key(config) if setting_key is None else setting_key
+    return hashlib.sha256(f"{setting_key}/run/{run}".encode()).hexdigest()[:24]
 
 
 def _run_chunk(lanes: list[tuple]) -> tuple[list[Episodes], int]:
@@ -155,10 +156,12 @@ def compute(
     out: list[list[Episodes | None]] = [[None] * c.runs for c in configs]
     todo: dict[tuple, list[tuple]] = {}
     complete = 0
+    keys = [config_key(c) for c in configs]
     for i, c in enumerate(configs):
         expected = expected_entry(c) if cache else None
         for r in range(c.runs):
-            if cache and (hit := store.load(directory, run_key(c, r), expected)) is not None:
+            key = run_key(c, r, keys[i])
+            if cache and (hit := store.load(directory, key, expected)) is not None:
                 out[i][r] = hit
                 stats["cached"] += 1
             else:
@@ -189,7 +192,7 @@ def compute(
             stats["lanes"] += len(episodes)
             for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
                 out[i][run] = ep
-                if cache and store.save(directory, run_key(c, run), ep):
+                if cache and store.save(directory, run_key(c, run, keys[i]), ep):
                     stats["saved"] += 1
             if progress is not None:
                 progress.update(len(episodes), n_steps)
