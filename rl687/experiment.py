@@ -42,9 +42,12 @@ from rl687.progress import Progress
 #: The modules whose code decides a result; the cache key hashes their source too.
 RESULT_MODULES = ("agents", "engine", "envs", "features.py", "config.py")
 
-#: Chunks per worker that a computation's lanes are cut into, at least: the work
-#: lost to an interrupt is at most the chunks running, about 1 / PIECES of it.
+#: Chunks per worker that a large computation's lanes are cut into, at least: the
+#: work lost to an interrupt is at most the chunks running, about 1 / PIECES of it.
 PIECES = 8
+
+#: The fewest lanes a chunk is cut down to for that: smaller batches cost more per step.
+MIN_CHUNK_LANES = 8
 
 #: The most lanes in one chunk: bounds a worker's memory, whatever ``runs`` is.
 MAX_CHUNK_LANES = 256
@@ -172,6 +175,7 @@ def compute(
         workers,
         cost=lambda ch: sum(lane_cost(lane) for lane in ch),
         pieces=PIECES,
+        min_lanes=MIN_CHUNK_LANES,
         max_lanes=MAX_CHUNK_LANES,
     )
     if client is None and (address := scheduler_from_env()):
@@ -235,29 +239,39 @@ def lane_cost(lane: tuple) -> int:
 
 
 def split_batches(
-    groups: list[list], workers: int, cost=len, pieces: int = 1, max_lanes: int | None = None
+    groups: list[list],
+    workers: int,
+    cost=len,
+    pieces: int = 1,
+    min_lanes: int = 1,
+    max_lanes: int | None = None,
 ) -> list[list]:
     """Chunks of lanes to run, each within one group, costliest first.
 
-    The costliest chunk is halved while there are fewer chunks than workers, or
-    while it alone costs more than 1 / ``pieces`` of a worker's share, so that no
-    worker is left with one long batch at the end (and an interrupt loses little),
-    or while it has more than ``max_lanes`` lanes. ``cost(chunk)`` is a chunk's
-    expected work.
+    A chunk is halved while there are fewer chunks than workers, or while it
+    alone costs more than a worker's share, so that no worker is left with one
+    long batch at the end; while it has more than ``max_lanes`` lanes; and, so
+    that an interrupt loses little, while it costs more than 1 / ``pieces`` of a
+    worker's share and both halves keep at least ``min_lanes`` lanes (a batch of
+    few lanes costs more per step). ``cost(chunk)`` is a chunk's expected work.
     """
     chunks = [g for g in groups if g]
-    share = sum(cost(g) for g in chunks) / (workers * pieces)
-    while chunks:
+    share = sum(cost(g) for g in chunks) / workers
+
+    def splits(ch: list) -> bool:
+        if max_lanes is not None and len(ch) > max_lanes:
+            return True
+        if len(ch) >= 2 and (len(chunks) < workers or cost(ch) > share):
+            return True
+        return len(ch) >= 2 * min_lanes and cost(ch) > share / pieces
+
+    while True:
         chunks.sort(key=cost, reverse=True)
-        big = chunks[0]
-        too_long = max_lanes is not None and len(big) > max_lanes
-        if too_long:
-            big = max(chunks, key=len)
-            chunks.remove(big)
-            chunks.insert(0, big)
-        elif len(big) < 2 or (len(chunks) >= workers and cost(big) <= share):
+        big = next((ch for ch in chunks if splits(ch)), None)
+        if big is None:
             break
-        chunks = chunks[1:] + [big[0::2], big[1::2]]
+        chunks.remove(big)
+        chunks += [big[0::2], big[1::2]]
     return sorted(chunks, key=cost, reverse=True)
 
 

@@ -15,10 +15,10 @@ import pytest
 #: A sweep of some seconds on two workers, cut into many small chunks.
 SWEEP = [
     "sweep", "--algo", "sarsa", "--env", "Acrobot-v1",
-    "--alpha", "0.001,0.002,0.004,0.008,0.016,0.032",
-    "--episodes", "150", "--runs", "4", "--workers", "2",
+    "--alpha", "0.001,0.002,0.003,0.004,0.006,0.008,0.012,0.016",
+    "--episodes", "60", "--runs", "8", "--workers", "2",
 ]  # fmt: skip
-RUNS = 24
+RUNS = 64
 
 
 def _start(tmp_path, *extra):
