@@ -180,7 +180,8 @@ def compute(
     )
     if client is None and (address := scheduler_from_env()):
         client = connect(address)
-    running = workers if client is None else sum(client.nthreads().values())
+    # on a cluster, the batches run on other machines: count one here, as a worker's share
+    running = workers if client is None else 1
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     if chunks and client is None:  # workers forked after this compile nothing
