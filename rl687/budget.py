@@ -73,8 +73,10 @@ def estimate(configs: list, chunks: list[list], workers: int, dims) -> list[tupl
     ]
     running = sorted(per_chunk, key=sum, reverse=True)[:workers]
     ring, lane_records, rest = (sum(p[k] for p in running) for k in range(3))
+    runs = sum(c.runs for c in configs)
+    longest = max((c.episodes for c in configs), default=0)
     return [
-        ("the results of every episode", "episodes", records),
+        ("the results of every episode", "runs" if runs > longest else "episodes", records),
         ("the learned weights of every run", "order", weights),
         ("the n-step rings of the lanes running at once", "n", ring),
         ("the episode records of the lanes running at once", "episodes", lane_records),

@@ -154,6 +154,12 @@ def compute(
     directory = cache_dir()
     if cache:
         store.check_writable(directory)
+    if client is None and (address := scheduler_from_env()):
+        client = connect(address)
+    # on a cluster, the batches run on other machines: count one here, as a worker's share
+    running = workers if client is None else 1
+    # what the results alone need, before even looking at the cache
+    budget.check_fits(budget.estimate(configs, [], running, dims), budget.available_memory())
     stats = {} if stats is None else stats
     stats.update(runs=sum(c.runs for c in configs), cached=0, saved=0, steps=0, lanes=0)
     out: list[list[Episodes | None]] = [[None] * c.runs for c in configs]
@@ -178,10 +184,6 @@ def compute(
         min_lanes=MIN_CHUNK_LANES,
         max_lanes=MAX_CHUNK_LANES,
     )
-    if client is None and (address := scheduler_from_env()):
-        client = connect(address)
-    # on a cluster, the batches run on other machines: count one here, as a worker's share
-    running = workers if client is None else 1
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     if chunks and client is None:  # workers forked after this compile nothing
