@@ -133,6 +133,7 @@ def test_a_missing_optional_package_is_one_line(tmp_path):
     "args,name",
     [
         (["--episodes", "1000000000000"], "episodes"),
+        (["--runs", "1000000000", "--episodes", "1"], "runs"),
         (["--n", "1000000000", "--episodes", "3"], "n"),
     ],
 )
