@@ -170,8 +170,17 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+_SHOW_WARNING = warnings.showwarning
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    print(f"rl687: warning: {message}", file=sys.stderr)
+    """The cache's warnings as one line each; any other as Python shows it."""
+    from rl687.cache import CacheWarning
+
+    if issubclass(category, CacheWarning):
+        print(f"rl687: warning: {message}", file=sys.stderr)
+    else:
+        _SHOW_WARNING(message, category, filename, lineno, file, line)
 
 
 def main(argv: list[str] | None = None) -> int:

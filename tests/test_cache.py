@@ -215,3 +215,19 @@ def test_a_run_that_cannot_be_cached_is_still_returned(cache_path):
         rl687.experiment.to_frame(config, runs),
         rl687.run("sarsa", workers=1, cache=False, **SETTING),
     )
+
+
+def test_the_cli_reports_a_bad_entry_in_one_line_and_succeeds(tmp_path):
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path))
+    run = [sys.executable, "-m", "rl687", "run", "--algo", "sarsa", "--env", "CartPole-v1"]
+    run += ["--episodes", "3", "--runs", "2", "--out", str(tmp_path / "out.csv")]
+    assert subprocess.run(run, env=env, capture_output=True).returncode == 0
+    first = (tmp_path / "out.csv").read_bytes()
+    bad = sorted(tmp_path.glob("*.npz"))[0]
+    os.truncate(bad, 100)
+    proc = subprocess.run(run, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    warned = [line for line in proc.stderr.splitlines() if "warning" in line]
+    assert len(warned) == 1 and warned[0].startswith(f"rl687: warning: cache entry '{bad}'")
+    assert "Traceback" not in proc.stderr
+    assert (tmp_path / "out.csv").read_bytes() == first
