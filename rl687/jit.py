@@ -59,7 +59,10 @@ def _cache_dir() -> str | None:
         candidates.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "rl687")
     candidates.append(_PACKAGE / "__pycache__")
     xdg = os.environ.get("XDG_CACHE_HOME")
-    candidates.append(Path(xdg) / "rl687" if xdg else Path.home() / ".cache" / "rl687")
+    try:
+        candidates.append(Path(xdg) / "rl687" if xdg else Path.home() / ".cache" / "rl687")
+    except RuntimeError:  # no home directory to be found
+        pass
     candidates.append(
         Path(tempfile.gettempdir()) / f"rl687-{os.getuid() if hasattr(os, 'getuid') else 0}"
     )
