@@ -245,11 +245,7 @@ def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         experiment.compute([grid, pole], workers=1)
     first = grid if calls[0] == grid.env_id else pole
-    # each run is its own chunk and entry: the first is kept, the one that failed is not
-    kept = [
-        (c, r)
-        for c in (grid, pole)
-        for r in range(2)
-        if (cache_dir() / f"{run_key(c, r)}.npz").exists()
-    ]
-    assert len(kept) == 1 and kept[0][0] is first
+    second = pole if first is grid else grid
+    # each run is an entry of its own: the chunk that finished is kept, the one that failed not
+    assert all((cache_dir() / f"{run_key(first, r)}.npz").exists() for r in range(2))
+    assert not any((cache_dir() / f"{run_key(second, r)}.npz").exists() for r in range(2))

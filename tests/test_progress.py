@@ -13,16 +13,19 @@ SETTING = dict(env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=5, runs=
 
 def test_plain_lines_say_runs_done_and_then_what_came_from_the_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
-    config = rl687.make_config("sarsa", **SETTING)
+    # two environments: two batches, so that a line comes after the first
+    configs = [
+        rl687.make_config("sarsa", **SETTING),
+        rl687.make_config("sarsa", **{**SETTING, "env_id": "Acrobot-v1"}),
+    ]
     first = io.StringIO()
-    compute([config], workers=1, progress=Progress(first, bar=False, every=0))
-    assert "1 of 3 runs done" in first.getvalue() and "steps/s" in first.getvalue()
+    compute(configs, workers=1, progress=Progress(first, bar=False, every=0))
+    assert "3 of 6 runs done" in first.getvalue() and "steps/s" in first.getvalue()
     assert "left" in first.getvalue()
     again = io.StringIO()
-    compute([config], workers=1, progress=Progress(again, bar=False, every=0))
-    assert (
-        again.getvalue() == "rl687: taken from the cache: 3 of 3 runs (1 of 1 settings complete)\n"
-    )
+    compute(configs, workers=1, progress=Progress(again, bar=False, every=0))
+    expected = "rl687: taken from the cache: 6 of 6 runs (2 of 2 settings complete)\n"
+    assert again.getvalue() == expected
 
 
 def test_a_bar_shows_runs_and_steps_per_second(tmp_path, monkeypatch):
