@@ -99,10 +99,17 @@ def save(directory: Path, key: str, run: Episodes) -> bool:
         os.replace(tmp, path)
         return True
     except OSError as err:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+        _discard(tmp)
         _report(path, f"could not be written ({err.strerror or err}); the run is not cached")
         return False
+    except BaseException:  # an interrupt: no temporary file is left behind
+        _discard(tmp)
+        raise
+
+
+def _discard(tmp: str | None) -> None:
+    if tmp is not None and os.path.exists(tmp):
+        os.unlink(tmp)
 
 
 @dataclass(frozen=True)

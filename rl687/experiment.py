@@ -17,12 +17,15 @@ index, the library version and the source of the modules that compute results.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import hashlib
 import itertools
 import json
 import os
+import signal
+import threading
 from pathlib import Path
 
 import gymnasium as gym
@@ -197,16 +200,34 @@ def compute(
         for k, (episodes, n_steps) in _map_chunks(lane_lists, workers, client):
             stats["steps"] += n_steps
             stats["lanes"] += len(episodes)
-            for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
-                out[i][run] = ep
-                if cache and store.save(directory, run_key(c, run, keys[i]), ep):
-                    stats["saved"] += 1
+            with _interrupts_deferred():  # an entry and its count, both or neither
+                for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
+                    out[i][run] = ep
+                    if cache and store.save(directory, run_key(c, run, keys[i]), ep):
+                        stats["saved"] += 1
             if progress is not None:
                 progress.update(len(episodes), n_steps)
     finally:
         if progress is not None:
             progress.close()
     return out
+
+
+@contextlib.contextmanager
+def _interrupts_deferred():
+    """Hold SIGINT and SIGTERM back (in the main thread) until the block is done."""
+    signals = {signal.SIGINT, signal.SIGTERM}
+    if (
+        not hasattr(signal, "pthread_sigmask")
+        or threading.current_thread() is not threading.main_thread()
+    ):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _map_chunks(lane_lists: list[list], workers: int, client=None):

@@ -29,7 +29,14 @@ def _start(tmp_path, *extra):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        # as from a terminal: a shell's background job (a CI runner, nohup) ignores SIGINT,
+        # and a process started with SIGINT ignored rightly keeps ignoring it
+        preexec_fn=_default_sigint,
     )
+
+
+def _default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for_entries(tmp_path, proc, at_least=1, timeout=60):
