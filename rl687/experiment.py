@@ -215,19 +215,26 @@ def compute(
 
 @contextlib.contextmanager
 def _interrupts_deferred():
-    """Hold SIGINT and SIGTERM back (in the main thread) until the block is done."""
-    signals = {signal.SIGINT, signal.SIGTERM}
-    if (
-        not hasattr(signal, "pthread_sigmask")
-        or threading.current_thread() is not threading.main_thread()
-    ):
+    """Hold SIGINT and SIGTERM back until the block is done, then act on them as they ask."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    held: list[int] = []
+    handlers = {
+        s: signal.signal(s, lambda signum, frame: held.append(signum))
+        for s in (signal.SIGINT, signal.SIGTERM)
+    }
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
+        if held:
+            handler = handlers[held[0]]
+            if callable(handler):
+                handler(held[0], None)
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), held[0])
 
 
 def _map_chunks(lane_lists: list[list], workers: int, client=None):
