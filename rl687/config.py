@@ -262,5 +262,11 @@ def make_config(algo: str, **params: Any) -> SarsaConfig | ActorCriticConfig:
             f"allowed: {', '.join(sorted(names))}"
         )
     if params.get("bounds") is not None:
-        params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
+        try:
+            params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"bounds must be (low, high) pairs of numbers, one per dimension of the "
+                f"observation; got {params['bounds']!r}"
+            ) from None
     return cls(**params)
