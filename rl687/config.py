@@ -72,7 +72,13 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
             f"actions (e.g. CartPole-v1, Acrobot-v1, MountainCar-v0, "
             f"rl687/GridWorld687-v0); got {env_id!r}"
         )
-    env = gym.make(env_id)
+    try:
+        env = gym.make(env_id)
+    except gym.error.DependencyNotInstalled as err:
+        reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise ConfigError(
+            f"env_id {env_id!r} needs an optional package that is not installed: {reason}"
+        ) from None
     try:
         obs_space, act_space = env.observation_space, env.action_space
     finally:
@@ -256,5 +262,11 @@ def make_config(algo: str, **params: Any) -> SarsaConfig | ActorCriticConfig:
             f"allowed: {', '.join(sorted(names))}"
         )
     if params.get("bounds") is not None:
-        params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
+        try:
+            params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"bounds must be (low, high) pairs of numbers, one per dimension of the "
+                f"observation; got {params['bounds']!r}"
+            ) from None
     return cls(**params)

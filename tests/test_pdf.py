@@ -220,9 +220,7 @@ def test_pdf_has_the_audit_table_whole(
     )
     columns = [i for i, h in enumerate(header) if re.fullmatch(r"at \d+ runs", h)]
     offset = len(header) - len(rows[0])
-    verdicts = Counter(
-        row[i - offset].removesuffix(" changed") for row in rows for i in columns
-    )
+    verdicts = Counter(row[i - offset].removesuffix(" changed") for row in rows for i in columns)
     short = {v: k for v, k in verdicts.items() if audit.count(v) < k}
     assert not short, f"verdicts of the audit (verdict: rows) not all in the PDF: {short}"
 
