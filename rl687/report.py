@@ -473,6 +473,9 @@ def is_fresh(execution: Execution, root: Path) -> bool:
     return _canonical(meta.get("parameters", {})) == _canonical(execution.parameters)
 
 
+#: Seconds between the lines that say which notebooks are still executing.
+PROGRESS_SECONDS = 30.0
+
 #: Attempts at starting a notebook's kernel: two kernels started at the same moment
 #: can pick the same free TCP port, and the loser dies before it runs a cell.
 KERNEL_STARTS = 3
@@ -574,6 +577,7 @@ def execute(
     pending = {e.name for e in todo}
     failures: list[tuple[str, str]] = []
     running: dict[Future, Execution] = {}
+    began: dict[str, float] = {}
     with ProcessPoolExecutor(at_once, mp_context=get_context("spawn")) as pool:
         while waiting or running:
             for name, e in list(waiting.items()):
@@ -593,7 +597,18 @@ def execute(
                     str(root),
                 )
                 running[future] = e
-            done, _ = wait(running, return_when=FIRST_COMPLETED)
+                began[e.name] = time.perf_counter()
+            done, _ = wait(running, timeout=PROGRESS_SECONDS, return_when=FIRST_COMPLETED)
+            if not done:  # a long notebook: say that it is still going, and for how long
+                now = time.perf_counter()
+                print(
+                    "  still executing: "
+                    + ", ".join(
+                        f"{e.name} ({now - began[e.name]:.0f} s)" for e in running.values()
+                    ),
+                    flush=True,
+                )
+                continue
             for future in done:
                 e = running.pop(future)
                 pending.discard(e.name)
