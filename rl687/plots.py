@@ -27,7 +27,7 @@ import matplotlib.transforms as mtransforms
 import numpy as np
 import pandas as pd
 
-from rl687.measures import return_range
+from rl687.measures import converged_episode, matrices, return_range
 from rl687.stats import mean_interval, t_quantile
 
 __all__ = [
@@ -623,7 +623,13 @@ def summarize(
         environment can give; NaN if a run diverged), ``best_mean`` (highest
         mean-over-runs return of any episode before a divergence), ``best`` (highest
         return of any single episode), ``window``; with ``target``: ``reached`` (runs) and
-        ``first_reach`` (median over those runs of the first such episode, 1-based).
+        ``first_reach`` (median over those runs of the first such episode, 1-based),
+        where the target is the best return there is (CartPole's 500) also
+        ``converged`` (runs whose 10-episode mean return stays at least
+        ``converged_floor``, the target less 1% of the return range, from some
+        episode on) and ``converged_mean``/``_low``/``_high`` (the mean over runs of
+        that episode, `rl687.measures.converged_episode`, with its 95% interval; a
+        run that never converges counts as one episode after the last).
     """
     keys = _keys(by)
     rows = []
@@ -660,6 +666,21 @@ def summarize(
             hits = sub[sub["return"] >= target].groupby("run")["episode"].min() + 1
             row["reached"] = len(hits)
             row["first_reach"] = float(np.median(hits.to_numpy())) if len(hits) else np.nan
+            row["converged"] = 0
+            row["converged_mean"] = row["converged_low"] = row["converged_high"] = np.nan
+            row["converged_floor"] = np.nan
+            if bounds is not None and np.isfinite(bounds).all() and target == bounds[1]:
+                # a target that is the best return there is (CartPole's 500): converged
+                # when the 10-episode mean stays within 1% of the return range of it
+                g, _ = matrices(sub)
+                tolerance = 0.01 * (bounds[1] - bounds[0])
+                settled = converged_episode(
+                    g, target, window=min(10, episodes), tolerance=tolerance
+                )
+                row["converged"] = int((settled <= episodes).sum())
+                ci = mean_interval(settled, bounds=(1.0, episodes + 1.0))
+                row["converged_mean"], row["converged_low"], row["converged_high"] = ci[:3]
+                row["converged_floor"] = target - tolerance
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -700,6 +721,11 @@ def format_table(
         "best",
         "reached",
         "first_reach",
+        "converged",
+        "converged_mean",
+        "converged_low",
+        "converged_high",
+        "converged_floor",
     )
     keys = [c for c in summary.columns if c not in fixed]
     out = pd.DataFrame(index=summary.index)
@@ -740,6 +766,18 @@ def format_table(
         ]
         out[f"median first episode ≥ {t}"] = [
             "–" if not np.isfinite(v) else f"{v:.0f}" for v in summary["first_reach"]
+        ]
+    if "converged" in summary and summary["converged_floor"].notna().any():
+        out["converged from episode (runs)"] = [
+            f"{_mean_ci_text(m, lo, hi, 0)} ({k}/{r})"
+            for m, lo, hi, k, r in zip(
+                summary["converged_mean"],
+                summary["converged_low"],
+                summary["converged_high"],
+                summary["converged"],
+                summary["runs"],
+                strict=True,
+            )
         ]
     return out.reset_index(drop=True)
 
@@ -805,6 +843,16 @@ def describe(
                 )
             else:
                 parts.append(f"no run reached {t}")
+            if int(row["converged"]):
+                since = _mean_ci_text(
+                    row["converged_mean"], row["converged_low"], row["converged_high"], 0
+                )
+                parts.append(
+                    f"the 10-episode mean stays at {row['converged_floor']:g} or more from "
+                    f"episode {since} "
+                    f"on ({int(row['converged'])}/{runs} runs; a run that never does counts as "
+                    f"episode {int(row['episodes']) + 1})"
+                )
         if k:
             parts.append(f"{k}/{runs} runs diverged, the last by episode {int(row['diverged_by'])}")
         lines.append(f"- **{name}**: " + "; ".join(parts) + ".")
