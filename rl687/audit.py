@@ -33,6 +33,7 @@ import yaml
 from rl687 import measures, stats
 from rl687.config import ConfigError
 from rl687.pages import figure_label
+from rl687.study import SETTING_KEYS
 
 #: The claims file.
 CLAIMS_FILE = Path(__file__).with_name("claims.yml")
@@ -49,15 +50,8 @@ BADGES = {
     "inconsistent": "bdg-info",
 }
 
-#: The audit's settings: key -> (algorithm, environment id).
-SETTINGS = {
-    "sarsa_cartpole": ("sarsa", "CartPole-v1"),
-    "sarsa_acrobot": ("sarsa", "Acrobot-v1"),
-    "sarsa_gridworld": ("sarsa", "rl687/GridWorld687-v0"),
-    "ac_cartpole": ("actor-critic", "CartPole-v1"),
-    "ac_acrobot": ("actor-critic", "Acrobot-v1"),
-    "ac_gridworld": ("actor-critic", "rl687/GridWorld687-v0"),
-}
+#: The audit's settings: key -> (algorithm, environment id), the study's.
+SETTINGS = SETTING_KEYS
 
 #: The sweeps a claim may name, and the hyperparameters each one changes.
 SWEEPS = {
@@ -163,22 +157,13 @@ MEASURES: dict[str, Measure] = {
         "mean return over all episodes",
     ),
     "max_return": Measure(
-        lambda g, n, a: np.nanmax(np.where(np.isnan(g), -np.inf, g), axis=1),
+        lambda g, n, a: measures.max_return(g),
         "return",
         "higher",
         "best single return of a run",
     ),
     "max_smoothed_return": Measure(
-        lambda g, n, a: np.array(
-            [
-                np.max(
-                    np.convolve(row, np.ones(a["window"]) / a["window"], "valid"), initial=-np.inf
-                )
-                if np.isfinite(row[: a["window"]]).all()
-                else -np.inf
-                for row in np.where(np.isnan(g), -np.inf, g)
-            ]
-        ),
+        lambda g, n, a: measures.max_smoothed_return(g, a["window"]),
         "return",
         "higher",
         "highest {window}-episode mean return of a run",
@@ -204,7 +189,13 @@ MEASURES: dict[str, Measure] = {
 # -- facts of the environments --------------------------------------------------------------
 
 
-def _acrobot_rollouts(episodes: int = 5, seed: int = 0):
+@cache
+def _acrobot_rollouts(episodes: int = 5, seed: int = 0) -> tuple:
+    """`_acrobot_steps`, run once per process and kept: several facts read the same steps."""
+    return tuple(_acrobot_steps(episodes, seed))
+
+
+def _acrobot_steps(episodes: int, seed: int):
     """Steps of a swinging policy on Acrobot-v1 (torque with the second joint's velocity).
 
     Pushing the actuated joint the way it already turns pumps energy into the
@@ -224,7 +215,13 @@ def _acrobot_rollouts(episodes: int = 5, seed: int = 0):
     env.close()
 
 
-def _cartpole_rollouts(episodes: int, seed: int = 0):
+@cache
+def _cartpole_rollouts(episodes: int, seed: int = 0) -> tuple:
+    """`_cartpole_steps`, run once per process and kept: several facts read the same steps."""
+    return tuple(_cartpole_steps(episodes, seed))
+
+
+def _cartpole_steps(episodes: int, seed: int):
     env = gym.make("CartPole-v1")
     rng = np.random.default_rng(seed)
     for k in range(episodes):
@@ -345,21 +342,6 @@ def fact(name: str) -> tuple[float, str]:
 
 
 @dataclass(frozen=True)
-class Part:
-    """One thing a claim says: a rule on a measure of one setting, a sweep, or a fact."""
-
-    label: str
-    setting: str | None = None
-    change: dict = field(default_factory=dict)
-    sweep: str | None = None
-    where: dict = field(default_factory=dict)
-    measure: str | None = None
-    args: dict = field(default_factory=dict)
-    rule: dict = field(default_factory=dict)
-    fact: str | None = None
-
-
-@dataclass(frozen=True)
 class Reading:
     """One way of reading a claim's sentence: the measure its parts are judged by."""
 
@@ -368,6 +350,16 @@ class Reading:
     args: dict = field(default_factory=dict)
     rule: dict = field(default_factory=dict)
     fact: str | None = None
+
+
+@dataclass(frozen=True)
+class Part(Reading):
+    """One thing a claim says: a rule on a measure of one setting, a sweep, or a fact."""
+
+    setting: str | None = None
+    change: dict = field(default_factory=dict)
+    sweep: str | None = None
+    where: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -736,7 +728,6 @@ class Values:
     values: np.ndarray
     interval: stats.Interval
     note: str
-    diverged: int
     args: dict
 
 
@@ -764,7 +755,6 @@ def measure_setting(df: pd.DataFrame, part: Part, env_id: str) -> Values:
     episodes = g.shape[1]
     args = resolved_args(part, episodes, env_id)
     values = np.asarray(m.function(g, n, args), dtype=float)
-    diverged = int(measures.diverged(g).sum())
     notes = []
     if m.kind == "divergence":
         interval = stats.proportion_interval(int(values.sum()), len(values))
@@ -789,7 +779,7 @@ def measure_setting(df: pd.DataFrame, part: Part, env_id: str) -> Values:
                 notes.append(f"{never} run(s) never got there, counted as episode {episodes + 1}")
     if "target" in args:
         args["floor"] = args["target"] - args.get("tolerance", 0.0)
-    return Values(values, interval, "; ".join(notes), diverged, args)
+    return Values(values, interval, "; ".join(notes), args)
 
 
 def _text_of(part: Part, v: Values, runs: int) -> str:
@@ -1088,11 +1078,13 @@ def config_of(key: str, settings: dict, change: dict, runs: int, seed: int):
     return make_config(algo, env_id=env_id, runs=runs, seed=seed, **{**settings[key], **change})
 
 
-def fetcher(configs: dict, results: dict) -> Callable[[str, dict], pd.DataFrame]:
+def fetcher(configs: dict, results: dict, runs: int) -> Callable[[str, dict], pd.DataFrame]:
     """A ``fetch(setting, change)`` for `judge` over computed results, keyed as `needed` gives.
 
     ``configs`` and ``results`` map ``(setting, sorted change items)`` to a
-    configuration and its runs (`rl687.experiment.compute`).
+    configuration and its runs (`rl687.experiment.compute`); ``fetch`` gives the
+    first ``runs`` of them. Run r depends on (seed, r) alone, so the first 5 of 30
+    runs are the 5 runs of the same setting: one computation serves both judgements.
     """
     from rl687.experiment import to_frame
 
@@ -1101,7 +1093,10 @@ def fetcher(configs: dict, results: dict) -> Callable[[str, dict], pd.DataFrame]
     def fetch(key: str, change: dict) -> pd.DataFrame:
         k = (key, tuple(sorted(change.items())))
         if k not in frames:
-            frames[k] = to_frame(configs[k], results[k])
+            config = configs[k]
+            if runs > config.runs:
+                raise ValueError(f"runs must be at most the {config.runs} computed; got {runs}")
+            frames[k] = to_frame(config.replace(runs=runs), results[k][:runs])
         return frames[k]
 
     return fetch

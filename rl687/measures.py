@@ -51,6 +51,8 @@ __all__ = [
     "improvement",
     "initial_mean",
     "matrices",
+    "max_return",
+    "max_smoothed_return",
     "mean_return",
     "return_range",
     "settled_episode",
@@ -241,6 +243,30 @@ def final_spread(returns, k: int) -> np.ndarray:
     if k < 2:
         raise ValueError(f"k must be at least 2 for a spread; got {k!r}")
     return g[:, -k:].std(axis=1, ddof=1)
+
+
+def max_return(returns) -> np.ndarray:
+    """The best single return of each run (-inf for a run that completed no episode)."""
+    g = _returns(returns)
+    return np.nanmax(np.where(np.isnan(g), -np.inf, g), axis=1)
+
+
+def max_smoothed_return(returns, window: int) -> np.ndarray:
+    """The highest mean return over ``window`` consecutive episodes of each run.
+
+    -inf for a run that diverged within its first ``window`` episodes.
+    """
+    g = _returns(returns)
+    w = _window(window, g.shape[1], "window")
+    kernel = np.ones(w) / w
+    return np.array(
+        [
+            np.max(np.convolve(row, kernel, "valid"), initial=-np.inf)
+            if np.isfinite(row[:w]).all()
+            else -np.inf
+            for row in np.where(np.isnan(g), -np.inf, g)
+        ]
+    )
 
 
 def mean_return(returns) -> np.ndarray:

@@ -428,3 +428,55 @@ def cap_note(df, by=None) -> str:
         f"{cap} steps (it would have gone on, and paid more water or the goal, without the cap)."
     )
     return head + "\n\n" + "\n".join(lines)
+
+
+def comparison_configs(
+    *, envs, sarsa, actor_critic, runs, seed, episodes, last, smooth
+) -> dict[tuple[str, str], object]:
+    """Check the comparison page's parameters and return the configuration of each setting.
+
+    ``sarsa`` and ``actor_critic`` map each environment to a setting; None takes the
+    study's (`rl687.study`). ``runs`` None is the study's 5; ``episodes`` None keeps
+    each setting's own.
+
+    Returns
+    -------
+    dict
+        ``(env_id, algo) -> configuration``, each validated.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+    from rl687 import study
+    from rl687.config import make_config
+
+    _require(
+        isinstance(envs, list) and bool(envs), "envs", "a non-empty list of environment ids", envs
+    )
+    for name, value in (("last", last), ("smooth", smooth)):
+        ok = isinstance(value, int) and not isinstance(value, bool) and value >= 1
+        _require(ok, name, "an integer >= 1", value)
+    budget = {"runs": 5 if runs is None else runs, "seed": seed}
+    if episodes is not None:
+        budget["episodes"] = episodes
+    configs = {}
+    for name, table, algo in (
+        ("sarsa", sarsa, "sarsa"),
+        ("actor_critic", actor_critic, "actor-critic"),
+    ):
+        if table is None:
+            table = {e: study.page(algo, e)["setting"] for e in envs}
+        _require(isinstance(table, dict), name, "a mapping of environment ids to settings", table)
+        for env_id in envs:
+            _require(env_id in table, name, f"a mapping with a setting for {env_id}", sorted(table))
+            setting = table[env_id]
+            _require(
+                isinstance(setting, dict),
+                f"{name}[{env_id!r}]",
+                "a mapping of hyperparameters",
+                setting,
+            )
+            configs[env_id, algo] = make_config(algo, **{**setting, "env_id": env_id, **budget})
+    return configs

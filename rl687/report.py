@@ -112,27 +112,30 @@ def output_dir(root: Path) -> Path:
     return Path(os.environ.get("RL687_GENERATED_DIR") or root / OUTPUT_DIR)
 
 
-def write_timing(root: Path, timings: dict[str, float], total: float, since: float) -> None:
+def write_timing(
+    root: Path, timings: dict[str, float], total: float, since: float, counted: dict[str, int]
+) -> None:
     """Record how long the executions took, and the environment steps they computed.
 
     The steps are those of the results cached since ``since`` (a time stamp): the
     runs that were computed rather than read back. The performance page shows it.
+    ``counted`` keeps the steps of each entry already read, so that calling this
+    after every notebook reads each new entry once, not the whole cache each time.
     """
     import numpy as np
 
-    from rl687.experiment import cache_dir
+    from rl687.cache import cache_dir, entries
 
-    steps = 0
-    for f in cache_dir().glob("*.npz"):
-        # another notebook may be writing an entry right now: skip what is not whole yet
-        if ".tmp" in f.name:
+    for f in entries(cache_dir()):
+        if f.name in counted:
             continue
         try:
             if f.stat().st_mtime >= since:
                 with np.load(f, allow_pickle=False) as z:
-                    steps += int(z["lengths"].sum())
+                    counted[f.name] = int(z["lengths"].sum())
         except (OSError, ValueError, KeyError, zipfile.BadZipFile):
-            continue
+            continue  # removed or rewritten since it was listed: not a run of this build
+    steps = sum(counted.values())
     record = {
         "notebook seconds": {k: round(v, 1) for k, v in timings.items()},
         "total seconds": round(total, 1),
@@ -340,31 +343,11 @@ def apply_overrides(
     ]
 
 
-def _whole(value: Any, low: int) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool) and value >= low
-
-
 def _check_comparison(p: dict[str, Any]) -> None:
-    from rl687.config import make_config
-    from rl687.study import page
+    from rl687.pages import comparison_configs
 
-    for name, low in (("last", 1), ("smooth", 1), ("seed", 0)):
-        if not _whole(p.get(name), low):
-            raise ConfigError(f"{name} must be an integer >= {low}; got {p.get(name)!r}")
-    runs, episodes = p.get("runs"), p.get("episodes")
-    budget = {"runs": 5 if runs is None else runs, "seed": p["seed"]}
-    if episodes is not None:
-        budget["episodes"] = episodes
-    envs = p.get("envs")
-    if not (isinstance(envs, list) and envs):
-        raise ConfigError(f"envs must be a non-empty list of environment ids; got {envs!r}")
-    for name, algo in (("sarsa", "sarsa"), ("actor_critic", "actor-critic")):
-        table = p.get(name)
-        for env_id in envs:
-            setting = page(algo, env_id)["setting"] if table is None else table.get(env_id)
-            if not isinstance(setting, dict):
-                raise ConfigError(f"{name} must map {env_id} to a setting; got {setting!r}")
-            make_config(algo, **{**setting, "env_id": env_id, **budget})
+    keys = ("envs", "sarsa", "actor_critic", "runs", "seed", "episodes", "last", "smooth")
+    comparison_configs(**{k: p.get(k) for k in keys})
 
 
 def _check_audit(p: dict[str, Any]) -> None:
@@ -715,11 +698,12 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
     timings: dict[str, float] = {}
+    counted: dict[str, int] = {}
 
     def done(name: str, seconds: float) -> None:
         # written as each notebook ends, so the performance page (last) sees the others
         timings[name] = seconds
-        write_timing(root, timings, time.perf_counter() - start, since)
+        write_timing(root, timings, time.perf_counter() - start, since, counted)
 
     failures = execute(
         executions,

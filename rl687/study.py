@@ -16,18 +16,19 @@ import yaml
 
 from rl687.config import ConfigError
 
-__all__ = ["STUDY_FILE", "page", "pages", "settings", "setting_key", "sweeps"]
+__all__ = ["SETTING_KEYS", "STUDY_FILE", "page", "pages", "settings", "setting_key", "sweeps"]
 
 #: The file of the study's settings.
 STUDY_FILE = Path(__file__).with_name("study.yml")
 
-_SHORT = {
-    ("sarsa", "CartPole-v1"): "sarsa_cartpole",
-    ("sarsa", "Acrobot-v1"): "sarsa_acrobot",
-    ("sarsa", "rl687/GridWorld687-v0"): "sarsa_gridworld",
-    ("actor-critic", "CartPole-v1"): "ac_cartpole",
-    ("actor-critic", "Acrobot-v1"): "ac_acrobot",
-    ("actor-critic", "rl687/GridWorld687-v0"): "ac_gridworld",
+#: The short name of each (algorithm, environment) the study ran.
+SETTING_KEYS: dict[str, tuple[str, str]] = {
+    "sarsa_cartpole": ("sarsa", "CartPole-v1"),
+    "sarsa_acrobot": ("sarsa", "Acrobot-v1"),
+    "sarsa_gridworld": ("sarsa", "rl687/GridWorld687-v0"),
+    "ac_cartpole": ("actor-critic", "CartPole-v1"),
+    "ac_acrobot": ("actor-critic", "Acrobot-v1"),
+    "ac_gridworld": ("actor-critic", "rl687/GridWorld687-v0"),
 }
 
 
@@ -64,7 +65,7 @@ def page(algo: str, env_id: str) -> dict[str, Any]:
 
 def setting_key(algo: str, env_id: str) -> str:
     """The short name of a study setting, e.g. ``sarsa_cartpole``."""
-    return _SHORT[(algo, env_id)]
+    return next(k for k, v in SETTING_KEYS.items() if v == (algo, env_id))
 
 
 def settings() -> dict[str, dict[str, Any]]:

@@ -10,19 +10,11 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
+from rl687.pdf import CHROMIUM, CHROMIUM_ARGS
+
 if TYPE_CHECKING:
     from conftest import BuiltSite
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
 # URL schemes that never leave the machine.
 LOCAL_SCHEMES = {"file", "data", "blob", "about"}
 # Links that are not files: other schemes, and in-page anchors.
@@ -175,7 +167,7 @@ def browser_context():
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS))
         context = browser.new_context(viewport={"width": 1280, "height": 900})
         yield context
         context.close()
