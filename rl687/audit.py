@@ -31,7 +31,7 @@ import pandas as pd
 import yaml
 
 from rl687 import measures, stats
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 from rl687.pages import figure_label
 from rl687.study import SETTING_KEYS
 

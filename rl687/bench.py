@@ -3,7 +3,7 @@
 For each workload, in one process and one run:
 
 reference
-    the single-run reference loop (`rl687.agents`) on a sample of the lanes;
+    the single-run reference loop (`rl687.algorithms`) on a sample of the lanes;
 engine
     the batched engine on all lanes;
 floor
@@ -39,13 +39,14 @@ import gymnasium as gym
 import numpy as np
 
 import rl687
-from rl687.agents import actor_critic_reference, sarsa_reference
-from rl687.agents.policies import add_scaled, add_scaled_dots, dot, q_values
+from rl687.algorithms.actor_critic.reference import actor_critic_reference
+from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.config import env_spaces
 from rl687.engine import run_lanes
 from rl687.engine.lanes import make_env_and_features, reset_lane
 from rl687.envs.batched import step_native
 from rl687.features import features_into, make_features
+from rl687.formulas import add_scaled, add_scaled_dots, dot, q_values
 from rl687.jit import borrowed, compiled
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}

@@ -16,8 +16,8 @@ never fit, rather than to fail after hours or be killed by the system.
 
 from __future__ import annotations
 
-from rl687.config import ConfigError
 from rl687.engine.lanes import BLOCK
+from rl687.errors import ConfigError
 
 #: Bytes of one episode's record: return (8), length (8), diverged (1).
 RECORD = 17

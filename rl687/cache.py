@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rl687.agents.common import Episodes
-from rl687.config import ConfigError
+from rl687.episodes import Episodes
+from rl687.errors import ConfigError
 
 #: The environment variable that moves the cache.
 CACHE_ENV = "RL687_CACHE_DIR"

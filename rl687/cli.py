@@ -17,7 +17,7 @@ import warnings
 
 import pandas as pd
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 
 #: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130

@@ -12,47 +12,45 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
 
-from rl687 import GRIDWORLD_ID
+from rl687.envs import GRIDWORLD_ID
+from rl687.errors import ConfigError
 
 #: The most features a basis may have; ``(order + 1) ** d`` above this is refused.
 MAX_FEATURES = 20_000
-
-#: Algorithms by the names used in results, on the command line and in notebooks.
-ALGORITHMS = ("sarsa", "actor-critic")
 
 #: Feature constructions.
 FEATURES = ("fourier", "onehot")
 
 
-class ConfigError(ValueError):
-    """A parameter outside what is allowed; the message names the parameter."""
-
-
-def _check(ok: bool, name: str, allowed: str, value: Any) -> None:
+def check(ok: bool, name: str, allowed: str, value: Any) -> None:
+    """Raise a `ConfigError` that ``name`` must be ``allowed``, unless ``ok``."""
     if not ok:
         raise ConfigError(f"{name} must be {allowed}; got {value!r}")
 
 
-def _positive_float(name: str, value: Any) -> None:
+def positive_float(name: str, value: Any) -> None:
+    """Check that ``value`` is a finite number > 0."""
     ok = isinstance(value, int | float) and not isinstance(value, bool)
-    _check(ok and math.isfinite(value) and value > 0, name, "a finite number > 0", value)
+    check(ok and math.isfinite(value) and value > 0, name, "a finite number > 0", value)
 
 
-def _int_at_least(name: str, value: Any, low: int) -> None:
+def int_at_least(name: str, value: Any, low: int) -> None:
+    """Check that ``value`` is an integer >= ``low``."""
     ok = isinstance(value, int) and not isinstance(value, bool)
-    _check(ok and value >= low, name, f"an integer >= {low}", value)
+    check(ok and value >= low, name, f"an integer >= {low}", value)
 
 
-def _unit_interval(name: str, value: Any, *, closed_right: bool = True) -> None:
+def unit_interval(name: str, value: Any, *, closed_right: bool = True) -> None:
+    """Check that ``value`` is a number in [0, 1] (in [0, 1) unless ``closed_right``)."""
     ok = isinstance(value, int | float) and not isinstance(value, bool)
     high = "1]" if closed_right else "1)"
     inside = ok and 0 <= value and (value <= 1 if closed_right else value < 1)
-    _check(inside, name, f"a number in [0, {high}", value)
+    check(inside, name, f"a number in [0, {high}", value)
 
 
 def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
@@ -64,8 +62,6 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
         If ``env_id`` is not registered, or its spaces are not a ``Box`` or
         ``Discrete`` observation with ``Discrete`` actions.
     """
-    import rl687  # noqa: F401  (registers the GridWorld)
-
     if env_id not in gym.registry:
         raise ConfigError(
             f"env_id must be a registered gymnasium environment with Discrete "
@@ -83,7 +79,7 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
         obs_space, act_space = env.observation_space, env.action_space
     finally:
         env.close()
-    _check(
+    check(
         isinstance(act_space, gym.spaces.Discrete),
         "env_id",
         "an environment with Discrete actions",
@@ -92,7 +88,7 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
     ok = isinstance(obs_space, gym.spaces.Discrete) or (
         isinstance(obs_space, gym.spaces.Box) and len(obs_space.shape) == 1
     )
-    _check(
+    check(
         ok,
         "env_id",
         "an environment with a 1-D Box or a Discrete observation",
@@ -102,7 +98,9 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
 
 
 @dataclass(frozen=True)
-class _Common:
+class CommonConfig:
+    """The fields every algorithm's configuration has: environment, features, budget."""
+
     env_id: str = "CartPole-v1"
     """Gymnasium id of the environment (``rl687/GridWorld687-v0`` for the grid)."""
     order: int = 1
@@ -123,19 +121,19 @@ class _Common:
     """Base seed; run r of every setting uses the stream derived from (seed, r)."""
 
     def _validate_common(self) -> None:
-        _check(isinstance(self.env_id, str), "env_id", "a string", self.env_id)
+        check(isinstance(self.env_id, str), "env_id", "a string", self.env_id)
         obs_space, _ = env_spaces(self.env_id)
-        _int_at_least("order", self.order, 0)
-        _unit_interval("gamma", self.gamma)
-        _check(self.features in FEATURES, "features", f"one of {FEATURES}", self.features)
-        _check(
+        int_at_least("order", self.order, 0)
+        unit_interval("gamma", self.gamma)
+        check(self.features in FEATURES, "features", f"one of {FEATURES}", self.features)
+        check(
             isinstance(self.alpha_scaling, bool),
             "alpha_scaling",
             "True or False",
             self.alpha_scaling,
         )
         if isinstance(obs_space, gym.spaces.Discrete) and self.env_id != GRIDWORLD_ID:
-            _check(
+            check(
                 self.features == "onehot",
                 "features",
                 f"'onehot' for {self.env_id} (Fourier inputs are defined for the "
@@ -143,7 +141,7 @@ class _Common:
                 self.features,
             )
         if self.features == "onehot":
-            _check(
+            check(
                 isinstance(obs_space, gym.spaces.Discrete),
                 "features",
                 "'fourier' for an environment with Box observations",
@@ -152,7 +150,7 @@ class _Common:
         else:
             d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
             n_features = (self.order + 1) ** d
-            _check(
+            check(
                 n_features <= MAX_FEATURES,
                 "order",
                 f"at most {_max_order(d)} for a {d}-dimensional state "
@@ -163,9 +161,9 @@ class _Common:
             from rl687.features import check_bounds
 
             check_bounds(self.bounds, obs_space)
-        _int_at_least("episodes", self.episodes, 1)
-        _int_at_least("runs", self.runs, 1)
-        _int_at_least("seed", self.seed, 0)
+        int_at_least("episodes", self.episodes, 1)
+        int_at_least("runs", self.runs, 1)
+        int_at_least("seed", self.seed, 0)
 
     def replace(self, **changes: Any):
         """Return a copy with ``changes`` applied (and validated)."""
@@ -186,65 +184,7 @@ def _max_order(d: int) -> int:
     return k
 
 
-@dataclass(frozen=True)
-class SarsaConfig(_Common):
-    """Episodic semi-gradient n-step SARSA (Sutton & Barto, 2018, §10.2).
-
-    ε follows the study's schedule: ε_e = max(epsilon_min, epsilon −
-    epsilon_decay · ⌊e / decay_every⌋) in episode e (counted from 0).
-    """
-
-    alpha: float = 0.001
-    """Step size α > 0."""
-    n: int = 8
-    """Number of steps n >= 1 in the n-step return."""
-    epsilon: float = 0.9
-    """Initial exploration probability ε in [0, 1]."""
-    epsilon_decay: float = 0.0
-    """Amount subtracted from ε every ``decay_every`` episodes, in [0, 1]."""
-    decay_every: int = 50
-    """Episodes between two decrements of ε."""
-    epsilon_min: float = 0.0
-    """Floor of ε, in [0, 1]."""
-    algo: str = field(default="sarsa", init=False)
-
-    def __post_init__(self) -> None:
-        self._validate_common()
-        _positive_float("alpha", self.alpha)
-        _int_at_least("n", self.n, 1)
-        _unit_interval("epsilon", self.epsilon)
-        _unit_interval("epsilon_decay", self.epsilon_decay)
-        _int_at_least("decay_every", self.decay_every, 1)
-        _unit_interval("epsilon_min", self.epsilon_min)
-
-
-@dataclass(frozen=True)
-class ActorCriticConfig(_Common):
-    """One-step actor-critic, episodic (Sutton & Barto, 2018, §13.5).
-
-    The actor is a softmax over linear preferences, π(a|s) ∝ exp(θ_a·φ(s) / σ);
-    the critic is linear, v̂(s, w) = w·φ(s).
-    """
-
-    alpha_w: float = 0.001
-    """Critic step size α^w > 0."""
-    alpha_theta: float = 0.001
-    """Actor step size α^θ > 0."""
-    sigma: float = 1.0
-    """Softmax temperature σ > 0."""
-    algo: str = field(default="actor-critic", init=False)
-
-    def __post_init__(self) -> None:
-        self._validate_common()
-        _positive_float("alpha_w", self.alpha_w)
-        _positive_float("alpha_theta", self.alpha_theta)
-        _positive_float("sigma", self.sigma)
-
-
-CONFIGS = {"sarsa": SarsaConfig, "actor-critic": ActorCriticConfig}
-
-
-def make_config(algo: str, **params: Any) -> SarsaConfig | ActorCriticConfig:
+def make_config(algo: str, **params: Any) -> CommonConfig:
     """Build and validate the configuration of ``algo`` from keyword parameters.
 
     Raises
@@ -252,8 +192,9 @@ def make_config(algo: str, **params: Any) -> SarsaConfig | ActorCriticConfig:
     ConfigError
         For an unknown algorithm, an unknown parameter, or a value not allowed.
     """
-    _check(algo in CONFIGS, "algo", f"one of {ALGORITHMS}", algo)
-    cls = CONFIGS[algo]
+    from rl687.algorithms import get
+
+    cls = get(algo).config
     names = {f.name for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(params) - names)
     if unknown:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 
 #: The environment variable naming a scheduler for every `rl687.run` / `sweep`.
 SCHEDULER_ENV = "RL687_SCHEDULER"

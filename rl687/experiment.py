@@ -26,24 +26,21 @@ import json
 import os
 import signal
 import threading
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from rl687 import __version__, budget, warmup
+from rl687 import __version__, budget, provenance, warmup
 from rl687 import cache as store
-from rl687.agents.common import Episodes
 from rl687.cache import cache_dir
-from rl687.config import ConfigError, make_config
+from rl687.config import make_config
 from rl687.distributed import connect, scheduler_from_env
 from rl687.engine import batch_key, run_lanes
+from rl687.episodes import Episodes
+from rl687.errors import ConfigError
 from rl687.features import make_features
 from rl687.progress import Progress
-
-#: The modules whose code decides a result; the cache key hashes their source too.
-RESULT_MODULES = ("agents", "engine", "envs", "features.py", "config.py")
 
 #: Chunks per worker that a large computation's lanes are cut into, at least: the
 #: work lost to an interrupt is at most the chunks running, about 1 / PIECES of it.
@@ -56,17 +53,9 @@ MIN_CHUNK_LANES = 8
 MAX_CHUNK_LANES = 256
 
 
-@functools.cache
 def code_digest() -> str:
-    """A hash of the source of `RESULT_MODULES`, so that changed code never reads stale results."""
-    root = Path(__file__).parent
-    h = hashlib.sha256()
-    for name in RESULT_MODULES:
-        path = root / name
-        for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
-            h.update(f.relative_to(root).as_posix().encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()[:16]
+    """`rl687.provenance.digest`: changed code that decides results never reads stale ones."""
+    return provenance.digest()
 
 
 def config_key(config) -> str:

@@ -38,7 +38,7 @@ PHASOR_MIN_FEATURES = 16
 
 def check_bounds(bounds, obs_space: gym.Space) -> None:
     """Check user-given ``bounds`` against the observation space; raise ``ConfigError``."""
-    from rl687.config import ConfigError
+    from rl687.errors import ConfigError
 
     d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
     try:
@@ -62,7 +62,7 @@ def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, floa
     CartPole uses the study's ranges; the GridWorld its coordinate range; any
     other ``Box`` environment its observation space, which must then be finite.
     """
-    from rl687.config import ConfigError
+    from rl687.errors import ConfigError
 
     if gym.spec(env_id).entry_point.endswith("cartpole:CartPoleEnv"):
         return CARTPOLE_BOUNDS

@@ -13,12 +13,15 @@ decrement each) cost more than the small formulas of a lane themselves.
 
 numba's cache only notices a change to the file of the function it compiled,
 not to the functions it calls from other files; so the cache directory is named
-after a hash of the whole package's source, and any change compiles afresh.
+after `rl687.provenance.digest`, the hash of the code that decides results:
+editing any of it compiles afresh, and editing anything else (a plot, the
+command line, the report) compiles nothing. numba's own setting
+``numba.config.CACHE_DIR`` is pointed there for good, so that code numba
+compiles on its own behalf (the `rl687.simd` overloads) is kept there too.
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
 import tempfile
 from pathlib import Path
@@ -27,6 +30,8 @@ import numba
 from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+from rl687.provenance import digest
 
 JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -49,11 +54,7 @@ def _cache_dir() -> str | None:
     ``$XDG_CACHE_HOME/rl687`` (``~/.cache/rl687``), and the temporary directory,
     each in a subdirectory named after the source hash.
     """
-    h = hashlib.sha256(numba.__version__.encode())
-    for f in sorted(_PACKAGE.rglob("*.py")):
-        h.update(f.relative_to(_PACKAGE).as_posix().encode())
-        h.update(f.read_bytes())
-    name = f"numba-{h.hexdigest()[:16]}"
+    name = f"numba-{numba.__version__}-{digest()}"
     candidates = []
     if os.environ.get("NUMBA_CACHE_DIR"):
         candidates.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "rl687")
@@ -78,16 +79,14 @@ if CACHE_DIR is None:  # nowhere to keep compiled code: compile in every process
     CACHE_DIR = ""
 
 
+numba.config.CACHE_DIR = CACHE_DIR  # read whenever a dispatcher sets up its cache
+
+
 def compiled(fn=None, *, inline: bool = False):
     """``numba.njit`` with rl687's options, cached in `CACHE_DIR`; inlined if ``inline``."""
 
     def decorate(f):
-        saved = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = CACHE_DIR  # read when the dispatcher sets up its cache
-        try:
-            return njit(**JIT, **({"inline": "always"} if inline else {}))(f)
-        finally:
-            numba.config.CACHE_DIR = saved
+        return njit(**JIT, **({"inline": "always"} if inline else {}))(f)
 
     return decorate if fn is None else decorate(fn)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 
 #: Extensions and their formats; parquet needs pyarrow or fastparquet.
 FORMATS = {".csv": "csv", ".csv.gz": "csv.gz", ".parquet": "parquet"}

@@ -135,7 +135,7 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
         For an environment the study did not run, naming the parameters left to give.
     """
     from rl687 import study
-    from rl687.config import ConfigError
+    from rl687.errors import ConfigError
 
     out = dict(given)
     missing = [k for k, v in out.items() if v is None and k != "target"]
@@ -252,7 +252,7 @@ def draw_curves(
 
 
 def _require(ok: bool, name: str, allowed: str, value) -> None:
-    from rl687.config import ConfigError
+    from rl687.errors import ConfigError
 
     if not ok:
         raise ConfigError(f"{name} must be {allowed}; got {value!r}")

@@ -48,7 +48,7 @@ from typing import Any
 
 import yaml
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 from rl687.pages import BOOK_ENV
 
 #: The file that lists the executions, at the repository root.

@@ -1,6 +1,6 @@
 """The two long loops of the learners, written four numbers at a time.
 
-Both produce the eight partial sums of `rl687.agents.policies.dot`: partial sum
+Both produce the eight partial sums of `rl687.formulas.dot`: partial sum
 j (0 <= j < 8) adds the products of the elements i ≡ j (mod 8), in the order of
 i. Elements 0–3 and 4–7 of two 4-wide accumulators are those sums, so each is the
 same sequence of IEEE additions as in the one-at-a-time loop, and the results

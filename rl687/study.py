@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 
 __all__ = ["SETTING_KEYS", "STUDY_FILE", "page", "pages", "settings", "setting_key", "sweeps"]
 

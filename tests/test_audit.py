@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from rl687 import audit, stats, study
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 
 
 def _frame(returns: np.ndarray) -> pd.DataFrame:

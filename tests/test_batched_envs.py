@@ -86,7 +86,7 @@ def test_any_discrete_gym_env_runs_through_the_vector_api():
 
 def test_uniform_buffer_keeps_each_lanes_stream_through_compaction():
     """After dropping lanes, each kept lane goes on with its own generator's next numbers."""
-    from rl687.envs.batched import UniformBuffer
+    from rl687.rng import UniformBuffer
 
     seeds = [5, 6, 7, 8, 9]
     u = UniformBuffer([np.random.default_rng(s) for s in seeds], block=8, draws_per_step=2)

@@ -113,7 +113,7 @@ WRITER = textwrap.dedent(
     from pathlib import Path
     import numpy as np
     from rl687 import cache
-    from rl687.agents.common import Episodes
+    from rl687.episodes import Episodes
     run = Episodes(np.arange(50.0), np.arange(50), np.zeros(50, bool), {"w": np.ones((2, 16))})
     for _ in range(int(sys.argv[2])):
         assert cache.save(Path(sys.argv[1]), "k" * 24, run)

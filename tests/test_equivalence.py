@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import rl687
-from rl687.agents import actor_critic_reference, sarsa_reference
+from rl687.algorithms.actor_critic.reference import actor_critic_reference
+from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.engine import run_lanes
 from rl687.experiment import compute
 

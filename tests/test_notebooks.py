@@ -21,7 +21,7 @@ import nbformat
 import pytest
 import yaml
 
-from rl687.config import ConfigError
+from rl687.errors import ConfigError
 from rl687.report import (
     apply_overrides,
     engine_options,

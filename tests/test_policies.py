@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rl687.agents.policies import (
+from rl687.experiment import split_batches
+from rl687.formulas import (
     add_scaled,
     add_scaled_dots,
     discounted_sum,
@@ -16,7 +17,6 @@ from rl687.agents.policies import (
     sample_action,
     softmax,
 )
-from rl687.experiment import split_batches
 from rl687.jit import borrowed, compiled
 
 

@@ -3,7 +3,7 @@
 A batch holds lanes that share the algorithm, the environment and the shape of
 their features; everything else (step sizes, γ, ε schedule, σ, number of
 episodes, seed) may differ from lane to lane. Each lane has its own agent and
-environment generators (`rl687.agents.policies.lane_seeds`), so its result is the
+environment generators (`rl687.rng.lane_seeds`), so its result is the
 same whatever else shares its batch, and the same as the reference loop's.
 """
 
@@ -12,11 +12,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from rl687.agents.common import Episodes
-from rl687.agents.policies import lane_seeds
-from rl687.envs.batched import UniformBuffer, make_batched, reset_native
+from rl687.envs.batched import make_batched, reset_native
+from rl687.episodes import Episodes
 from rl687.features import features_into, make_features, step_sizes
 from rl687.jit import compiled
+from rl687.rng import UniformBuffer, lane_seeds
 
 #: Uniforms drawn ahead per lane for the agent's decisions.
 BLOCK = 16384

@@ -1,6 +1,6 @@
 """Batched episodic semi-gradient n-step SARSA (Sutton & Barto, 2018, §10.2).
 
-The loop of `rl687.agents.sarsa.sarsa_reference`, run for many lanes at once. A
+The loop of `rl687.algorithms.sarsa.reference.sarsa_reference`, run for many lanes at once. A
 lane whose episode has ended (t >= T) spends its next n − 1 iterations on the
 remaining updates τ = T − n + 1, …, T − 1 without stepping its environment, then
 starts its next episode.
@@ -24,14 +24,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from rl687.agents.policies import (
-    DIVERGENCE_THRESHOLD,
-    add_scaled,
-    dot,
-    epsilon_at,
-    epsilon_greedy_action,
-    q_values,
-)
 from rl687.engine.lanes import (
     BAD,
     ENV_REFILL,
@@ -45,6 +37,14 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import step_native
 from rl687.features import features_into
+from rl687.formulas import (
+    DIVERGENCE_THRESHOLD,
+    add_scaled,
+    dot,
+    epsilon_at,
+    epsilon_greedy_action,
+    q_values,
+)
 from rl687.jit import borrowed, compiled
 
 NEVER = np.iinfo(np.int64).max // 4

@@ -1,6 +1,6 @@
 """Batched one-step actor-critic (Sutton & Barto, 2018, §13.5).
 
-The loop of `rl687.agents.actor_critic.actor_critic_reference`, run for many
+The loop of `rl687.algorithms.actor_critic.reference.actor_critic_reference`, run for many
 lanes at once; a lane whose episode ends starts the next one in the same
 iteration. Each iteration is the batched environment's step, the features of
 every lane and `_actor_critic_iteration`, a loop over the lanes. For the natively
@@ -14,16 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from rl687.agents.policies import (
-    DIVERGENCE_THRESHOLD,
-    actor_step,
-    add_scaled,
-    add_scaled_dots,
-    dot,
-    q_values,
-    sample_action,
-    softmax_into,
-)
 from rl687.engine.lanes import (
     BAD,
     ENV_REFILL,
@@ -37,6 +27,16 @@ from rl687.engine.lanes import (
 )
 from rl687.envs.batched import step_native
 from rl687.features import features_into
+from rl687.formulas import (
+    DIVERGENCE_THRESHOLD,
+    actor_step,
+    add_scaled,
+    add_scaled_dots,
+    dot,
+    q_values,
+    sample_action,
+    softmax_into,
+)
 from rl687.jit import borrowed, compiled
 
 

@@ -15,19 +15,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from rl687.agents.common import Episodes, setup
-from rl687.agents.policies import (
+from rl687.algorithms.actor_critic.config import ActorCriticConfig
+from rl687.episodes import Episodes, setup
+from rl687.features import step_sizes
+from rl687.formulas import (
     DIVERGENCE_THRESHOLD,
     actor_step,
     add_scaled,
     dot,
-    lane_seeds,
     linear_values,
     sample_categorical,
     softmax,
 )
-from rl687.config import ActorCriticConfig
-from rl687.features import step_sizes
+from rl687.rng import lane_seeds
 
 
 def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:

@@ -26,16 +26,6 @@ from rl687.simd import MAX_ROWS, add_scaled_partial_sums8, combine8, partial_sum
 DIVERGENCE_THRESHOLD = 1e6
 
 
-def lane_seeds(seed: int, run: int) -> tuple[int, int]:
-    """Return the (agent, environment) seeds of run ``run`` under base seed ``seed``.
-
-    Both come from ``SeedSequence(seed, spawn_key=(run,))``, so runs are
-    independent streams and a run's numbers do not depend on any other run.
-    """
-    agent, env = np.random.SeedSequence(seed, spawn_key=(run,)).generate_state(2, np.uint32)
-    return int(agent), int(env)
-
-
 @compiled(inline=True)
 def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""

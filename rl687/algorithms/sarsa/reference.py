@@ -16,18 +16,18 @@ import math
 
 import numpy as np
 
-from rl687.agents.common import Episodes, setup
-from rl687.agents.policies import (
+from rl687.algorithms.sarsa.config import SarsaConfig
+from rl687.episodes import Episodes, setup
+from rl687.formulas import (
     DIVERGENCE_THRESHOLD,
     add_scaled,
     discounted_sum,
     dot,
     epsilon_at,
     epsilon_greedy,
-    lane_seeds,
     linear_values,
 )
-from rl687.config import SarsaConfig
+from rl687.rng import lane_seeds
 
 
 def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:

@@ -1,0 +1,1 @@
+"""One-step actor-critic (Sutton & Barto, 2018, §13.5)."""

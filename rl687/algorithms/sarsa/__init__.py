@@ -1,0 +1,1 @@
+"""n-step SARSA (Sutton & Barto, 2018, §10.2)."""
