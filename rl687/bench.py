@@ -43,9 +43,9 @@ from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.config import env_spaces
 from rl687.engine import run_lanes
-from rl687.engine.lanes import make_env_and_features, reset_lane
+from rl687.engine.lanes import make_env_and_features, observe, reset_lane
 from rl687.envs.batched import step_native
-from rl687.features import features_into, make_features
+from rl687.features import make_features
 from rl687.formulas import add_scaled, add_scaled_dots, dot, q_values
 from rl687.jit import borrowed, compiled
 
@@ -165,7 +165,7 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
     K = actions.shape[0]
     while True:
         refill = step_native(env, actions[k % K], acting)
-        features_into(feat, env.obs, env.cells, phi)
+        observe(env, feat, phi)
         k += 1
         running = False
         for i in range(acting.shape[0]):

@@ -53,6 +53,12 @@ def record_episode(i, record, G0, length, active, done):
 
 
 @compiled(inline=True)
+def observe(env, feat, phi):
+    """φ of every lane's current observation into ``phi`` (one row per lane)."""
+    features_into(feat, env.obs, env.cells, phi)
+
+
+@compiled(inline=True)
 def reset_lane(env, feat, i, phi):
     """Start lane i's next episode in its environment and put φ(S_0) in ``phi[i]``.
 

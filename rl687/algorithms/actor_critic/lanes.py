@@ -22,11 +22,11 @@ from rl687.engine.lanes import (
     REFILL,
     START,
     LaneBatch,
+    observe,
     record_episode,
     reset_lane,
 )
 from rl687.envs.batched import step_native
-from rl687.features import features_into
 from rl687.formulas import (
     DIVERGENCE_THRESHOLD,
     actor_step,
@@ -180,12 +180,12 @@ def _actor_critic_run(
     A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps, work = borrowed(
         (A, I, t, G0, v, active, phi0, phi1, ubuf, upos, ended, bad, steps, work)
     )
-    cells, obs, R = env.cells, env.obs, env.reward
+    R = env.reward
     terminated, truncated = env.terminated, env.truncated
     for _ in range(iterations):
         phi, phi_next = (phi0, phi1) if p == 0 else (phi1, phi0)
         env_refill = step_native(env, A, active)
-        features_into(feat, obs, cells, phi_next)
+        observe(env, feat, phi_next)
         status = _actor_critic_iteration(
             alpha_w, alpha_theta, gamma, sigma, w, theta, pi, A, I, t, G0, v, active,
             phi, phi_next, R, terminated, truncated, ubuf, upos, ended, bad, steps, work,

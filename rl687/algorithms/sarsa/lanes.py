@@ -32,11 +32,11 @@ from rl687.engine.lanes import (
     REFILL,
     START,
     LaneBatch,
+    observe,
     record_episode,
     reset_lane,
 )
 from rl687.envs.batched import step_native
-from rl687.features import features_into
 from rl687.formulas import (
     DIVERGENCE_THRESHOLD,
     add_scaled,
@@ -140,12 +140,12 @@ def _sarsa_run(
     T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps, q = borrowed(
         (T, terminal_T, action, eps, active, acting, ubuf, upos, G0, finished, bad, steps, q)
     )
-    cells, obs, reward = env.cells, env.obs, env.reward
+    reward = env.reward
     terminated, truncated = env.terminated, env.truncated
     n1 = S.shape[0]
     for _ in range(iterations):
         env_refill = step_native(env, action, acting)
-        features_into(feat, obs, cells, S[(g + 1) % n1])
+        observe(env, feat, S[(g + 1) % n1])
         status = _sarsa_iteration(
             g, n, alpha, gamma_powers, w, S, A, R, Q, t, T, terminal_T, action, eps, active,
             acting, reward, terminated, truncated, ubuf, upos, G0, finished, bad, steps, q,
