@@ -54,7 +54,7 @@ def _cache_dir() -> str | None:
     ``$XDG_CACHE_HOME/rl687`` (``~/.cache/rl687``), and the temporary directory,
     each in a subdirectory named after the source hash.
     """
-    name = f"numba-{numba.__version__}-{digest()}"
+    name = f"numba-{digest()}-{numba.__version__}"
     candidates = []
     if os.environ.get("NUMBA_CACHE_DIR"):
         candidates.append(Path(os.environ["NUMBA_CACHE_DIR"]) / "rl687")

@@ -39,7 +39,7 @@ def _compile_lock():
     if fcntl is None or not jit.CACHE_DIR:  # nothing shared on disk: nothing to guard
         yield
         return
-    lock = Path(jit.CACHE_DIR).with_suffix(".lock")
+    lock = Path(jit.CACHE_DIR + ".lock")
     try:
         lock.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
