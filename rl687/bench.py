@@ -39,6 +39,7 @@ import gymnasium as gym
 import numpy as np
 
 import rl687
+from rl687 import coldstart
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.config import env_spaces
@@ -431,11 +432,15 @@ def default_cores() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def main(quick: bool = False, json_path: str | None = None, report: bool = False) -> int:
+def main(
+    quick: bool = False, json_path: str | None = None, report: bool = False, cold: bool = False
+) -> int:
     """Print the table of measurements (and write it as JSON if asked).
 
     With ``report``, also time workload (d), the whole report cold, with one
-    worker and with all cores.
+    worker and with all cores. With ``cold``, first the seconds from a fresh
+    process to a first result, from an empty compile cache and warm
+    (`rl687.coldstart`).
     """
     gym.logger.min_level = 40
     cores = default_cores()
@@ -443,6 +448,10 @@ def main(quick: bool = False, json_path: str | None = None, report: bool = False
         f"rl687 {rl687.__version__} bench on {cores} cores"
         f"{' (quick workloads)' if quick else ''}; µs per environment step"
     )
+    cold_rows = None
+    if cold:
+        cold_rows = coldstart.measure()
+        coldstart.print_table(cold_rows)
     rows = measure(quick)
     print(
         f"{'workload':66} {'steps':>8} {'reference':>10} {'engine':>8} {'floor':>8} "
@@ -455,6 +464,8 @@ def main(quick: bool = False, json_path: str | None = None, report: bool = False
             f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x"
         )
     result = {"cores": cores, "version": rl687.__version__, "workloads": rows}
+    if cold_rows is not None:
+        result["cold"] = cold_rows
     if report:
         print("(d) the report's experiments, cold (rl687 report --no-build, empty cache)")
         print(f"{'workers':>8} {'seconds':>8} {'steps':>10} {'µs/step':>8} {'peak GiB':>9}")
