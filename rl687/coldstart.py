@@ -47,7 +47,7 @@ def first_result_seconds(algo: str, env_id: str, cache_dir: str) -> float:
 
 
 def measure(first_runs=FIRST_RUNS) -> list[dict]:
-    """Cold and warm seconds to the first result of each of ``first_runs``, each on an empty cache."""
+    """Cold and warm seconds to the first result of each of ``first_runs``, each its own cache."""
     rows = []
     for algo, env_id in first_runs:
         with tempfile.TemporaryDirectory(prefix="rl687-cold-") as cache_dir:
