@@ -39,7 +39,7 @@ import gymnasium as gym
 import numpy as np
 
 import rl687
-from rl687 import coldstart
+from rl687 import coldstart, membound
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.config import env_spaces
@@ -369,6 +369,31 @@ def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[d
     return rows
 
 
+def many_lanes(lanes: int = 1000, episodes: int = 1) -> dict:
+    """Workload (e): actor-critic on Acrobot-v1, order 3, ``lanes`` lanes, against its memory bound.
+
+    The engine's µs per step beside `rl687.membound.bound_us`: the bytes a step
+    moves over the bandwidth measured now, on this machine.
+    """
+    c = rl687.make_config(
+        "actor-critic", env_id="Acrobot-v1", order=3, alpha_w=0.001, alpha_theta=0.001,
+        episodes=episodes,
+    )  # fmt: skip
+    w = Workload(f"{lanes} lanes", [(c, run) for run in range(lanes)], 1, episodes)
+    warm_up(w)
+    engine, steps, _ = time_engine(w)
+    rate = membound.bandwidth()
+    n_features, n_actions = (c.order + 1) ** 6, 3
+    return {
+        "workload": f"(e) actor-critic · Acrobot-v1, order 3 (4096 features), {lanes} lanes",
+        "steps": steps,
+        "engine_us": engine,
+        "bytes_per_step": membound.bytes_per_step(n_features, n_actions),
+        "bandwidth_gb_s": rate / 1e9,
+        "memory_bound_us": membound.bound_us(n_features, n_actions, rate),
+    }
+
+
 def report_workload(workers: int) -> dict:
     """Workload (d): every experiment of the report, cold, with ``workers`` processes.
 
@@ -463,7 +488,14 @@ def main(
             f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['learning_us']:8.2f} "
             f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x"
         )
-    result = {"cores": cores, "version": rl687.__version__, "workloads": rows}
+    e = many_lanes()
+    ratio = e["engine_us"] / e["memory_bound_us"]
+    print(
+        f"{e['workload']:66} {e['steps']:8d} engine {e['engine_us']:.2f} µs; memory bound "
+        f"{e['memory_bound_us']:.2f} µs ({e['bytes_per_step'] / 1e3:.0f} kB a step at "
+        f"{e['bandwidth_gb_s']:.1f} GB/s); engine/bound {ratio:.2f}x"
+    )
+    result = {"cores": cores, "version": rl687.__version__, "workloads": rows, "many_lanes": e}
     if cold_rows is not None:
         result["cold"] = cold_rows
     if report:
