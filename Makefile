@@ -21,11 +21,13 @@ CHROMIUM := /usr/bin/chromium
 venv: $(STAMP)
 
 # The stamp is newer than both inputs once they are installed, so an unchanged
-# tree costs nothing; editing either file reinstalls.
+# tree costs nothing; editing either file reinstalls. The engine is compiled for
+# every algorithm and environment of the study once here, so a first run is warm.
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(BIN)/python -c "from rl687.warmup import compile_study; compile_study()"
 	@touch $@
 
 # The site tests drive Debian's chromium through playwright; playwright's own

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
@@ -69,3 +70,26 @@ def ensure_compiled(configs: Iterable, announce: Callable[[str], None] | None = 
                 announce = None
             run_lanes([(config.replace(episodes=1, runs=1), 0)])
         _ready.add(key)
+
+
+def compile_study(announce: Callable[[str], None] | None = print) -> int:
+    """Compile (or load) the engine for every algorithm and environment of the study.
+
+    What ``make venv`` runs once, so that a new user's first run loads compiled
+    code instead of compiling it. Returns how many batch groups were made ready.
+    """
+    from rl687 import study
+    from rl687.config import make_config
+
+    configs = [
+        make_config(algo, env_id=env_id, **{**study.page(algo, env_id)["setting"], "episodes": 1})
+        for algo, env_id in study.pages()
+    ]
+    groups = {batch_key(c): c for c in configs}
+    for config in groups.values():
+        start = time.perf_counter()
+        ensure_compiled([config])
+        if announce is not None:
+            seconds = time.perf_counter() - start
+            announce(f"the engine for {config.algo} on {config.env_id}: ready in {seconds:.1f} s")
+    return len(groups)
