@@ -3,9 +3,14 @@ the memory bound counts the bytes of a step."""
 
 import os
 
+from pathlib import Path
+
 import numpy as np
 
+import rl687
 from rl687 import coldstart, membound
+
+PYCACHE = Path(rl687.__file__).parent / "__pycache__"
 
 
 def _files(directory):
@@ -17,8 +22,10 @@ def _files(directory):
 
 
 def test_a_cold_process_fills_the_cache_it_is_given_and_a_warm_one_adds_nothing(tmp_path):
+    stray_before = sorted(PYCACHE.glob("*.nbi"))
     cold = coldstart.first_result_seconds("sarsa", "rl687/GridWorld687-v0", str(tmp_path))
     after_cold = _files(tmp_path)
+    assert sorted(PYCACHE.glob("*.nbi")) == stray_before, "compiled code kept outside the cache"
     assert any(f.endswith(".nbi") for f in after_cold), "nothing compiled into the given cache"
     assert all(f.startswith("rl687" + os.sep) for f in after_cold)
     warm = coldstart.first_result_seconds("sarsa", "rl687/GridWorld687-v0", str(tmp_path))
