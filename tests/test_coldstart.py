@@ -2,7 +2,6 @@
 the memory bound counts the bytes of a step."""
 
 import os
-
 from pathlib import Path
 
 import numpy as np
