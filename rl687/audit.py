@@ -1072,7 +1072,7 @@ def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None
 
 def config_of(key: str, settings: dict, change: dict, runs: int, seed: int):
     """The configuration of setting ``key`` with ``change``, ``runs`` runs and ``seed``."""
-    from rl687.config import make_config
+    from rl687.algorithms import make_config
 
     algo, env_id = SETTINGS[key]
     return make_config(algo, env_id=env_id, runs=runs, seed=seed, **{**settings[key], **change})

@@ -1,50 +1,189 @@
 """The ``rl687`` command: ``run``, ``sweep``, ``bench``, ``report`` and ``cache``.
 
+The flags of ``run`` and ``sweep`` are generated from the registered algorithms'
+configurations (`rl687.algorithms.ALGORITHMS`): one flag a field, ``--kebab-case``
+of its name, typed by its annotation, its help the field's docstring and its
+default. A field several algorithms share is one flag. A new algorithm's fields
+are flags as soon as it is registered.
+
 Bad input is refused before any work with a message that names the parameter
 and what is allowed, and exit status 2. Ctrl-C or SIGTERM stops with one line
 saying what was kept, and exit status 130; a closed standard output ends
-quietly.
+quietly. Building the parser (and so ``--help``) loads neither gymnasium nor
+numpy, pandas or numba: the configurations import them only to check a value.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
+import dataclasses
+import functools
 import os
 import signal
 import sys
 import time
+import types
+import typing
 import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
-
+from rl687 import __version__
+from rl687 import algorithms as registry
 from rl687.errors import ConfigError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
 
-#: Command-line options of the hyperparameters: (flag, config field, type).
-PARAMS = [
-    ("--alpha", "alpha", float, "SARSA step size α"),
-    ("--alpha-w", "alpha_w", float, "actor-critic critic step size α^w"),
-    ("--alpha-theta", "alpha_theta", float, "actor-critic actor step size α^θ"),
-    ("--sigma", "sigma", float, "softmax temperature σ (actor-critic)"),
-    ("--order", "order", int, "Fourier basis order k"),
-    ("--n", "n", int, "n of n-step SARSA"),
-    ("--epsilon", "epsilon", float, "initial ε of ε-greedy (SARSA)"),
-    ("--epsilon-decay", "epsilon_decay", float, "amount ε decreases every --decay-every episodes"),
-    ("--decay-every", "decay_every", int, "episodes between decrements of ε"),
-    ("--epsilon-min", "epsilon_min", float, "floor of ε"),
-    ("--gamma", "gamma", float, "discount factor γ"),
-    ("--features", "features", str, "fourier or onehot"),
-    ("--episodes", "episodes", int, "episodes per run"),
-    ("--runs", "runs", int, "runs (seeds) per setting"),
-    ("--seed", "seed", int, "base seed"),
-]
+#: Fields whose flag is not the kebab-case of their name.
+OPTION_NAMES = {"env_id": "--env"}
+
+#: Fields that must be given on the command line.
+REQUIRED = ("env_id",)
+
+#: Scalar field types, as the errors name them; `PAIRS` is the type of ``bounds``.
 TYPE_NAMES = {float: "a number", int: "an integer", str: "a string"}
+PAIRS = "pairs"
 
 
 class UsageError(Exception):
     """A command-line value that cannot be parsed."""
+
+
+@dataclass(frozen=True)
+class Flag:
+    """The command-line flag of one configuration field, across the algorithms that have it."""
+
+    name: str
+    """The field's name, and the flag's ``dest``."""
+    option: str
+    """The flag, ``--kebab-case`` of the name (`OPTION_NAMES` the exceptions)."""
+    kind: Any
+    """``float``, ``int``, ``str``, ``bool`` or `PAIRS` ((low, high) pairs)."""
+    doc: str
+    """The field's docstring."""
+    defaults: dict[str, Any]
+    """The field's default in each algorithm that has it, in registry order."""
+
+    @property
+    def takes_list(self) -> bool:
+        """Whether ``sweep`` takes a comma-separated list of values for it."""
+        return self.kind in TYPE_NAMES and self.name not in REQUIRED
+
+    @property
+    def metavar(self) -> str:
+        """The flag's value as the help shows it."""
+        return self.option.removeprefix("--").replace("-", "_").upper()
+
+
+@functools.cache
+def _module_tree(filename: str) -> ast.Module:
+    with open(filename, encoding="utf-8") as f:
+        return ast.parse(f.read(), filename)
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """The attribute docstrings of a dataclass' fields, its bases' included.
+
+    A field's docstring is the string literal on the line after it, as Sphinx
+    reads it; Python keeps none at run time, so they are read from the source
+    of each class in the method resolution order.
+    """
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        filename = getattr(sys.modules.get(klass.__module__), "__file__", None)
+        if not dataclasses.is_dataclass(klass) or filename is None:
+            continue
+        for node in _module_tree(filename).body:
+            if isinstance(node, ast.ClassDef) and node.name == klass.__name__:
+                body = node.body
+                for field, after in zip(body, body[1:], strict=False):
+                    if (
+                        isinstance(field, ast.AnnAssign)
+                        and isinstance(field.target, ast.Name)
+                        and isinstance(after, ast.Expr)
+                        and isinstance(after.value, ast.Constant)
+                        and isinstance(after.value.value, str)
+                    ):
+                        docs[field.target.id] = " ".join(after.value.value.split())
+    return docs
+
+
+def _kind(cls: type, name: str, hint: Any) -> Any:
+    """The flag type of field ``name`` annotated ``hint`` (``X | None`` counts as X)."""
+    args = typing.get_args(hint)
+    if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
+        rest = [a for a in args if a is not type(None)]
+        hint = rest[0] if len(rest) == 1 else hint
+    if hint in (bool, *TYPE_NAMES):
+        return hint
+    if typing.get_origin(hint) is tuple:
+        return PAIRS
+    raise TypeError(f"{cls.__name__}.{name}: the command line has no flag type for {hint!r}")
+
+
+def config_flags() -> list[Flag]:
+    """One `Flag` per init field of every registered configuration, in order of appearance."""
+    found: dict[str, dict] = {}
+    for algo, entry in registry.ALGORITHMS.items():
+        cls = entry.config
+        hints = typing.get_type_hints(cls)
+        docs = field_docs(cls)
+        for f in dataclasses.fields(cls):
+            if not f.init:
+                continue
+            kind = _kind(cls, f.name, hints[f.name])
+            flag = found.setdefault(f.name, {"kind": kind, "docs": [], "defaults": {}})
+            if flag["kind"] != kind:
+                raise TypeError(
+                    f"field {f.name} is {flag['kind']} in one algorithm and {kind} in {algo}; "
+                    f"one flag cannot parse both"
+                )
+            doc = docs.get(f.name, "")
+            if doc not in flag["docs"]:
+                flag["docs"].append(doc)
+            default = f.default
+            if default is dataclasses.MISSING and f.default_factory is not dataclasses.MISSING:
+                default = f.default_factory()
+            flag["defaults"][algo] = default
+    return [
+        Flag(
+            name=name,
+            option=OPTION_NAMES.get(name, "--" + name.replace("_", "-")),
+            kind=v["kind"],
+            doc=" / ".join(d for d in v["docs"] if d),
+            defaults=v["defaults"],
+        )
+        for name, v in found.items()
+    ]
+
+
+def _defaults_text(flag: Flag) -> str:
+    """``default: X`` if every algorithm has the field with one default; else per algorithm."""
+    if flag.name in REQUIRED:
+        return "required"
+    by_value: dict[str, list[str]] = {}
+    for algo, value in flag.defaults.items():
+        by_value.setdefault(str(value), []).append(algo)
+    if len(by_value) == 1 and len(flag.defaults) == len(registry.ALGORITHMS):
+        return f"default: {next(iter(by_value))}"
+    return "; ".join(f"{', '.join(algos)}: {value}" for value, algos in by_value.items())
+
+
+def help_text(flag: Flag) -> str:
+    """A flag's help: its field's docstring, then its defaults.
+
+    E.g. ``Step size α > 0. (sarsa: 0.001)``, or ``(default: 500)`` for a field every
+    algorithm has with one default.
+    """
+    doc = flag.doc.replace("``", "")
+    if flag.kind == PAIRS:
+        doc += " Given as LOW:HIGH pairs separated by commas, one per dimension."
+    return f"{doc} ({_defaults_text(flag)})".strip().replace("%", "%%")
 
 
 def _parse(flag: str, text: str, typ, many: bool):
@@ -67,27 +206,86 @@ def _parse(flag: str, text: str, typ, many: bool):
     return values if many else values[0]
 
 
-def _add_common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--algo", required=True, help="sarsa or actor-critic")
-    p.add_argument(
-        "--env",
-        required=True,
-        dest="env_id",
-        help="gymnasium id, e.g. CartPole-v1, Acrobot-v1, rl687/GridWorld687-v0",
-    )
-    for flag, _, _, help_text in PARAMS:
-        p.add_argument(flag, help=help_text)
-    p.add_argument(
-        "--alpha-scaling", action="store_true", help="scale step sizes by 1/‖c‖ per Fourier feature"
-    )
-    p.add_argument(
+def _parse_pairs(flag: str, text: str) -> tuple[tuple[float, float], ...]:
+    """``LOW:HIGH,LOW:HIGH,...`` as (low, high) pairs; the configuration checks their count."""
+    try:
+        pairs = [tuple(float(v) for v in pair.split(":")) for pair in text.split(",")]
+    except ValueError:
+        pairs = []
+    if not pairs or any(len(p) != 2 for p in pairs):
+        raise UsageError(
+            f"{flag} must be LOW:HIGH pairs separated by commas, one per dimension of the "
+            f"observation (e.g. -4.8:4.8,-4:4,-0.418:0.418,-2.5:2.5); got {text!r}"
+        )
+    return tuple(pairs)
+
+
+def _value_options(flags: list[Flag]) -> set[str]:
+    return {f.option for f in flags if f.kind is not bool}
+
+
+def attach_dash_values(argv: list[str], options: set[str]) -> list[str]:
+    """Write ``--alpha -1e-3`` as ``--alpha=-1e-3`` for each of ``options``.
+
+    argparse takes a word that starts with ``-`` as a value only when it is a plain
+    negative number (-1, -0.5); ``-inf``, ``-1e-3`` or ``-4.8:4.8,...`` it would read
+    as an unknown option. Joined to their flag they are values, which the
+    configuration then accepts or refuses with its own message.
+    """
+    out, i = [], 0
+    while i < len(argv):
+        word = argv[i]
+        value = argv[i + 1] if i + 1 < len(argv) else ""
+        if word in options and value[:1] == "-" and value[:2] != "--" and value not in ("-", "-h"):
+            out.append(f"{word}={value}")
+            i += 2
+        else:
+            out.append(word)
+            i += 1
+    return out
+
+
+def _group_title(algos: tuple[str, ...]) -> str:
+    if len(algos) == len(registry.ALGORITHMS):
+        return "every algorithm"
+    titles = " and ".join(registry.ALGORITHMS[a].title for a in algos)
+    return f"{titles} (--algo {', '.join(algos)})"
+
+
+def _add_run_flags(p: argparse.ArgumentParser, flags: list[Flag], many: bool) -> None:
+    """The flags of ``run`` (one value each) or of ``sweep`` (lists where marked)."""
+    known = ", ".join(f"{name} ({a.title})" for name, a in registry.ALGORITHMS.items())
+    what = p.add_argument_group("algorithm and environment")
+    what.add_argument("--algo", required=True, help=f"one of: {known}")
+    groups: dict[tuple[str, ...], argparse._ArgumentGroup] = {}
+    for flag in flags:
+        if flag.name in REQUIRED:
+            what.add_argument(
+                flag.option, required=True, dest=flag.name, metavar=flag.metavar,
+                help=help_text(flag),
+            )  # fmt: skip
+            continue
+        algos = tuple(flag.defaults)
+        if algos not in groups:
+            groups[algos] = p.add_argument_group(_group_title(algos))
+        group = groups[algos]
+        if flag.kind is bool:
+            group.add_argument(
+                flag.option, dest=flag.name, action=argparse.BooleanOptionalAction,
+                default=None, help=help_text(flag),
+            )  # fmt: skip
+        else:
+            metavar = f"{flag.metavar},..." if many and flag.takes_list else flag.metavar
+            group.add_argument(flag.option, dest=flag.name, metavar=metavar, help=help_text(flag))
+    out = p.add_argument_group("output and execution")
+    out.add_argument(
         "--out",
         help="write the per-episode results here once complete: .csv, .csv.gz, .parquet "
         "(with pyarrow), or - for CSV on standard output",
     )
-    p.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all)")
-    _add_scheduler(p)
+    out.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    out.add_argument("--workers", type=int, default=None, help="worker processes (default: all)")
+    _add_scheduler(out)
 
 
 def _add_scheduler(p: argparse.ArgumentParser) -> None:
@@ -98,12 +296,30 @@ def _add_scheduler(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``rl687``."""
+def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``rl687``; ``run`` and ``sweep`` take `config_flags`."""
+    flags = config_flags() if flags is None else flags
     parser = argparse.ArgumentParser(prog="rl687", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"rl687 {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    _add_common(sub.add_parser("run", help="run one setting for --runs seeds"))
-    _add_common(sub.add_parser("sweep", help="run every combination of comma-separated lists"))
+    run = sub.add_parser(
+        "run",
+        help="run one setting for --runs seeds",
+        usage="rl687 run --algo ALGO --env ENV [flags]",
+        description="Run one setting of an algorithm for --runs seeds: a summary on standard "
+        "output, one row per episode in --out. Each flag takes one value; a flag of another "
+        "algorithm's field is refused.",
+    )
+    _add_run_flags(run, flags, many=False)
+    sweep = sub.add_parser(
+        "sweep",
+        help="run every combination of comma-separated lists",
+        usage="rl687 sweep --algo ALGO --env ENV [flags]",
+        description="Run every combination of the values given to the flags shown as NAME,... "
+        "(comma-separated lists, e.g. --alpha 0.001,0.01 --n 1,2,4), each for --runs seeds, "
+        "batched together. The other flags take one value.",
+    )
+    _add_run_flags(sweep, flags, many=True)
     bench = sub.add_parser("bench", help="time the batched engine against the reference loop")
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
@@ -136,19 +352,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _params(args, many: bool) -> dict:
+def _params(args, flags: list[Flag], many: bool) -> dict:
+    """The configuration fields given on the command line, parsed (not yet checked)."""
     params = {}
-    for flag, name, typ, _ in PARAMS:
-        text = getattr(args, name)
-        if text is not None:
-            params[name] = _parse(flag, text, typ, many)
-    if args.alpha_scaling:
-        params["alpha_scaling"] = True
+    for flag in flags:
+        value = getattr(args, flag.name)
+        if value is None or flag.name in REQUIRED:
+            continue
+        if flag.kind is bool:
+            params[flag.name] = value
+        elif flag.kind == PAIRS:
+            params[flag.name] = _parse_pairs(flag.option, value)
+        else:
+            params[flag.name] = _parse(flag.option, value, flag.kind, many and flag.takes_list)
     return params
 
 
 def summary(df: pd.DataFrame) -> pd.DataFrame:
     """One row per setting: mean return of the first and last 10% of episodes, divergence."""
+    import pandas as pd
+
     keys = [c for c in df.columns if c not in ("run", "episode", "return", "length", "diverged")]
     varying = [k for k in keys if df[k].nunique(dropna=False) > 1] or ["algo", "env_id"]
     rows = []
@@ -190,14 +413,16 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rl687`` and ``python -m rl687``."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    flags = config_flags()
+    parser = build_parser(flags)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(attach_dash_values(argv, _value_options(flags)))
     previous = signal.signal(signal.SIGTERM, _interrupt)
     show = warnings.showwarning
     warnings.showwarning = _show_warning
     stats: dict = {}
     try:
-        return _dispatch(args, stats)
+        return _dispatch(args, flags, stats)
     except (ConfigError, UsageError) as err:
         print(f"rl687 {args.command}: error: {err}", file=sys.stderr)
         return 2
@@ -231,9 +456,9 @@ def _kept(args, stats: dict) -> str:
     )
 
 
-def _dispatch(args, stats: dict) -> int:
+def _dispatch(args, flags: list[Flag], stats: dict) -> int:
     if args.command in ("run", "sweep"):
-        return _run_or_sweep(args, stats)
+        return _run_or_sweep(args, flags, stats)
     if args.command == "cache":
         return _cache(args.action)
     if args.command == "bench":
@@ -275,13 +500,15 @@ def _cache(action: str) -> int:
     return 0
 
 
-def _run_or_sweep(args, stats: dict) -> int:
+def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
+    import pandas as pd
+
     from rl687.experiment import compute, settings, to_frame
     from rl687.output import check_out, write_out
     from rl687.progress import Progress
 
     many = args.command == "sweep"
-    params = _params(args, many)
+    params = _params(args, flags, many)
     configs = settings(args.algo, args.env_id, **params)  # validates everything first
     if args.out:
         check_out(args.out)

@@ -1,4 +1,4 @@
-"""Experiment configurations: one frozen dataclass per algorithm.
+"""Experiment configurations: the fields and checks every algorithm's configuration shares.
 
 A configuration holds every knob of one learning run: the environment, the
 hyperparameters of the algorithm, the feature construction, and the budget
@@ -6,6 +6,13 @@ hyperparameters of the algorithm, the feature construction, and the budget
 what the command line builds, and what the results cache hashes. Every field is
 checked in ``__post_init__``, so a bad value is refused before any work, with a
 message that names the parameter and what is allowed.
+
+Each algorithm's configuration is a frozen dataclass on `CommonConfig` in its own
+folder (``rl687/algorithms/<name>/config.py``); `rl687.algorithms.make_config`
+builds one by the algorithm's name. This module imports nothing of the package
+but `rl687.errors`, and gymnasium (with the GridWorld's registration) only when
+a configuration is checked: the command line builds its flags and help from
+these dataclasses without loading gymnasium, numpy or numba.
 """
 
 from __future__ import annotations
@@ -13,12 +20,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import gymnasium as gym
-
-from rl687.envs import GRIDWORLD_ID
 from rl687.errors import ConfigError
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: The most features a basis may have; ``(order + 1) ** d`` above this is refused.
 MAX_FEATURES = 20_000
@@ -53,6 +60,20 @@ def unit_interval(name: str, value: Any, *, closed_right: bool = True) -> None:
     check(inside, name, f"a number in [0, {high}", value)
 
 
+def check_bounds(bounds: Any, d: int) -> None:
+    """Check that ``bounds`` are ``d`` finite (low, high) pairs with low < high."""
+    try:
+        pairs = [tuple(float(v) for v in pair) for pair in bounds]
+    except (TypeError, ValueError):
+        pairs = None
+    ok = (
+        pairs is not None
+        and len(pairs) == d
+        and all(len(p) == 2 and all(map(math.isfinite, p)) and p[0] < p[1] for p in pairs)
+    )
+    check(ok, "bounds", f"{d} finite (low, high) pairs with low < high", bounds)
+
+
 def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
     """Return the observation and action spaces of a registered environment.
 
@@ -62,6 +83,10 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
         If ``env_id`` is not registered, or its spaces are not a ``Box`` or
         ``Discrete`` observation with ``Discrete`` actions.
     """
+    import gymnasium as gym
+
+    import rl687.envs  # noqa: F401  (registers the GridWorld)
+
     if env_id not in gym.registry:
         raise ConfigError(
             f"env_id must be a registered gymnasium environment with Discrete "
@@ -121,6 +146,10 @@ class CommonConfig:
     """Base seed; run r of every setting uses the stream derived from (seed, r)."""
 
     def _validate_common(self) -> None:
+        import gymnasium as gym
+
+        from rl687.envs import GRIDWORLD_ID
+
         check(isinstance(self.env_id, str), "env_id", "a string", self.env_id)
         obs_space, _ = env_spaces(self.env_id)
         int_at_least("order", self.order, 0)
@@ -147,8 +176,8 @@ class CommonConfig:
                 "'fourier' for an environment with Box observations",
                 self.features,
             )
-        else:
-            d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
+        d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
+        if self.features != "onehot":
             n_features = (self.order + 1) ** d
             check(
                 n_features <= MAX_FEATURES,
@@ -158,9 +187,7 @@ class CommonConfig:
                 self.order,
             )
         if self.bounds is not None:
-            from rl687.features import check_bounds
-
-            check_bounds(self.bounds, obs_space)
+            check_bounds(self.bounds, d)
         int_at_least("episodes", self.episodes, 1)
         int_at_least("runs", self.runs, 1)
         int_at_least("seed", self.seed, 0)
@@ -182,32 +209,3 @@ def _max_order(d: int) -> int:
     while (k + 2) ** d <= MAX_FEATURES:
         k += 1
     return k
-
-
-def make_config(algo: str, **params: Any) -> CommonConfig:
-    """Build and validate the configuration of ``algo`` from keyword parameters.
-
-    Raises
-    ------
-    ConfigError
-        For an unknown algorithm, an unknown parameter, or a value not allowed.
-    """
-    from rl687.algorithms import get
-
-    cls = get(algo).config
-    names = {f.name for f in dataclasses.fields(cls) if f.init}
-    unknown = sorted(set(params) - names)
-    if unknown:
-        raise ConfigError(
-            f"unknown parameter(s) for {algo}: {', '.join(unknown)}; "
-            f"allowed: {', '.join(sorted(names))}"
-        )
-    if params.get("bounds") is not None:
-        try:
-            params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
-        except (TypeError, ValueError):
-            raise ConfigError(
-                f"bounds must be (low, high) pairs of numbers, one per dimension of the "
-                f"observation; got {params['bounds']!r}"
-            ) from None
-    return cls(**params)

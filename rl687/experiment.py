@@ -33,8 +33,8 @@ import pandas as pd
 
 from rl687 import __version__, budget, provenance, warmup
 from rl687 import cache as store
+from rl687.algorithms import make_config
 from rl687.cache import cache_dir
-from rl687.config import make_config
 from rl687.distributed import connect, scheduler_from_env
 from rl687.engine import batch_key, run_lanes
 from rl687.episodes import Episodes

@@ -24,6 +24,7 @@ import math
 import gymnasium as gym
 import numpy as np
 
+from rl687.errors import ConfigError
 from rl687.jit import compiled
 
 #: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇).
@@ -36,34 +37,12 @@ GRIDWORLD_BOUNDS = ((0.0, 4.0), (0.0, 4.0))
 PHASOR_MIN_FEATURES = 16
 
 
-def check_bounds(bounds, obs_space: gym.Space) -> None:
-    """Check user-given ``bounds`` against the observation space; raise ``ConfigError``."""
-    from rl687.errors import ConfigError
-
-    d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
-    try:
-        arr = np.asarray(bounds, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if (
-        arr is None
-        or arr.shape != (d, 2)
-        or not np.all(np.isfinite(arr))
-        or np.any(arr[:, 1] <= arr[:, 0])
-    ):
-        raise ConfigError(
-            f"bounds must be {d} finite (low, high) pairs with low < high; got {bounds!r}"
-        )
-
-
 def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, float], ...]:
     """Return the Fourier input bounds used for ``env_id`` when none are given.
 
     CartPole uses the study's ranges; the GridWorld its coordinate range; any
     other ``Box`` environment its observation space, which must then be finite.
     """
-    from rl687.errors import ConfigError
-
     if gym.spec(env_id).entry_point.endswith("cartpole:CartPoleEnv"):
         return CARTPOLE_BOUNDS
     if isinstance(obs_space, gym.spaces.Discrete):
@@ -258,11 +237,15 @@ class TabularFeatures:
     ----------
     table : ndarray(float, ndim=2)
         Row s is φ(s); shape (n_states, n_features).
+    basis : FourierBasis, optional
+        The basis the table was computed from, if any: its coefficient vectors
+        give the per-feature step sizes (`step_sizes`).
     """
 
-    def __init__(self, table: np.ndarray) -> None:
+    def __init__(self, table: np.ndarray, basis: FourierBasis | None = None) -> None:
         self.table = np.ascontiguousarray(table, dtype=float)
         self.n_features = self.table.shape[1]
+        self.basis = basis
 
     def __call__(self, s, out: np.ndarray | None = None) -> np.ndarray:
         """Return φ(s), shape (..., n_features), for integer states s (into ``out`` if given)."""
@@ -296,16 +279,14 @@ def make_features(config, obs_space: gym.Space):
 
         bounds = config.bounds or default_bounds(config.env_id, obs_space)
         basis = FourierBasis(config.order, bounds)
-        tab = TabularFeatures(basis(np.array(CELLS, dtype=float)))
-        tab.basis = basis
-        return tab
+        return TabularFeatures(basis(np.array(CELLS, dtype=float)), basis)
     bounds = config.bounds or default_bounds(config.env_id, obs_space)
     return FourierBasis(config.order, bounds)
 
 
 def step_sizes(features, alpha: float, scaled: bool) -> np.ndarray:
     """Per-feature step sizes for ``features`` (scaled only for a Fourier basis)."""
-    basis = features if isinstance(features, FourierBasis) else getattr(features, "basis", None)
+    basis = features if isinstance(features, FourierBasis) else features.basis
     if basis is None:
         return np.full(features.n_features, float(alpha))
     return basis.step_sizes(alpha, scaled)

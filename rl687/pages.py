@@ -290,7 +290,7 @@ def check_page(algo: str, params: dict) -> dict:
         Naming the parameter and what it may be.
     """
     from rl687 import plots
-    from rl687.config import make_config
+    from rl687.algorithms import make_config
 
     _require(
         isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
@@ -450,7 +450,7 @@ def comparison_configs(
         Naming the parameter and what it may be.
     """
     from rl687 import study
-    from rl687.config import make_config
+    from rl687.algorithms import make_config
 
     _require(
         isinstance(envs, list) and bool(envs), "envs", "a non-empty list of environment ids", envs

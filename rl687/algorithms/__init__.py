@@ -12,12 +12,17 @@ An algorithm is one folder, ``rl687/algorithms/<name>/``, with three modules:
 
 and one line below. Nothing is imported until it is asked for, so listing the
 algorithms (the command line's help, say) loads neither numba nor gymnasium.
+`make_config` builds the configuration of an algorithm named here.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from dataclasses import dataclass
+from typing import Any
+
+from rl687.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -69,8 +74,33 @@ ALGORITHMS: dict[str, Algorithm] = {
 
 def get(name: str) -> Algorithm:
     """The algorithm called ``name``; a `ConfigError` naming the known ones otherwise."""
-    from rl687.errors import ConfigError
-
     if name not in ALGORITHMS:
         raise ConfigError(f"algo must be one of {tuple(ALGORITHMS)}; got {name!r}")
     return ALGORITHMS[name]
+
+
+def make_config(algo: str, **params: Any):
+    """Build and validate the configuration of ``algo`` from keyword parameters.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown algorithm, an unknown parameter, or a value not allowed.
+    """
+    cls = get(algo).config
+    names = {f.name for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(set(params) - names)
+    if unknown:
+        raise ConfigError(
+            f"unknown parameter(s) for {algo}: {', '.join(unknown)}; "
+            f"allowed: {', '.join(sorted(names))}"
+        )
+    if params.get("bounds") is not None:
+        try:
+            params["bounds"] = tuple(tuple(float(v) for v in b) for b in params["bounds"])
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"bounds must be (low, high) pairs of numbers, one per dimension of the "
+                f"observation; got {params['bounds']!r}"
+            ) from None
+    return cls(**params)
