@@ -22,6 +22,7 @@ import functools
 import os
 import signal
 import sys
+import textwrap
 import time
 import types
 import typing
@@ -45,13 +46,27 @@ OPTION_NAMES = {"env_id": "--env"}
 #: Fields that must be given on the command line.
 REQUIRED = ("env_id",)
 
-#: Scalar field types, as the errors name them; `PAIRS` is the type of ``bounds``.
+#: Scalar field types, as the errors name them.
 TYPE_NAMES = {float: "a number", int: "an integer", str: "a string"}
+
+#: The kind of a field of (low, high) pairs, such as ``bounds``, given as ``LOW:HIGH,...``.
 PAIRS = "pairs"
 
 
 class UsageError(Exception):
     """A command-line value that cannot be parsed."""
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help, wrapped at spaces only: names such as ``sarsa-lambda`` stay whole."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        return textwrap.wrap(
+            " ".join(text.split()), width, break_on_hyphens=False, break_long_words=False
+        )
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return "\n".join(indent + line for line in self._split_lines(text, width - len(indent)))
 
 
 @dataclass(frozen=True)
@@ -121,7 +136,7 @@ def _kind(cls: type, name: str, hint: Any) -> Any:
         hint = rest[0] if len(rest) == 1 else hint
     if hint in (bool, *TYPE_NAMES):
         return hint
-    if typing.get_origin(hint) is tuple:
+    if hint == tuple[tuple[float, float], ...]:
         return PAIRS
     raise TypeError(f"{cls.__name__}.{name}: the command line has no flag type for {hint!r}")
 
@@ -299,11 +314,15 @@ def _add_scheduler(p: argparse.ArgumentParser) -> None:
 def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     """The argument parser of ``rl687``; ``run`` and ``sweep`` take `config_flags`."""
     flags = config_flags() if flags is None else flags
-    parser = argparse.ArgumentParser(prog="rl687", description=__doc__.splitlines()[0])
+    description = __doc__.splitlines()[0].replace("``", "")
+    parser = argparse.ArgumentParser(
+        prog="rl687", description=description, formatter_class=HelpFormatter
+    )
     parser.add_argument("--version", action="version", version=f"rl687 {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser(
         "run",
+        formatter_class=HelpFormatter,
         help="run one setting for --runs seeds",
         usage="rl687 run --algo ALGO --env ENV [flags]",
         description="Run one setting of an algorithm for --runs seeds: a summary on standard "
@@ -313,6 +332,7 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     _add_run_flags(run, flags, many=False)
     sweep = sub.add_parser(
         "sweep",
+        formatter_class=HelpFormatter,
         help="run every combination of comma-separated lists",
         usage="rl687 sweep --algo ALGO --env ENV [flags]",
         description="Run every combination of the values given to the flags shown as NAME,... "
@@ -320,7 +340,11 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
         "batched together. The other flags take one value.",
     )
     _add_run_flags(sweep, flags, many=True)
-    bench = sub.add_parser("bench", help="time the batched engine against the reference loop")
+    bench = sub.add_parser(
+        "bench",
+        help="time the batched engine against the reference loop",
+        formatter_class=HelpFormatter,
+    )
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
     bench.add_argument(
@@ -329,7 +353,9 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
         help="also time (d): the report's experiments, cold, on 1 and on all cores",
     )
     report = sub.add_parser(
-        "report", help="execute every notebook of report.yml and build the book"
+        "report",
+        formatter_class=HelpFormatter,
+        help="execute every notebook of report.yml and build the book",
     )
     report.add_argument(
         "--set",
@@ -347,7 +373,11 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     report.add_argument("--no-cache", action="store_true", help="recompute every result")
     report.add_argument("--workers", type=int, default=None)
     _add_scheduler(report)
-    cache = sub.add_parser("cache", help="the results cache: where it is, its size; clear it")
+    cache = sub.add_parser(
+        "cache",
+        help="the results cache: where it is, its size; clear it",
+        formatter_class=HelpFormatter,
+    )
     cache.add_argument("action", choices=("info", "clear"))
     return parser
 

@@ -214,6 +214,13 @@ def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
         (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-inf"], "alpha must be a finite"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha=-inf"], "alpha must be a finite"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1e-3"], "got -0.001"),
+        (
+            ["--algo", "actor-critic", "--env", "CartPole-v1", "--alpha", "0.1"],
+            "unknown parameter(s) for actor-critic: alpha",
+        ),
     ],
 )
 def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):

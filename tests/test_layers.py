@@ -1,0 +1,131 @@
+"""The package's layers: imports point one way; the top level and the help load nothing heavy."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import grimp
+import numpy as np
+import pytest
+
+import rl687
+from rl687.features import FourierBasis, TabularFeatures, make_features, step_sizes
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent  # the console scripts beside the interpreter (.venv/bin)
+
+#: Libraries that take a noticeable time to import.
+HEAVY = ("gymnasium", "numpy", "numba", "pandas", "scipy", "matplotlib")
+
+
+def _loaded_after(code: str) -> set[str]:
+    """The top-level packages in ``sys.modules`` after ``code`` runs in a fresh interpreter."""
+    script = f"{code}\nimport json, sys\nprint(json.dumps(sorted(sys.modules)))"
+    proc = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    return {m.split(".")[0] for m in json.loads(proc.stdout.splitlines()[-1])}
+
+
+def test_import_rl687_loads_nothing_heavy():
+    assert not _loaded_after("import rl687") & set(HEAVY)
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import rl687.envs.gridworld",
+        "import gymnasium as gym, rl687; gym.make(rl687.GRIDWORLD_ID).reset(seed=0)",
+    ],
+)
+def test_the_gridworld_loads_neither_numba_nor_pandas(code):
+    loaded = _loaded_after(code)
+    assert "gymnasium" in loaded  # the check below is not vacuous
+    assert not loaded & {"numba", "pandas"}
+
+
+@pytest.mark.parametrize(
+    "argv", [["--help"], ["run", "--help"], ["sweep", "--help"], ["--version"], []]
+)
+def test_the_help_loads_nothing_heavy(argv):
+    code = (
+        "import contextlib, io, rl687.cli\n"
+        "rl687.cli.build_parser()\n"
+        "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()), "
+        "contextlib.redirect_stderr(io.StringIO()):\n"
+        f"    rl687.cli.main({argv!r})"
+    )
+    loaded = _loaded_after(code)
+    assert "rl687" in loaded
+    assert not loaded & set(HEAVY)
+
+
+def test_the_public_names_are_there_and_listed():
+    for name in rl687.__all__:
+        assert getattr(rl687, name) is not None
+        assert name in dir(rl687)
+    assert rl687.make_config("sarsa").algo == "sarsa"
+    assert rl687.SarsaConfig is rl687.make_config("sarsa").__class__
+    with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
+        rl687.no_such_name  # noqa: B018
+
+
+def test_reading_gridworld_id_registers_the_gridworld():
+    code = (
+        "import gymnasium as gym, rl687\n"
+        "before = 'rl687/GridWorld687-v0' in gym.registry\n"
+        "gym.make(rl687.GRIDWORLD_ID)\n"
+        "print(before)"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "False"  # nothing registered it before it was asked for
+
+
+def test_the_import_contracts_are_kept():
+    """The layers and acyclicity contracts of pyproject.toml, checked by import-linter."""
+    proc = subprocess.run(
+        [str(BIN / "lint-imports"), "--no-cache"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "2 kept, 0 broken" in proc.stdout
+
+
+def test_configurations_and_errors_never_import_the_package_root():
+    graph = grimp.build_graph("rl687")
+    lower = ["rl687.errors", "rl687.config", "rl687.algorithms", "rl687.features", "rl687.envs"]
+    for module in lower:
+        for m in {module, *graph.find_descendants(module)}:
+            assert not graph.direct_import_exists(importer=m, imported="rl687"), m
+    # and the configurations import nothing of the package but the checks and the errors
+    for algo in ("sarsa", "actor_critic"):
+        config = f"rl687.algorithms.{algo}.config"
+        assert graph.find_modules_directly_imported_by(config) <= {"rl687.config"}
+    assert graph.find_modules_directly_imported_by("rl687.config") <= {
+        "rl687.errors",
+        "rl687.envs",
+    }
+
+
+def test_tabular_features_keep_the_basis_they_were_computed_from():
+    import gymnasium as gym
+
+    onehot = TabularFeatures(np.eye(3))
+    assert onehot.basis is None
+    np.testing.assert_array_equal(step_sizes(onehot, 0.5, scaled=True), np.full(3, 0.5))
+    env = gym.make(rl687.GRIDWORLD_ID)
+    config = rl687.make_config("sarsa", env_id=rl687.GRIDWORLD_ID, order=2)
+    grid = make_features(config, env.observation_space)
+    assert isinstance(grid, TabularFeatures) and isinstance(grid.basis, FourierBasis)
+    np.testing.assert_array_equal(
+        step_sizes(grid, 0.1, scaled=True), grid.basis.step_sizes(0.1, scaled=True)
+    )
+    assert step_sizes(grid, 0.1, scaled=True)[-1] == pytest.approx(0.1 / np.sqrt(8))
