@@ -154,9 +154,10 @@ def config_flags() -> list[Flag]:
             kind = _kind(cls, f.name, hints[f.name])
             flag = found.setdefault(f.name, {"kind": kind, "docs": [], "defaults": {}})
             if flag["kind"] != kind:
+                first, this = (getattr(k, "__name__", k) for k in (flag["kind"], kind))
                 raise TypeError(
-                    f"field {f.name} is {flag['kind']} in one algorithm and {kind} in {algo}; "
-                    f"one flag cannot parse both"
+                    f"field {f.name} is {first} in {next(iter(flag['defaults']))} and {this} "
+                    f"in {algo}; one flag cannot parse both"
                 )
             doc = docs.get(f.name, "")
             if doc not in flag["docs"]:
@@ -272,13 +273,16 @@ def _add_run_flags(p: argparse.ArgumentParser, flags: list[Flag], many: bool) ->
     known = ", ".join(f"{name} ({a.title})" for name, a in registry.ALGORITHMS.items())
     what = p.add_argument_group("algorithm and environment")
     what.add_argument("--algo", required=True, help=f"one of: {known}")
-    groups: dict[tuple[str, ...], argparse._ArgumentGroup] = {}
+    groups = {}  # the algorithms that have a field -> the help's group of their flags
     for flag in flags:
         if flag.name in REQUIRED:
             what.add_argument(
-                flag.option, required=True, dest=flag.name, metavar=flag.metavar,
+                flag.option,
+                required=True,
+                dest=flag.name,
+                metavar=flag.metavar,
                 help=help_text(flag),
-            )  # fmt: skip
+            )
             continue
         algos = tuple(flag.defaults)
         if algos not in groups:
@@ -286,9 +290,12 @@ def _add_run_flags(p: argparse.ArgumentParser, flags: list[Flag], many: bool) ->
         group = groups[algos]
         if flag.kind is bool:
             group.add_argument(
-                flag.option, dest=flag.name, action=argparse.BooleanOptionalAction,
-                default=None, help=help_text(flag),
-            )  # fmt: skip
+                flag.option,
+                dest=flag.name,
+                action=argparse.BooleanOptionalAction,
+                default=None,
+                help=help_text(flag),
+            )
         else:
             metavar = f"{flag.metavar},..." if many and flag.takes_list else flag.metavar
             group.add_argument(flag.option, dest=flag.name, metavar=metavar, help=help_text(flag))

@@ -413,3 +413,10 @@ def test_a_field_of_a_type_no_flag_parses_is_refused_when_the_parser_is_built(
     monkeypatch.setattr(config, "__annotations__", {**config.__annotations__, "beta": "complex"})
     with pytest.raises(TypeError, match="FakeConfig.beta: the command line has no flag type"):
         config_flags()
+
+
+def test_a_field_two_algorithms_type_differently_is_refused(fake_algorithm, monkeypatch):
+    config = fake_algorithm.config
+    monkeypatch.setattr(config, "__annotations__", {**config.__annotations__, "order": "float"})
+    with pytest.raises(TypeError, match="field order is int in sarsa and float in fake"):
+        config_flags()
