@@ -70,6 +70,7 @@ def test_the_public_names_are_there_and_listed():
         assert name in dir(rl687)
     assert rl687.make_config("sarsa").algo == "sarsa"
     assert rl687.SarsaConfig is rl687.make_config("sarsa").__class__
+    assert rl687.provenance is sys.modules["rl687.provenance"]  # a submodule, on first use
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         rl687.no_such_name  # noqa: B018
 
