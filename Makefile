@@ -27,7 +27,7 @@ $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
-	$(BIN)/python -c "from rl687.warmup import compile_study; compile_study()"
+	$(BIN)/rl687 compile
 	@touch $@
 
 # The site tests drive Debian's chromium through playwright; playwright's own

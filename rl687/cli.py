@@ -1,4 +1,4 @@
-"""The ``rl687`` command: ``run``, ``sweep``, ``bench``, ``report`` and ``cache``.
+"""The ``rl687`` command: ``run``, ``sweep``, ``compile``, ``bench``, ``report`` and ``cache``.
 
 The flags of ``run`` and ``sweep`` are generated from the registered algorithms'
 configurations (`rl687.algorithms.ALGORITHMS`): one flag a field, ``--kebab-case``
@@ -347,6 +347,10 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
         "batched together. The other flags take one value.",
     )
     _add_run_flags(sweep, flags, many=True)
+    sub.add_parser(
+        "compile",
+        help="compile the engine for every algorithm and environment of the study, once",
+    )
     bench = sub.add_parser(
         "bench",
         help="time the batched engine against the reference loop",
@@ -354,6 +358,11 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     )
     bench.add_argument("--quick", action="store_true", help="a smaller workload, for a smoke test")
     bench.add_argument("--json", help="also write the measurements to this JSON file")
+    bench.add_argument(
+        "--cold",
+        action="store_true",
+        help="first, seconds from a fresh process to a first result: no compile cache, then warm",
+    )
     bench.add_argument(
         "--report",
         action="store_true",
@@ -498,10 +507,15 @@ def _dispatch(args, flags: list[Flag], stats: dict) -> int:
         return _run_or_sweep(args, flags, stats)
     if args.command == "cache":
         return _cache(args.action)
+    if args.command == "compile":
+        from rl687 import study, warmup
+
+        warmup.compile_configs(study.configs())
+        return 0
     if args.command == "bench":
         from rl687.bench import main as bench_main
 
-        return bench_main(quick=args.quick, json_path=args.json, report=args.report)
+        return bench_main(quick=args.quick, json_path=args.json, report=args.report, cold=args.cold)
     from rl687.report import main as report_main
 
     if args.scheduler:

@@ -16,7 +16,16 @@ import yaml
 
 from rl687.errors import ConfigError
 
-__all__ = ["SETTING_KEYS", "STUDY_FILE", "page", "pages", "settings", "setting_key", "sweeps"]
+__all__ = [
+    "SETTING_KEYS",
+    "STUDY_FILE",
+    "configs",
+    "page",
+    "pages",
+    "settings",
+    "setting_key",
+    "sweeps",
+]
 
 #: The file of the study's settings.
 STUDY_FILE = Path(__file__).with_name("study.yml")
@@ -71,6 +80,19 @@ def setting_key(algo: str, env_id: str) -> str:
 def settings() -> dict[str, dict[str, Any]]:
     """The study's base setting of every (algorithm, environment), by `setting_key`."""
     return {setting_key(a, e): page(a, e)["setting"] for a, e in pages()}
+
+
+def configs(episodes: int = 1) -> list:
+    """The study's base setting of every (algorithm, environment) as a configuration.
+
+    With ``episodes`` episodes (one by default: what compiling the engine for each needs).
+    """
+    from rl687.algorithms import make_config
+
+    return [
+        make_config(algo, env_id=env_id, **{**page(algo, env_id)["setting"], "episodes": episodes})
+        for algo, env_id in pages()
+    ]
 
 
 #: The audit's name of each sweep, and the page's.

@@ -72,19 +72,13 @@ def ensure_compiled(configs: Iterable, announce: Callable[[str], None] | None = 
         _ready.add(key)
 
 
-def compile_study(announce: Callable[[str], None] | None = print) -> int:
-    """Compile (or load) the engine for every algorithm and environment of the study.
+def compile_configs(configs: Iterable, announce: Callable[[str], None] | None = print) -> int:
+    """Compile (or load) the engine for the batch group of each of ``configs``, saying how long.
 
-    What ``make venv`` runs once, so that a new user's first run loads compiled
-    code instead of compiling it. Returns how many batch groups were made ready.
+    What ``rl687 compile`` (and so ``make venv``) runs for the study's settings,
+    so that a new user's first run loads compiled code instead of compiling it.
+    Returns how many batch groups were made ready.
     """
-    from rl687 import study
-    from rl687.config import make_config
-
-    configs = [
-        make_config(algo, env_id=env_id, **{**study.page(algo, env_id)["setting"], "episodes": 1})
-        for algo, env_id in study.pages()
-    ]
     groups = {batch_key(c): c for c in configs}
     for config in groups.values():
         start = time.perf_counter()
