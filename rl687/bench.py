@@ -39,6 +39,7 @@ import gymnasium as gym
 import numpy as np
 
 import rl687
+from rl687 import study
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.config import env_spaces
@@ -63,19 +64,15 @@ class Workload:
 
 
 def _sarsa_cartpole(episodes: int, **params):
-    """SARSA on CartPole-v1 with the study's order, n and ε schedule."""
-    return rl687.make_config(
-        "sarsa",
-        env_id="CartPole-v1",
-        order=2,
-        n=8,
-        epsilon=0.9,
-        epsilon_decay=0.1,
-        decay_every=50,
-        gamma=1.0,
-        episodes=episodes,
-        **params,
-    )
+    """SARSA on CartPole-v1 with the study's order, n, ε schedule and γ (`rl687.study`).
+
+    ``params`` (the step size) replace the study's.
+    """
+    setting = study.page("sarsa", "CartPole-v1")["setting"]
+    kept = {
+        k: setting[k] for k in ("order", "n", "epsilon", "epsilon_decay", "decay_every", "gamma")
+    }
+    return rl687.make_config("sarsa", env_id="CartPole-v1", episodes=episodes, **kept, **params)
 
 
 def workloads(quick: bool = False) -> list[Workload]:

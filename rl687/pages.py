@@ -17,7 +17,18 @@ from __future__ import annotations
 import os
 import re
 
-__all__ = ["BOOK_ENV", "figure", "figure_label", "in_book", "page_slug"]
+__all__ = [
+    "BOOK_ENV",
+    "check_page",
+    "comparison_configs",
+    "comparison_figure",
+    "draw_curves",
+    "figure",
+    "figure_label",
+    "in_book",
+    "page_slug",
+    "show",
+]
 
 #: The environment variable that says a notebook runs for the book.
 BOOK_ENV = "RL687_BOOK"
@@ -87,6 +98,13 @@ def figure(fig, label: str, caption: str, alt: str) -> None:
     glue(key, fig, display=False)
     plt.close(fig)
     display(Markdown(f"```{{glue:figure}} {key}\n:name: {label}\n:alt: {alt}\n\n{caption}\n```"))
+
+
+def show(table, index: bool = False) -> None:
+    """Display a table of strings as HTML (so that its text is the same on every execution)."""
+    from IPython.display import HTML, display
+
+    display(HTML(table.to_html(index=index, border=0)))
 
 
 # -- an algorithm's page ---------------------------------------------------------------------
@@ -200,7 +218,7 @@ def draw_curves(
     hue : str or list of str or None
         Columns that tell its settings apart.
     curves : list of str
-        Kinds of `rl687.plots.plot_curve`.
+        Kinds of `rl687.figures.plot_curve`.
     slug : str
         The page (`page_slug`), for the labels ``fig-<slug>-<section>-<curve>``.
     section : str
@@ -216,20 +234,21 @@ def draw_curves(
     """
     import matplotlib.pyplot as plt
 
-    from rl687 import plots
+    from rl687.figures import FIGSIZE, plot_curve
+    from rl687.names import setting_name
 
     runs = int(df["run"].nunique())
     keys = [hue] if isinstance(hue, str) else list(hue or [])
     names = (
-        [plots.setting_name(keys, v if isinstance(v, tuple) else (v,)) for v, _ in df.groupby(keys)]
+        [setting_name(keys, v if isinstance(v, tuple) else (v,)) for v, _ in df.groupby(keys)]
         if keys
         else []
     )
     lines = f"one line per setting ({'; '.join(names)})" if names else "one line"
     for kind in curves:
         key = f"{section}_{kind}"
-        fig, ax = plt.subplots(figsize=plots.FIGSIZE)
-        plots.plot_curve(kind, df, hue=hue, ax=ax, smooth=smooth)
+        fig, ax = plt.subplots(figsize=FIGSIZE)
+        plot_curve(kind, df, hue=hue, ax=ax, smooth=smooth)
         head, axes = _CURVE_TEXT[kind]
         smoothing = (
             f", each run first averaged over its last {smooth} episodes"
@@ -257,6 +276,78 @@ def _require(ok: bool, name: str, allowed: str, value) -> None:
     if not ok:
         raise ConfigError(f"{name} must be {allowed}; got {value!r}")
 
+
+#: The parameters of each algorithm's page (the names of its ``parameters`` cell).
+PAGE_PARAMETERS = {
+    "sarsa": (
+        "env_id",
+        "alpha",
+        "n",
+        "order",
+        "epsilon",
+        "epsilon_decay",
+        "decay_every",
+        "gamma",
+        "episodes",
+        "runs",
+        "seed",
+        "alphas",
+        "ns",
+        "orders",
+        "sensitivity_episodes",
+        "target",
+        "curves",
+        "smooth",
+        "eval_episodes",
+        "figures",
+    ),
+    "actor-critic": (
+        "env_id",
+        "alpha_w",
+        "alpha_theta",
+        "sigma",
+        "order",
+        "gamma",
+        "episodes",
+        "runs",
+        "seed",
+        "alpha_pairs",
+        "orders",
+        "target",
+        "curves",
+        "smooth",
+        "eval_episodes",
+        "figures",
+    ),
+}
+
+#: The parameters of each algorithm's page that make its base setting's configuration.
+BASE_FIELDS = {
+    "sarsa": (
+        "env_id",
+        "alpha",
+        "n",
+        "order",
+        "epsilon",
+        "epsilon_decay",
+        "decay_every",
+        "gamma",
+        "episodes",
+        "runs",
+        "seed",
+    ),
+    "actor-critic": (
+        "env_id",
+        "alpha_w",
+        "alpha_theta",
+        "sigma",
+        "order",
+        "gamma",
+        "episodes",
+        "runs",
+        "seed",
+    ),
+}
 
 #: The sections of each algorithm's page, and the sweeps of its parameters.
 PAGE_SWEEPS = {
@@ -289,28 +380,15 @@ def check_page(algo: str, params: dict) -> dict:
     ConfigError
         Naming the parameter and what it may be.
     """
-    from rl687 import plots
     from rl687.config import make_config
+    from rl687.figures import CURVES
 
     _require(
         isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
     )
     p = resolve(algo, params["env_id"], params)
     sweeps = PAGE_SWEEPS[algo]
-    fields = [
-        "env_id",
-        "order",
-        "gamma",
-        "episodes",
-        "runs",
-        "seed",
-        *(
-            ("alpha", "n", "epsilon", "epsilon_decay", "decay_every")
-            if algo == "sarsa"
-            else ("alpha_w", "alpha_theta", "sigma")
-        ),
-    ]
-    base = {k: p[k] for k in fields}
+    base = {k: p[k] for k in BASE_FIELDS[algo]}
     make_config(algo, **base)
     for name, field in sweeps.items():
         values = p[name]
@@ -347,9 +425,9 @@ def check_page(algo: str, params: dict) -> dict:
     )
     curves = p["curves"]
     _require(
-        isinstance(curves, list) and bool(curves) and set(curves) <= set(plots.CURVES),
+        isinstance(curves, list) and bool(curves) and set(curves) <= set(CURVES),
         "curves",
-        f"a non-empty list of {', '.join(plots.CURVES)}",
+        f"a non-empty list of {', '.join(CURVES)}",
         curves,
     )
     for name, low in (("smooth", 1), ("eval_episodes", 0)):
@@ -394,7 +472,8 @@ def cap_note(df, by=None) -> str:
     import gymnasium as gym
     import numpy as np
 
-    from rl687 import measures, plots, stats
+    from rl687 import measures, stats
+    from rl687.names import setting_name
 
     env_id = df["env_id"].iloc[0]
     cap = int(gym.spec(env_id).max_episode_steps)
@@ -403,7 +482,7 @@ def cap_note(df, by=None) -> str:
     lines = []
     for values, sub in groups:
         values = values if isinstance(values, tuple) else (values,)
-        name = plots.setting_name(keys, values) if keys else "This setting"
+        name = setting_name(keys, values) if keys else "This setting"
         g, n = measures.matrices(sub)
         frac = stats.mean_interval(measures.truncated_fraction(n, cap), bounds=(0.0, 1.0))
         cut = (n >= cap) & np.isfinite(g)
@@ -436,7 +515,7 @@ def comparison_configs(
     """Check the comparison page's parameters and return the configuration of each setting.
 
     ``sarsa`` and ``actor_critic`` map each environment to a setting; None takes the
-    study's (`rl687.study`). ``runs`` None is the study's 5; ``episodes`` None keeps
+    study's (`rl687.study`). ``runs`` None is the study's (5); ``episodes`` None keeps
     each setting's own.
 
     Returns
@@ -458,7 +537,7 @@ def comparison_configs(
     for name, value in (("last", last), ("smooth", smooth)):
         ok = isinstance(value, int) and not isinstance(value, bool) and value >= 1
         _require(ok, name, "an integer >= 1", value)
-    budget = {"runs": 5 if runs is None else runs, "seed": seed}
+    budget = {"runs": study.runs() if runs is None else runs, "seed": seed}
     if episodes is not None:
         budget["episodes"] = episodes
     configs = {}
@@ -480,3 +559,38 @@ def comparison_configs(
             )
             configs[env_id, algo] = make_config(algo, **{**setting, "env_id": env_id, **budget})
     return configs
+
+
+def comparison_figure(sarsa, actor_critic, env_id: str, smooth: int) -> None:
+    """Show both algorithms' return per episode on one environment, on common axes.
+
+    Parameters
+    ----------
+    sarsa, actor_critic : DataFrame
+        Rows of `rl687.run` of each algorithm's setting on ``env_id``.
+    env_id : str
+    smooth : int
+        Each run's trailing mean over this many episodes.
+    """
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from rl687.figures import FIGSIZE, plot_reward
+    from rl687.names import env_name
+
+    df = pd.concat([sarsa, actor_critic], ignore_index=True)
+    runs = int(sarsa["run"].nunique())
+    name = env_name(env_id)
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    plot_reward(df, hue="algo", ax=ax, smooth=smooth)
+    figure(
+        fig,
+        figure_label("comparison", page_slug("env", env_id)),
+        f"**Not in the study.** Return per episode on {name}, n-step SARSA and "
+        f"one-step actor-critic each at the study's setting: the mean over {runs} runs, each "
+        f"run first averaged over its last {smooth} episodes, with a shaded 95% t-interval "
+        "clipped to the returns the environment can give.",
+        f"Line chart of the return per episode (y) against the episode (x) on "
+        f"{name}, one line for n-step SARSA and one for the actor-critic, each "
+        "with a shaded band.",
+    )

@@ -16,7 +16,16 @@ import yaml
 
 from rl687.errors import ConfigError
 
-__all__ = ["SETTING_KEYS", "STUDY_FILE", "page", "pages", "settings", "setting_key", "sweeps"]
+__all__ = [
+    "SETTING_KEYS",
+    "STUDY_FILE",
+    "page",
+    "pages",
+    "runs",
+    "settings",
+    "setting_key",
+    "sweeps",
+]
 
 #: The file of the study's settings.
 STUDY_FILE = Path(__file__).with_name("study.yml")
@@ -61,6 +70,14 @@ def page(algo: str, env_id: str) -> dict[str, Any]:
     out = copy.deepcopy(envs[env_id])
     out.setdefault("runs", 5)
     return out
+
+
+def runs() -> int:
+    """The study's independent runs per setting, the same for every setting (5)."""
+    counts = {page(a, e)["runs"] for a, e in pages()}
+    if len(counts) != 1:
+        raise ConfigError(f"the study's settings must share one number of runs; got {counts}")
+    return counts.pop()
 
 
 def setting_key(algo: str, env_id: str) -> str:
