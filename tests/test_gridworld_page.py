@@ -1,0 +1,40 @@
+"""rl687.gridworld_page: the GridWorld's model, its solution and the tables of its values."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from rl687 import gridworld_page as page  # noqa: E402
+from rl687.envs.gridworld import CELLS  # noqa: E402
+from rl687.errors import ConfigError  # noqa: E402
+
+
+def test_parameters_are_checked_by_name() -> None:
+    page.check_parameters(0.9, 1e-12)
+    with pytest.raises(ConfigError, match=r"gamma must be a number in \[0, 1\)"):
+        page.check_parameters(1.0, 1e-12)
+    with pytest.raises(ConfigError, match="tol must be a number > 0"):
+        page.check_parameters(0.9, 0)
+
+
+def test_as_grid_places_each_state_and_names_obstacles_and_goal() -> None:
+    grid = page.as_grid(np.arange(len(CELLS), dtype=float), fmt="{:.0f}")
+    assert grid.shape == (5, 5)
+    assert grid.loc["row 0", "col 0"] == "0" and grid.loc["row 0", "col 4"] == "4"
+    assert grid.loc["row 4", "col 4"] == "goal"
+    assert (grid == "obstacle").sum().sum() == 2
+
+
+def test_solve_prints_the_checks_of_value_iteration(capsys) -> None:
+    model = page.show_model()
+    assert model.P.shape == (len(CELLS), 4, len(CELLS))
+    vi = page.solve(model, 0.9, 1e-12)
+    out = capsys.readouterr().out
+    assert "values agree to within 1e-9: True" in out
+    assert "its policy takes an optimal action in every state: True" in out
+    assert f"v*(start) = {vi.v[page.START]:.4f}" in out
