@@ -373,11 +373,11 @@ class AlgorithmPage:
             fig,
             pages.figure_label(self.slug, "sensitivity"),
             f"**{pages.study_figure(p['figures'], 'sensitivity')}.** Parameter sensitivity of "
-            f"n-step SARSA on {self.env_name}: the mean return over the first {N} episodes of "
+            f"{self.title}: the mean return over the first {N} episodes of "
             f"each run, for each step size α (log scale) and each n, averaged over {p['runs']} "
             "runs with a 95% t-interval; a setting whose runs diverged is marked, not averaged.",
             f"Line chart of the mean return over the first {N} episodes (y) against the step "
-            f"size α on a log scale (x) for n-step SARSA on {self.env_name}, one line per n "
+            f"size α on a log scale (x) for {self.title}, one line per n "
             f"({', '.join(map(str, ns))}), with error bars.",
         )
         show(sensitivity_grid(df, "alpha", N, by="n"))

@@ -10,6 +10,12 @@ image is glued (`myst_nb.glue`) and a ``glue:figure`` directive in a Markdown
 output places it with its caption and label; myst-nb renders Markdown outputs as
 MyST (``nb_render_markdown_format: myst`` in ``_config.yml``). Run anywhere else
 (papermill, Jupyter) the figure is shown as usual, with its caption below it.
+
+The rest serves the pages: `show` (a table as HTML), `resolve` and `check_page`
+(an algorithm page's parameters, the study's filled in and every one checked),
+`draw_curves` (a captioned figure per curve), `cap_note` (the GridWorld's step
+cap), and the comparison page's `comparison_configs` and `comparison_figure`.
+An algorithm's page itself is `rl687.algorithm_page.AlgorithmPage`.
 """
 
 from __future__ import annotations

@@ -351,11 +351,12 @@ def _check_comparison(p: dict[str, Any]) -> None:
 
 
 def _check_audit(p: dict[str, Any]) -> None:
+    from rl687 import study
     from rl687.audit import check_budget
 
     runs = p.get("runs")
     check_budget(
-        runs=5 if runs is None else runs,
+        runs=study.runs() if runs is None else runs,
         more_runs=p.get("more_runs"),
         seed=p.get("seed"),
         episodes=p.get("episodes"),

@@ -1,7 +1,7 @@
 """One-step actor-critic (episodic), one run, as Sutton & Barto (2018, §13.5, p. 332) give it.
 
 Critic v̂(s, w) = w·φ(s); actor π(a|s, θ) ∝ exp(θ_a·φ(s) / σ), whose eligibility
-vector is ∇ ln π(A|S, θ) = (e_A − π(·|S)) φ(S)ᵀ / σ. Each step:
+vector is ∇ ln π(A|S, θ) = (e_A − ``π(·|S)``) φ(S)ᵀ / σ. Each step:
 
     δ ← R + γ v̂(S', w) − v̂(S, w)          (v̂(S', w) = 0 if S' is terminal)
     w ← w + α^w δ ∇v̂(S, w)
