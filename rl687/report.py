@@ -49,7 +49,7 @@ from typing import Any
 import yaml
 
 from rl687.errors import ConfigError
-from rl687.pages import BOOK_ENV
+from rl687.pages import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
 
 #: The file that lists the executions, at the repository root.
 REPORT_FILE = "report.yml"
@@ -57,40 +57,9 @@ REPORT_FILE = "report.yml"
 #: Where executed notebooks go, relative to the repository root.
 OUTPUT_DIR = Path("book") / "_generated"
 
-#: Environment variables read by `engine_options`.
-NO_CACHE_ENV = "RL687_NO_CACHE"
-WORKERS_ENV = "RL687_WORKERS"
-
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _ENTRY_KEYS = {"name", "notebook", "parameters", "after"}
-
-
-def engine_options() -> dict[str, Any]:
-    """Return the ``cache`` and ``workers`` arguments of `rl687.run` for a report notebook.
-
-    ``cache`` is False when ``RL687_NO_CACHE`` is set to anything but ``""`` or
-    ``0``; ``workers`` is ``RL687_WORKERS`` if set (None, all cores, otherwise).
-    Neither changes a result, only how it is computed.
-
-    Returns
-    -------
-    dict
-        ``{"cache": bool, "workers": int | None}``.
-
-    Raises
-    ------
-    ConfigError
-        If ``RL687_WORKERS`` is not a positive integer.
-    """
-    no_cache = os.environ.get(NO_CACHE_ENV, "").strip() not in ("", "0")
-    text = os.environ.get(WORKERS_ENV, "").strip()
-    workers = None
-    if text:
-        if not text.isdigit() or int(text) < 1:
-            raise ConfigError(f"{WORKERS_ENV} must be an integer >= 1; got {text!r}")
-        workers = int(text)
-    return {"cache": not no_cache, "workers": workers}
 
 
 @dataclass
@@ -351,11 +320,12 @@ def _check_comparison(p: dict[str, Any]) -> None:
 
 
 def _check_audit(p: dict[str, Any]) -> None:
+    from rl687 import study
     from rl687.audit import check_budget
 
     runs = p.get("runs")
     check_budget(
-        runs=5 if runs is None else runs,
+        runs=study.runs() if runs is None else runs,
         more_runs=p.get("more_runs"),
         seed=p.get("seed"),
         episodes=p.get("episodes"),

@@ -22,6 +22,7 @@ __all__ = [
     "configs",
     "page",
     "pages",
+    "runs",
     "settings",
     "setting_key",
     "sweeps",
@@ -70,6 +71,14 @@ def page(algo: str, env_id: str) -> dict[str, Any]:
     out = copy.deepcopy(envs[env_id])
     out.setdefault("runs", 5)
     return out
+
+
+def runs() -> int:
+    """The study's independent runs per setting, the same for every setting (5)."""
+    counts = {page(a, e)["runs"] for a, e in pages()}
+    if len(counts) != 1:
+        raise ConfigError(f"the study's settings must share one number of runs; got {counts}")
+    return counts.pop()
 
 
 def setting_key(algo: str, env_id: str) -> str:

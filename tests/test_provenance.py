@@ -32,7 +32,9 @@ def package_copy(tmp_path):
     return tmp_path
 
 
-@pytest.mark.parametrize("name", ["plots.py", "cli.py", "report.py", "pages.py", "audit.py"])
+@pytest.mark.parametrize(
+    "name", ["figures.py", "tables.py", "cli.py", "report.py", "pages.py", "audit.py"]
+)
 def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):
     before = _digest_of(package_copy)
     with open(package_copy / "rl687" / name, "a") as f:
