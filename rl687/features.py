@@ -24,13 +24,14 @@ import math
 import gymnasium as gym
 import numpy as np
 
+from rl687.envs.batched import NATIVE, BatchedCartPole, BatchedGridWorld
 from rl687.jit import compiled
 
-#: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇).
-CARTPOLE_BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
+#: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇), its batched class's.
+CARTPOLE_BOUNDS = BatchedCartPole.bounds
 
-#: Fourier input bounds of the GridWorld's (row, column) coordinates.
-GRIDWORLD_BOUNDS = ((0.0, 4.0), (0.0, 4.0))
+#: Fourier input bounds of the GridWorld's (row, column) coordinates, its batched class's.
+GRIDWORLD_BOUNDS = BatchedGridWorld.bounds
 
 #: Use the phasor form from this many features on (measured with ``rl687 bench``).
 PHASOR_MIN_FEATURES = 16
@@ -59,15 +60,20 @@ def check_bounds(bounds, obs_space: gym.Space) -> None:
 def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, float], ...]:
     """Return the Fourier input bounds used for ``env_id`` when none are given.
 
-    CartPole uses the study's ranges; the GridWorld its coordinate range; any
-    other ``Box`` environment its observation space, which must then be finite.
+    Those its batched environment class gives (`NativeBatch.bounds`: the
+    study's ranges for CartPole, the coordinate range for the GridWorld), else
+    its ``Box`` observation space, which must then be finite.
     """
     from rl687.errors import ConfigError
 
-    if gym.spec(env_id).entry_point.endswith("cartpole:CartPoleEnv"):
-        return CARTPOLE_BOUNDS
-    if isinstance(obs_space, gym.spaces.Discrete):
-        return GRIDWORLD_BOUNDS
+    native = NATIVE.get(gym.spec(env_id).entry_point)
+    if native is not None and native.bounds is not None:
+        return native.bounds
+    if not isinstance(obs_space, gym.spaces.Box):
+        raise ConfigError(
+            f"bounds must be given for {env_id}: Fourier inputs are defined for Box "
+            f"observations, and its observation space is {obs_space}"
+        )
     low, high = obs_space.low.astype(float), obs_space.high.astype(float)
     if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
         raise ConfigError(
@@ -235,19 +241,23 @@ DIRECT, PHASOR, TABULAR = 0, 1, 2
 
 
 @compiled
-def features_into(feat, states, cells, out):
+def features_into(feat, observations, out):
     """φ of every lane into ``out``, from a feature map's `kernel_args` tuple ``feat``.
 
-    A Fourier basis reads the states (L, d); a table, the integer cells (L,).
+    ``observations`` are what the environment's observations are to the
+    features (`rl687.envs.batched.observe_native`): (L, d) states, which a
+    Fourier basis reads, or (L,) integer states of a ``Discrete`` environment,
+    whose features are rows of a table. Which of the two is decided when numba
+    compiles this for the type of ``observations`` (the other branch is pruned).
     """
     kind, low, width, pi_C, pi_m, table = feat
-    if kind == DIRECT:
-        _fourier_direct(states, low, width, pi_C, out)
-    elif kind == PHASOR:
-        _fourier_phasor(states, low, width, pi_m, out)
+    if observations.ndim == 1:
+        for i in range(observations.shape[0]):
+            out[i, :] = table[observations[i]]
+    elif kind == DIRECT:
+        _fourier_direct(observations, low, width, pi_C, out)
     else:
-        for i in range(cells.shape[0]):
-            out[i, :] = table[cells[i]]
+        _fourier_phasor(observations, low, width, pi_m, out)
     return out
 
 

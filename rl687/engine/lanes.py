@@ -9,10 +9,9 @@ same whatever else shares its batch, and the same as the reference loop's.
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 
-from rl687.envs.batched import make_batched, reset_native
+from rl687.envs.batched import NativeBatch, make_batched, observe_native, reset_native
 from rl687.episodes import Episodes
 from rl687.features import features_into, make_features, step_sizes
 from rl687.jit import compiled
@@ -55,7 +54,7 @@ def record_episode(i, record, G0, length, active, done):
 @compiled(inline=True)
 def observe(env, feat, phi):
     """φ of every lane's current observation into ``phi`` (one row per lane)."""
-    features_into(feat, env.obs, env.cells, phi)
+    features_into(feat, observe_native(env), phi)
 
 
 @compiled(inline=True)
@@ -65,7 +64,7 @@ def reset_lane(env, feat, i, phi):
     Returns True when its block of start states is used up (`reset_native`).
     """
     refill = reset_native(env, i)
-    features_into(feat, env.obs[i : i + 1], env.cells[i : i + 1], phi[i : i + 1])
+    features_into(feat, observe_native(env)[i : i + 1], phi[i : i + 1])
     return refill
 
 
@@ -80,10 +79,7 @@ def make_env_and_features(lanes: list[tuple], env_seeds: list[int] | None = None
     if env_seeds is None:
         env_seeds = [lane_seeds(c.seed, run)[1] for c, run in lanes]
     env = make_batched(config.env_id, env_seeds)
-    probe = gym.make(config.env_id)
-    features = make_features(config, probe.observation_space)
-    probe.close()
-    return env, features
+    return env, make_features(config, env.single_observation_space)
 
 
 class LaneBatch:
@@ -128,7 +124,7 @@ class LaneBatch:
         self.ids = np.arange(self.L)  # lane position -> index into ``results``
         self.steps = 0
         # natively batched environments run in the compiled loops, given these
-        self.native = hasattr(self.env, "kernel_args")
+        self.native = isinstance(self.env, NativeBatch)
         self.env_args = self.env.kernel_args() if self.native else None
         self.feat = self.features.kernel_args()
         self.done = np.zeros(self.L, dtype=bool)  # finished in compiled code, for Python
@@ -147,7 +143,7 @@ class LaneBatch:
         work of dead lanes stops.
         """
         dead = self.L - int(self.active.sum())
-        if dead == 0 or dead < self.L // 4 or not hasattr(self.env, "compact"):
+        if dead == 0 or dead < self.L // 4 or not self.native:
             return None
         keep = np.flatnonzero(self.active)
         self.env.compact(keep)

@@ -1,0 +1,94 @@
+"""Batched environments: many independent copies of one environment stepped as arrays.
+
+CartPole-v1, Acrobot-v1 and the 687-GridWorld are re-expressed as compiled
+array code whose arithmetic is gymnasium's own, operation for operation
+(``tests/test_batched_envs.py`` steps them side by side with gymnasium from the
+same states with the same actions), one module each; any other environment with
+``Discrete`` actions runs through gymnasium's vector API (`BatchedGymVector`).
+Their interface, and the functions the compiled loops step them by, are in
+`rl687.envs.batched.base`.
+
+Adding a native environment is a module with its `NativeBatch` subclass (its
+``Arrays``, ``kernels`` and ``bounds``), and its line in `NATIVE`; from outside
+the package, `register`.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from rl687.envs.batched.acrobot import BatchedAcrobot
+from rl687.envs.batched.base import (
+    BatchedEnv,
+    Kernels,
+    NativeBatch,
+    observe_native,
+    reset_native,
+    step_native,
+)
+from rl687.envs.batched.cartpole import BatchedCartPole
+from rl687.envs.batched.gridworld import BatchedGridWorld
+from rl687.envs.batched.gym_vector import BatchedGymVector
+
+#: The natively batched environments, by the gymnasium entry point of the environment each batches.
+NATIVE: dict[str, type[NativeBatch]] = {
+    cls.entry_point(): cls
+    for cls in (
+        BatchedCartPole,
+        BatchedAcrobot,
+        BatchedGridWorld,
+    )
+}
+
+
+def register(cls: type[NativeBatch]) -> type[NativeBatch]:
+    """Make ``cls`` the batched version of the environments of its ``env_class``'s entry point.
+
+    Returns ``cls``, so that it can decorate the class.
+    """
+    if not (isinstance(cls, type) and issubclass(cls, NativeBatch) and "Arrays" in vars(cls)):
+        raise TypeError(f"cls must be a NativeBatch subclass with Arrays of its own; got {cls!r}")
+    NATIVE[cls.entry_point()] = cls
+    return cls
+
+
+def native_class(env_id: str) -> type[NativeBatch] | None:
+    """The batched class for ``env_id`` (None if it runs through the vector API).
+
+    Any id registered with one of the entry points of `NATIVE` and no extra
+    arguments qualifies, with its own time limit (CartPole-v0's 200 steps, say).
+    """
+    spec = gym.spec(env_id)
+    return None if spec.kwargs else NATIVE.get(spec.entry_point)
+
+
+def make_batched(env_id: str, env_seeds: list[int]) -> BatchedEnv:
+    """Return the batched version of ``env_id`` with lane i's env stream seeded by env_seeds[i].
+
+    A lane's generator is ``np.random.default_rng(seed)``: the generator that
+    gymnasium's ``env.reset(seed=seed)`` gives the env itself.
+    """
+    cls = native_class(env_id)
+    if cls is None:
+        return BatchedGymVector(env_id, env_seeds)
+    steps = gym.spec(env_id).max_episode_steps
+    return cls([np.random.default_rng(s) for s in env_seeds], steps)
+
+
+__all__ = [
+    "NATIVE",
+    "BatchedAcrobot",
+    "BatchedCartPole",
+    "BatchedEnv",
+    "BatchedGridWorld",
+    "BatchedGymVector",
+    "Kernels",
+    "NativeBatch",
+    "make_batched",
+    "native_class",
+    "observe_native",
+    "register",
+    "reset_native",
+    "step_native",
+]

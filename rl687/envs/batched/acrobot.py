@@ -1,0 +1,159 @@
+"""Acrobot-v1 (Sutton, 1996; Sutton & Barto, 2018) as gymnasium 1.x defines it, batched.
+
+One RK4 step of 0.2 s of the "book" dynamics under torque {−1, 0, +1}; angles
+wrapped to [−π, π], velocities bounded by 4π and 9π; reward −1, 0 on reaching
+−cos θ₁ − cos(θ₁ + θ₂) > 1 (terminated); truncated after 500 steps.
+Observations are (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂) in float32. The
+arithmetic of `step` is gymnasium's ``AcrobotEnv.step``, operation for operation
+(``tests/test_batched_envs.py`` steps both side by side).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from gymnasium.envs.classic_control.acrobot import AcrobotEnv
+
+from rl687.envs.batched.base import Kernels
+from rl687.envs.batched.started import StartedBatch, reset_from_start
+from rl687.jit import compiled
+
+# Constants, as gymnasium's class defines them.
+DT = 0.2
+MAX_VEL_1, MAX_VEL_2 = 4 * math.pi, 9 * math.pi
+
+#: 2.0 as data: Acrobot squares with pow(x, two), which a constant 2.0 would let
+#: the compiler turn into x·x (not always the same number as pow's).
+TWO = np.array([2.0])
+
+
+class AcrobotArrays(NamedTuple):
+    """A batch of Acrobot lanes as the compiled loops take it."""
+
+    state: np.ndarray  # (L, 5) float64: θ₁, θ₂, θ̇₁, θ̇₂ and the last torque
+    obs: np.ndarray  # (L, 6) float32, the observation
+    elapsed: np.ndarray  # (L,) steps into the episode
+    max_steps: int  # the time limit
+    two: np.ndarray  # `TWO`
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    starts: np.ndarray  # (L, B, 10) start states, each followed by its first observation
+    spos: np.ndarray  # (L,) how many of each lane's are used
+
+
+@compiled(inline=True)
+def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
+    """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
+    m1 = m2 = l1 = I1 = I2 = 1.0
+    lc1 = lc2 = 0.5
+    g = 9.8
+    pi = math.pi
+    cos, sin = math.cos, math.sin
+    d1 = m1 * lc1**2 + m2 * (l1**2 + lc2**2 + 2 * l1 * lc2 * cos(theta2)) + I1 + I2
+    d2 = m2 * (lc2**2 + l1 * lc2 * cos(theta2)) + I2
+    phi2 = m2 * lc2 * g * cos(theta1 + theta2 - pi / 2.0)
+    phi1 = (
+        -m2 * l1 * lc2 * dtheta2**two * sin(theta2)
+        - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin(theta2)
+        + (m1 * lc1 + m2 * l1) * g * cos(theta1 - pi / 2)
+        + phi2
+    )
+    ddtheta2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * dtheta1**two * sin(theta2) - phi2) / (
+        m2 * lc2**2 + I2 - d2**two / d1
+    )
+    ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
+    return dtheta1, dtheta2, ddtheta1, ddtheta2
+
+
+@compiled(inline=True)
+def _wrap(x, m, M):
+    """Gymnasium's ``wrap``: add or subtract M − m until m <= x <= M."""
+    diff = M - m
+    while x > M:
+        x = x - diff
+    while x < m:
+        x = x + diff
+    return x
+
+
+@compiled
+def step(env, actions, mask):
+    """Gymnasium's ``AcrobotEnv.step`` (``rk4`` over [0, dt], wrap, bound) in every lane.
+
+    Every lane steps (``mask`` is not used); returns False, as nothing is drawn
+    during a step.
+    """
+    state, obs, elapsed, max_steps, two = env.state, env.obs, env.elapsed, env.max_steps, env.two[0]
+    reward, terminated, truncated = env.reward, env.terminated, env.truncated
+    dt = DT
+    dt2 = dt / 2.0
+    for i in range(state.shape[0]):
+        a = -1.0 if actions[i] == 0 else (0.0 if actions[i] == 1 else 1.0)
+        y0, y1, y2, y3 = state[i, 0], state[i, 1], state[i, 2], state[i, 3]
+        k1 = _dsdt(y0, y1, y2, y3, a, two)
+        k2 = _dsdt(y0 + dt2 * k1[0], y1 + dt2 * k1[1], y2 + dt2 * k1[2], y3 + dt2 * k1[3], a, two)
+        k3 = _dsdt(y0 + dt2 * k2[0], y1 + dt2 * k2[1], y2 + dt2 * k2[2], y3 + dt2 * k2[3], a, two)
+        k4 = _dsdt(y0 + dt * k3[0], y1 + dt * k3[1], y2 + dt * k3[2], y3 + dt * k3[3], a, two)
+        ns = np.empty(4)
+        for j, yj in enumerate((y0, y1, y2, y3)):
+            ns[j] = yj + dt / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
+        ns[0] = _wrap(ns[0], -math.pi, math.pi)
+        ns[1] = _wrap(ns[1], -math.pi, math.pi)
+        ns[2] = min(max(ns[2], -MAX_VEL_1), MAX_VEL_1)
+        ns[3] = min(max(ns[3], -MAX_VEL_2), MAX_VEL_2)
+        for j in range(4):
+            state[i, j] = ns[j]
+        state[i, 4] = a
+        th1, th2 = ns[0], ns[1]
+        done = -math.cos(th1) - math.cos(th2 + th1) > 1.0
+        obs[i, 0], obs[i, 1] = math.cos(th1), math.sin(th1)
+        obs[i, 2], obs[i, 3] = math.cos(th2), math.sin(th2)
+        obs[i, 4], obs[i, 5] = ns[2], ns[3]
+        terminated[i] = done
+        reward[i] = 0.0 if done else -1.0
+        elapsed[i] += 1
+        truncated[i] = elapsed[i] >= max_steps
+    return False
+
+
+@compiled(inline=True)
+def observations(env):
+    """The float32 observations (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂), (L, 6)."""
+    return env.obs
+
+
+class BatchedAcrobot(StartedBatch):
+    """Acrobot-v1, batched: lanes of `AcrobotArrays` stepped by `step`.
+
+    Its Fourier inputs are bounded by its observation space (``bounds`` None).
+    """
+
+    env_class = AcrobotEnv
+    Arrays = AcrobotArrays
+    kernels = Kernels(step, reset_from_start, observations)
+
+    def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
+        super().__init__(rngs, max_episode_steps)
+        self._setup_state(5, 6, self._draw_starts)  # θ₁, θ₂, θ̇₁, θ̇₂ and the torque
+
+    @staticmethod
+    def _draw_starts(rng: np.random.Generator, k: int) -> np.ndarray:
+        """K start states s_0 ~ U(−0.1, 0.1)^4 in float32, each followed by its first observation.
+
+        As gymnasium's, the first observation is computed in float32, from the
+        float32 state; both are stored exactly in float64.
+        """
+        s = rng.uniform(low=-0.1, high=0.1, size=(k, 4)).astype(np.float32)
+        c, si = np.cos(s[:, :2]), np.sin(s[:, :2])
+        obs = np.stack([c[:, 0], si[:, 0], c[:, 1], si[:, 1], s[:, 2], s[:, 3]], axis=1)
+        return np.concatenate([s, obs], axis=1).astype(np.float64)
+
+    def kernel_args(self) -> AcrobotArrays:
+        """The batch's arrays for the compiled loops."""
+        return AcrobotArrays(
+            self.state, self.obs, self.elapsed, self.max_episode_steps, TWO, self.reward,
+            self.terminated, self.truncated, self._starts.buf, self._starts.pos,
+        )  # fmt: skip

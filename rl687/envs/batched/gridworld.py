@@ -1,0 +1,134 @@
+"""The 687-GridWorld (`rl687.envs.gridworld`), batched: one uniform per lane and step.
+
+The next cell is the first s' with u < Σ_{x <= s'} P(x | s, a), the rule of
+`GridWorld687Env.step`; reward R(s'); terminated on the goal. The uniforms are
+drawn ahead in blocks from each lane's generator (`rl687.rng.UniformBuffer`),
+in the order the env would draw them one at a time.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from rl687.envs.batched.base import Kernels, NativeBatch
+from rl687.envs.gridworld import GridWorld687Env
+from rl687.jit import compiled
+from rl687.rng import UniformBuffer
+
+#: Fourier input bounds of the (row, column) coordinates of a cell.
+BOUNDS = ((0.0, 4.0), (0.0, 4.0))
+
+
+class GridWorldArrays(NamedTuple):
+    """A batch of GridWorld lanes as the compiled loops take it."""
+
+    cells: np.ndarray  # (L,) int64: each lane's cell, its observation
+    elapsed: np.ndarray  # (L,) steps into the episode
+    max_steps: int  # the time limit
+    P_cumsum: np.ndarray  # (23, 4, 23) cumulative P(s' | s, a) over s'
+    R: np.ndarray  # (23,) R(s'), the reward on entering s'
+    terminal: np.ndarray  # (23,) bool
+    ubuf: np.ndarray  # (L, B, 1) each lane's uniforms
+    upos: np.ndarray  # (L,) and how many are used
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+
+
+@compiled
+def step(env, actions, mask):
+    """`GridWorld687Env.step` in each lane of ``mask``: s' = the first cell with u < cdf(s').
+
+    As the env (``argmax`` of ``cdf > u``), cell 0 if there is none. Returns True
+    when some lane's block of uniforms is used up.
+    """
+    s, P_cumsum, R, terminal, ubuf, upos = (
+        env.cells, env.P_cumsum, env.R, env.terminal, env.ubuf, env.upos,
+    )  # fmt: skip
+    elapsed, max_steps = env.elapsed, env.max_steps
+    reward, terminated, truncated = env.reward, env.terminated, env.truncated
+    refill = False
+    for i in range(s.shape[0]):
+        if not mask[i]:
+            continue
+        k = upos[i]
+        u = ubuf[i, k, 0]
+        upos[i] = k + 1
+        refill |= k + 1 == ubuf.shape[1]
+        cdf = P_cumsum[s[i], actions[i]]
+        nxt = 0
+        for x in range(cdf.shape[0]):
+            if cdf[x] > u:
+                nxt = x
+                break
+        s[i] = nxt
+        reward[i], terminated[i] = R[nxt], terminal[nxt]
+        elapsed[i] += 1
+        truncated[i] = elapsed[i] >= max_steps
+    return refill
+
+
+@compiled(inline=True)
+def reset(env, i):
+    """`BatchedGridWorld.reset_lanes` of lane i: the start cell, no random draw; returns False."""
+    env.elapsed[i] = 0
+    env.cells[i] = 0
+    return False
+
+
+@compiled(inline=True)
+def observations(env):
+    """The cell of every lane, (L,) integers: the features are a table over the cells."""
+    return env.cells
+
+
+class BatchedGridWorld(NativeBatch):
+    """The 687-GridWorld, batched: lanes of `GridWorldArrays` stepped by `step`."""
+
+    env_class = GridWorld687Env
+    Arrays = GridWorldArrays
+    kernels = Kernels(step, reset, observations)
+    bounds = BOUNDS
+    _LANE_ARRAYS = ("s",)
+
+    def __init__(
+        self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 8192
+    ) -> None:
+        super().__init__(rngs, max_episode_steps)
+        self.P_cumsum = self.single_env.P_cumsum
+        self.R = self.single_env.R
+        self.terminal = self.single_env.terminal
+        self.start = 0
+        self.s = np.zeros(self.n_lanes, dtype=np.int64)
+        self._u = UniformBuffer(rngs, block, draws_per_step=1)
+
+    @property
+    def observations(self) -> np.ndarray:
+        """The cell of every lane."""
+        return self.s
+
+    def reset_lanes(self, lanes) -> np.ndarray:
+        """Put each of ``lanes`` on the start cell (no random draw, as the env)."""
+        lanes = np.asarray(lanes, dtype=np.int64)
+        self.s[lanes] = self.start
+        self.elapsed[lanes] = 0
+        return self.s
+
+    def refill(self) -> None:
+        """Draw new blocks of uniforms for the lanes that have used theirs up."""
+        self._u.refill()
+
+    def kernel_args(self) -> GridWorldArrays:
+        """The batch's arrays for the compiled loops."""
+        u = self._u
+        return GridWorldArrays(
+            self.s, self.elapsed, self.max_episode_steps, self.P_cumsum, self.R, self.terminal,
+            u.buf, u.pos, self.reward, self.terminated, self.truncated,
+        )  # fmt: skip
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Keep only the lanes ``keep`` (an index array), in that order."""
+        super().compact(keep)
+        self._u.compact(keep)
