@@ -229,7 +229,7 @@ def observe_native(env):
     return _kernels_of(type(env), "observe_native").observations(env)
 
 
-@overload(step_native, jit_options=JIT, inline="always")
+@overload(step_native, jit_options=JIT)
 def _step_native(env, actions, mask):
     step = _kernels_of(env, "step_native", TypingError).step
 
@@ -239,7 +239,7 @@ def _step_native(env, actions, mask):
     return impl
 
 
-@overload(reset_native, jit_options=JIT, inline="always")
+@overload(reset_native, jit_options=JIT)
 def _reset_native(env, i):
     reset = _kernels_of(env, "reset_native", TypingError).reset
 
@@ -249,7 +249,7 @@ def _reset_native(env, i):
     return impl
 
 
-@overload(observe_native, jit_options=JIT, inline="always")
+@overload(observe_native, jit_options=JIT)
 def _observe_native(env):
     observations = _kernels_of(env, "observe_native", TypingError).observations
 
