@@ -229,6 +229,12 @@ def observe_native(env):
     return _kernels_of(type(env), "observe_native").observations(env)
 
 
+# In compiled code each of the three is the environment's own function, chosen by
+# the type of ``env``. The overloads are compiled as functions of their own, not
+# inlined: with ``inline="always"``, the writes of an inlined reset to arrays
+# the loop had `rl687.jit.borrowed` were lost (numba 0.68).
+
+
 @overload(step_native, jit_options=JIT)
 def _step_native(env, actions, mask):
     step = _kernels_of(env, "step_native", TypingError).step
