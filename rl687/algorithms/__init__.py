@@ -63,6 +63,8 @@ ALGORITHMS: dict[str, Algorithm] = {
                   "SarsaConfig", "sarsa_reference", "run_sarsa_batch"),
         Algorithm("actor-critic", "one-step actor-critic", "rl687.algorithms.actor_critic",
                   "ActorCriticConfig", "actor_critic_reference", "run_actor_critic_batch"),
+        Algorithm("sarsa-lambda", "Sarsa(λ)", "rl687.algorithms.sarsa_lambda",
+                  "SarsaLambdaConfig", "sarsa_lambda_reference", "run_sarsa_lambda_batch"),
     )
 }  # fmt: skip
 
