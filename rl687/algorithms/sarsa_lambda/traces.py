@@ -14,7 +14,7 @@ from rl687.jit import compiled
 
 @compiled(inline=True)
 def accumulate_trace(z, decay, action, phi):
-    """z ← γλ z + ∇q̂(S, A, w): every entry times ``decay`` = γλ, then φ(S) added to block A.
+    """The trace step z ← γλ z + ∇q̂(S, A, w): each entry times ``decay`` = γλ, φ(S) added to A's.
 
     Each entry is ``decay · z`` (then ``+ φ`` in the block of A): with λ = 0 that
     is ±0 everywhere but block A, which becomes φ(S) exactly.
@@ -32,7 +32,7 @@ def accumulate_trace(z, decay, action, phi):
 
 @compiled(inline=True)
 def traced_update(w, delta, alpha, z):
-    """w ← w + α δ z, block by block with `rl687.formulas.add_scaled` (α per feature or one)."""
+    """The update w ← w + α δ z, block by block by `rl687.formulas.add_scaled`."""
     for b in range(w.shape[0]):
         add_scaled(w[b], delta, alpha, z[b])
     return w
