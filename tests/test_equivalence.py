@@ -7,6 +7,7 @@ import pytest
 import rl687
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
+from rl687.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
 from rl687.engine import run_lanes
 from rl687.experiment import compute
 
@@ -37,8 +38,27 @@ SETTINGS = {
         dict(alpha_w=0.05, alpha_theta=0.1, order=1, gamma=0.9),
         dict(alpha_w=0.1, alpha_theta=0.5, gamma=0.9, features="onehot", seed=6),
     ],
+    ("sarsa-lambda", "CartPole-v1"): [
+        dict(alpha=0.001, order=2, lam=0.9, epsilon=0.9, epsilon_decay=0.1, decay_every=5),
+        dict(alpha=0.01, order=2, lam=0.5, epsilon=0.5, seed=3),
+        dict(alpha=0.002, order=2, lam=1.0, epsilon=0.2, alpha_scaling=True, seed=1),
+    ],
+    ("sarsa-lambda", "Acrobot-v1"): [
+        dict(alpha=0.01, order=1, lam=0.9, epsilon=0.1),
+        dict(alpha=0.005, order=1, lam=0.0, epsilon=0.3, seed=11),
+    ],
+    ("sarsa-lambda", "rl687/GridWorld687-v0"): [
+        dict(
+            alpha=0.05, order=1, lam=0.8, gamma=0.9, epsilon=0.9, epsilon_decay=0.1, decay_every=4
+        ),
+        dict(alpha=0.1, lam=0.95, gamma=0.9, epsilon=0.3, features="onehot", seed=5),
+    ],
 }
-REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
+REFERENCE = {
+    "sarsa": sarsa_reference,
+    "actor-critic": actor_critic_reference,
+    "sarsa-lambda": sarsa_lambda_reference,
+}
 
 
 def _configs(algo, env_id, episodes):
@@ -84,6 +104,16 @@ def test_lanes_with_different_n_share_a_batch(env_id, gamma):
         _assert_same(got, sarsa_reference(c, run))
 
 
+@pytest.mark.parametrize("env_id,gamma", [("CartPole-v1", 1.0), ("rl687/GridWorld687-v0", 0.9)])
+def test_lanes_with_different_lambda_share_a_batch(env_id, gamma):
+    base = rl687.make_config(
+        "sarsa-lambda", env_id=env_id, alpha=0.01, order=1, epsilon=0.3, gamma=gamma, episodes=20
+    )
+    lanes = [(base.replace(lam=lam), run) for lam in (0.0, 0.5, 0.9, 1.0) for run in (0, 1)]
+    for (c, run), got in zip(lanes, run_lanes(lanes).results, strict=True):
+        _assert_same(got, sarsa_lambda_reference(c, run))
+
+
 def test_episodes_differ_between_runs():
     c = _configs("sarsa", "CartPole-v1", 10)[0]
     a, b = run_lanes([(c, 0), (c, 1)]).results
@@ -107,10 +137,19 @@ def test_results_do_not_depend_on_the_number_of_workers():
 
 
 @pytest.mark.parametrize(
-    "algo,alpha", [("sarsa", dict(alpha=1.0)), ("actor-critic", dict(alpha_w=8.0, alpha_theta=8.0))]
+    "algo,alpha",
+    [
+        ("sarsa", dict(alpha=1.0)),
+        ("actor-critic", dict(alpha_w=8.0, alpha_theta=8.0)),
+        ("sarsa-lambda", dict(alpha=0.1, lam=0.9)),
+    ],
 )
 def test_a_diverging_step_size_stops_only_its_lane(algo, alpha):
-    good = {"sarsa": dict(alpha=0.001), "actor-critic": dict(alpha_w=0.01, alpha_theta=0.01)}
+    good = {
+        "sarsa": dict(alpha=0.001),
+        "actor-critic": dict(alpha_w=0.01, alpha_theta=0.01),
+        "sarsa-lambda": dict(alpha=0.001, lam=0.9),
+    }
     bad_c = rl687.make_config(algo, env_id="CartPole-v1", order=2, episodes=40, **alpha)
     good_c = rl687.make_config(algo, env_id="CartPole-v1", order=2, episodes=40, **good[algo])
     bad, fine = run_lanes([(bad_c, 0), (good_c, 0)]).results
@@ -147,6 +186,7 @@ if SHORT_CARTPOLE not in gymnasium.registry:
         ("sarsa", dict(alpha=0.01, order=2, n=8, epsilon=0.2)),
         ("sarsa", dict(alpha=0.01, order=2, n=1, epsilon=0.2)),
         ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=2)),
+        ("sarsa-lambda", dict(alpha=0.01, order=2, lam=0.9, epsilon=0.2)),
     ],
 )
 def test_truncated_episodes_bootstrap_identically(algo, params):
