@@ -29,6 +29,9 @@ SETTING_KEYS: dict[str, tuple[str, str]] = {
     "ac_cartpole": ("actor-critic", "CartPole-v1"),
     "ac_acrobot": ("actor-critic", "Acrobot-v1"),
     "ac_gridworld": ("actor-critic", "rl687/GridWorld687-v0"),
+    "sarsa_lambda_cartpole": ("sarsa-lambda", "CartPole-v1"),
+    "sarsa_lambda_acrobot": ("sarsa-lambda", "Acrobot-v1"),
+    "sarsa_lambda_gridworld": ("sarsa-lambda", "rl687/GridWorld687-v0"),
 }
 
 
@@ -74,7 +77,13 @@ def settings() -> dict[str, dict[str, Any]]:
 
 
 #: The audit's name of each sweep, and the page's.
-_SWEEP_NAMES = {"alpha": "alphas", "n": "ns", "order": "orders", "alpha_pairs": "alpha_pairs"}
+_SWEEP_NAMES = {
+    "alpha": "alphas",
+    "n": "ns",
+    "order": "orders",
+    "alpha_pairs": "alpha_pairs",
+    "lam": "lams",
+}
 
 
 def sweeps() -> dict[str, dict[str, list]]:

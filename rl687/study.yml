@@ -6,7 +6,8 @@
 #   setting   the hyperparameters of the base setting (the fields of rl687.config)
 #   runs      independent runs per setting (the study's 5)
 #   sweeps    values tried around the base setting, one hyperparameter at a time:
-#             alphas, ns, orders (SARSA); alpha_pairs ([α_w, α_θ]), orders (actor-critic)
+#             alphas, ns, orders (SARSA); alpha_pairs ([α_w, α_θ]), orders (actor-critic);
+#             lams (Sarsa(λ), not the study's)
 #   target    a return worth reaching, for the tables (null: none)
 #   curves    the curves the study drew of each section
 #   figures   the study's figure number of each plot, <section>_<curve>
@@ -77,3 +78,23 @@ actor-critic:
     target: null
     curves: [reward, cumulative]
     figures: {base_reward: 27, base_cumulative: 28, alpha_reward: 29}
+
+# Not the study's: Sarsa(λ) with accumulating traces (Sutton & Barto §12.7), which the study
+# did not run, at n-step SARSA's setting of each environment above with n replaced by λ
+# (tests/test_sarsa_lambda.py keeps the two the same). Its page sweeps λ over `lams`.
+sarsa-lambda:
+  CartPole-v1:
+    setting: {alpha: 0.001, lam: 0.9, order: 2, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 1.0, episodes: 500}
+    sweeps:
+      lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
+    target: 500
+  Acrobot-v1:
+    setting: {alpha: 0.001, lam: 0.9, order: 1, epsilon: 0.1, epsilon_decay: 0.0, decay_every: 50, gamma: 1.0, episodes: 1000}
+    sweeps:
+      lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
+    target: -100
+  rl687/GridWorld687-v0:
+    setting: {alpha: 0.001, lam: 0.9, order: 1, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 0.9, episodes: 500}
+    sweeps:
+      lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
+    target: null

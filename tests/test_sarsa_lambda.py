@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import rl687
+from rl687 import study
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
 from rl687.engine import run_lanes
@@ -144,3 +145,17 @@ def test_run_from_python():
     assert set(df["lam"]) == {0.8} and "n" not in df.columns
     want = sarsa_lambda_reference(rl687.make_config("sarsa-lambda", **params), 1)
     np.testing.assert_array_equal(df[df["run"] == 1]["return"].to_numpy(), want.returns)
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"])
+def test_the_study_file_runs_sarsa_lambda_at_sarsas_setting(env_id):
+    # the Sarsa(λ) page compares λ with n at the same α, order, ε schedule, γ and episodes
+    mine = study.page("sarsa-lambda", env_id)
+    sarsa = study.page("sarsa", env_id)
+    drop = {"lam": None, "n": None}
+    assert {k: v for k, v in mine["setting"].items() if k not in drop} == {
+        k: v for k, v in sarsa["setting"].items() if k not in drop
+    }
+    assert mine["target"] == sarsa["target"] and mine["runs"] == sarsa["runs"]
+    rl687.make_config("sarsa-lambda", env_id=env_id, **mine["setting"])
+    assert all(0 <= lam <= 1 for lam in mine["sweeps"]["lams"])
