@@ -39,6 +39,12 @@ executions:
     notebook: notebooks/sarsa.ipynb
     parameters: {env_id: rl687/GridWorld687-v0}
 
+  # Sarsa(λ) against n-step SARSA; the n-step SARSA runs it shows are those of the
+  # SARSA pages, read back from the cache.
+  - name: sarsa_lambda
+    notebook: notebooks/sarsa_lambda.ipynb
+    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld]
+
   - name: gridworld_dp
     notebook: notebooks/gridworld_dp.ipynb
     parameters:
@@ -62,6 +68,6 @@ executions:
   - name: performance
     notebook: notebooks/performance.ipynb
     after: [gridworld_dp, sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot,
-            ac_gridworld, comparison, audit]
+            ac_gridworld, sarsa_lambda, comparison, audit]
     parameters:
       quick: true
