@@ -77,13 +77,7 @@ def settings() -> dict[str, dict[str, Any]]:
 
 
 #: The audit's name of each sweep, and the page's.
-_SWEEP_NAMES = {
-    "alpha": "alphas",
-    "n": "ns",
-    "order": "orders",
-    "alpha_pairs": "alpha_pairs",
-    "lam": "lams",
-}
+_SWEEP_NAMES = {"alpha": "alphas", "n": "ns", "order": "orders", "alpha_pairs": "alpha_pairs"}
 
 
 def sweeps() -> dict[str, dict[str, list]]:
