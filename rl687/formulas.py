@@ -1,10 +1,18 @@
-"""Action selection and the small formulas shared by the reference loops and the engine.
+"""The book's quantities, and the small formulas beneath them, shared by both loops.
 
-Each formula is written once, as a compiled function of one lane (`numba`), and
-called from both the single-run reference loops (through the array wrappers at
-the end of this module) and the batched kernels of `rl687.engine`. So every
+Each is written once, as a compiled function of one lane (`numba`), and called
+from both the single-run reference loops and the batched steps of
+`rl687.algorithms` (the array wrappers at the end serve the notebooks). So every
 number is computed by the same floating-point operations in the same order,
-whichever loop asks for it. Dot products are summed in a fixed order (eight
+whichever loop asks for it: the reference loop and the engine agree by
+construction, and ``tests/test_equivalence.py`` checks that they do.
+
+The book's quantities (Sutton & Barto, 2018): the n-step return
+(`n_step_return`), the TD error (`td_error`), the ε-greedy and softmax choices
+(`epsilon_greedy_action`, `softmax_action`), and the semi-gradient updates of
+the weights (`semi_gradient_update`, `actor_step` with `actor_update`, and
+their one-pass form `add_scaled_dots`), with the test that stops a diverging
+run (`diverged`). Dot products are summed in a fixed order (eight
 interleaved partial sums, then combined pairwise), never by BLAS, whose order
 depends on the CPU: that is what makes a result the same bit for bit on any
 machine.
@@ -30,6 +38,106 @@ DIVERGENCE_THRESHOLD = 1e6
 def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""
     return max(floor, epsilon - decay * (episode // every))
+
+
+# --- the book's quantities -------------------------------------------------------
+
+
+@compiled(inline=True)
+def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
+    """The n-step return G_{τ:τ+n} of n-step SARSA (Sutton & Barto, 2018, §7.2 and §10.2).
+
+        G_{τ:τ+n} = Σ_{k=0}^{m−1} γ^k R_{τ+1+k}  +  γ^m q̂(S_{τ+m}, A_{τ+m}, w),
+
+    m = min(n, T − τ), the last term only if ``bootstrap``: unless the episode
+    terminated at τ + m = T (an episode cut by the time limit bootstraps from
+    its last state). The rewards are in a ring: R_{τ+1+k} in slot
+    (``tau_slot`` + 1 + k) mod len(R). ``gamma_powers`` is (γ^0, γ^1, …) and
+    ``q`` the action value q̂(S_{τ+m}, A_{τ+m}, w), read only if ``bootstrap``.
+    The terms are added in order k = 0, 1, …, then the bootstrap.
+    """
+    n1 = R.shape[0]
+    G = 0.0
+    slot = tau_slot
+    for k in range(m):  # slot = (tau_slot + 1 + k) mod len(R), without a division
+        slot = slot + 1 if slot + 1 < n1 else 0
+        G += gamma_powers[k] * R[slot]
+    if bootstrap:
+        G = G + gamma_powers[m] * q
+    return G
+
+
+@compiled(inline=True)
+def td_error(R, gamma, v_next, v):
+    """The TD error δ = R + γ v̂(S′, w) − v̂(S, w) (Sutton & Barto, 2018, eq. 6.5; §13.5).
+
+    ``v_next`` is v̂(S′, w), 0 when S′ is terminal; ``v`` is v̂(S, w).
+    """
+    return R + gamma * v_next - v
+
+
+@compiled(inline=True)
+def diverged(delta):
+    """Whether an update of error δ stops the run: |δ| > `DIVERGENCE_THRESHOLD`, or not finite."""
+    return not abs(delta) <= DIVERGENCE_THRESHOLD
+
+
+@compiled(inline=True)
+def semi_gradient_update(w, delta, alpha, phi):
+    """The semi-gradient update w ← w + α δ ∇v̂(S, w) (Sutton & Barto, 2018, §9.3, §9.4).
+
+    For a linear v̂, ∇v̂(S, w) = φ(S).
+
+    The update of the critic of one-step actor-critic (§13.5) with δ the TD
+    error, and of n-step SARSA (§10.2) on the weights w_{A_τ} of action A_τ with
+    δ = G_{τ:τ+n} − q̂(S_τ, A_τ, w). α has one entry per feature, or one for
+    all (`add_scaled`).
+    """
+    return add_scaled(w, delta, alpha, phi)
+
+
+@compiled(inline=True)
+def epsilon_greedy_action(q, u0, u1, epsilon):
+    """The ε-greedy choice (Sutton & Barto, 2018, §2.2, §5.4, §10.2), from two uniforms.
+
+    With probability ε an action uniformly at random, ⌊u₁·|A|⌋ if u₀ < ε;
+    otherwise the greedy argmax_a q(a), the lowest index on ties.
+    """
+    n_actions = q.shape[0]
+    best, top = 0, q[0]
+    for a in range(1, n_actions):  # written as selects: no branch to mispredict
+        better = q[a] > top
+        best = a if better else best
+        top = q[a] if better else top
+    uniform = min(int(u1 * n_actions), n_actions - 1)
+    return uniform if u0 < epsilon else best
+
+
+@compiled(inline=True)
+def softmax_action(h, sigma, u, pi):
+    """The softmax choice A ~ π(·|s, θ) (Sutton & Barto, 2018, §13.2, eq. 13.2), from one uniform.
+
+        π(a|s, θ) = exp(h(s, a, θ) / σ) / Σ_b exp(h(s, b, θ) / σ)
+
+    of the preferences ``h`` at temperature σ, into ``pi`` (`softmax_into`),
+    and the action where u falls in its CDF (`sample_action`).
+    """
+    softmax_into(h, sigma, pi)
+    return sample_action(pi, u)
+
+
+@compiled(inline=True)
+def actor_update(theta, steps, alpha_theta, phi):
+    """θ_a ← θ_a + α^θ steps_a φ(S) for every action a (Sutton & Barto, 2018, §13.5).
+
+    With ``steps`` = `actor_step` = I δ (e_A − π(·|S)) / σ, this is the actor's
+    update θ ← θ + α^θ I δ ∇ln π(A|S, θ) of one-step actor-critic: for the
+    softmax in linear preferences θ_a·φ(S) / σ the eligibility vector is
+    ∇ln π(A|S, θ) = (e_A − π(·|S)) φ(S)ᵀ / σ (eq. 13.9, with the temperature).
+    """
+    for a in range(theta.shape[0]):
+        add_scaled(theta[a], steps[a], alpha_theta, phi)
+    return theta
 
 
 # --- the compiled formulas of one lane -------------------------------------------
@@ -109,19 +217,6 @@ def q_values(w, phi, out):
 
 
 @compiled(inline=True)
-def epsilon_greedy_action(q, u0, u1, epsilon):
-    """ε-greedy from two uniforms: ⌊u₁·|A|⌋ if u₀ < ε, else argmax_a q(a) (lowest index on ties)."""
-    n_actions = q.shape[0]
-    best, top = 0, q[0]
-    for a in range(1, n_actions):  # written as selects: no branch to mispredict
-        better = q[a] > top
-        best = a if better else best
-        top = q[a] if better else top
-    uniform = min(int(u1 * n_actions), n_actions - 1)
-    return uniform if u0 < epsilon else best
-
-
-@compiled(inline=True)
 def softmax_into(h, sigma, out):
     """π(a|s) = exp((h_a − max h) / σ) / Σ_b exp((h_b − max h) / σ), into ``out``."""
     top = h[0]
@@ -162,11 +257,12 @@ def actor_step(pi, action, coef, sigma, out):
 
 @compiled(inline=True)
 def discounted_sum(rewards, gamma_powers, m):
-    """G = Σ_{k=0}^{m−1} γ^k R_{τ+1+k}, the terms added in order k = 0, 1, …."""
-    G = 0.0
-    for k in range(m):
-        G += gamma_powers[k] * rewards[k]
-    return G
+    """G = Σ_{k=0}^{m−1} γ^k R_{τ+1+k} of the rewards in order: `n_step_return` without bootstrap.
+
+    The rewards in order are the ring whose slot τ is the last, so the terms
+    are those of `n_step_return`, added in the same order k = 0, 1, ….
+    """
+    return n_step_return(rewards, rewards.shape[0] - 1, m, gamma_powers, False, 0.0)
 
 
 # --- array versions, for the reference loops and the notebooks -------------------

@@ -9,6 +9,8 @@ same whatever else shares its batch, and the same as the reference loop's.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import gymnasium as gym
 import numpy as np
 
@@ -35,20 +37,62 @@ def batch_key(config) -> tuple:
     return (config.algo, config.env_id, config.features, config.order, config.bounds)
 
 
+class Lanes(NamedTuple):
+    """What the driver keeps for every lane, whatever the algorithm: the compiled code's view.
+
+    Every array is indexed by lane position on its first axis, except ``returns``
+    and ``lengths`` (indexed by ``ids``, the lane's row of results, which no
+    compaction moves) and ``steps`` (one counter for the batch). An algorithm's
+    compiled step reads and writes these by name.
+    """
+
+    action: np.ndarray  # (L,) int64: A_t, the action each lane takes at its next step
+    acting: np.ndarray  # (L,) bool: the lanes whose environment steps next
+    active: np.ndarray  # (L,) bool: the lanes not yet finished with all episodes, nor diverged
+    G0: np.ndarray  # (L,) the undiscounted return of the current episode so far
+    finished: np.ndarray  # (L,) bool: the episode's last update is done; to record
+    bad: np.ndarray  # (L,) bool: diverged in this iteration (`stop_diverged`)
+    done: np.ndarray  # (L,) bool: for Python, recorded with none left, or left to start
+    u: np.ndarray  # (L, B, k) the agent's uniforms, k a decision (`UniformBuffer`)
+    upos: np.ndarray  # (L,) how many decisions of each lane's block are used
+    episode: np.ndarray  # (L,) the current episode of each lane, from 0
+    episodes: np.ndarray  # (L,) how many each lane runs
+    ids: np.ndarray  # (L,) lane position -> row of ``returns``, ``lengths``
+    returns: np.ndarray  # (lanes at the start, longest) G_0 of each recorded episode
+    lengths: np.ndarray  # (lanes at the start, longest) T of each
+    steps: np.ndarray  # (1,) int64: environment steps taken
+
+
 @compiled(inline=True)
-def record_episode(i, record, G0, length, active, done):
+def take_uniforms(lanes, i):
+    """Lane i's uniforms for its next decision (a row of k), and REFILL if its block is used up."""
+    k = lanes.upos[i]
+    lanes.upos[i] = k + 1
+    return lanes.u[i, k], REFILL if k + 1 == lanes.u.shape[1] else 0
+
+
+@compiled(inline=True)
+def stop_diverged(lanes, i):
+    """Stop lane i, whose update diverged, for Python to mark (`LaneBatch.diverge`); BAD."""
+    lanes.bad[i] = True
+    lanes.acting[i] = False
+    return BAD
+
+
+@compiled(inline=True)
+def record_episode(i, lanes, length):
     """`LaneBatch.record` of lane i in compiled code; True if it has episodes left.
 
-    ``record`` is (episode, episodes, ids, returns, lengths) of the batch. A lane
-    with none left is made inactive and marked ``done``, for Python to collect.
+    The episode's return G0 and ``length`` go to the lane's row of results. A
+    lane with none left is made inactive and marked ``done``, for Python to collect.
     """
-    episode, episodes, ids, returns, lengths = record
-    returns[ids[i], episode[i]], lengths[ids[i], episode[i]] = G0[i], length
-    episode[i] += 1
-    G0[i] = 0.0
-    if episode[i] < episodes[i]:
+    row, e = lanes.ids[i], lanes.episode[i]
+    lanes.returns[row, e], lanes.lengths[row, e] = lanes.G0[i], length
+    lanes.episode[i] = e + 1
+    lanes.G0[i] = 0.0
+    if e + 1 < lanes.episodes[i]:
         return True
-    active[i], done[i] = False, True
+    lanes.active[i], lanes.done[i] = False, True
     return False
 
 
@@ -87,7 +131,7 @@ def make_env_and_features(lanes: list[tuple], env_seeds: list[int] | None = None
 
 
 class LaneBatch:
-    """The state common to both algorithms for a batch of (config, run) lanes.
+    """What every algorithm keeps for a batch of (config, run) lanes, and their results.
 
     Attributes
     ----------
@@ -95,7 +139,16 @@ class LaneBatch:
     features : feature map, applied to the whole batch at once
     results : list of `Episodes`, one per lane
     active : ndarray(bool) — lanes still running (not finished, not diverged)
+
+    Its per-lane arrays are those of `Lanes`, which `lanes` gives the compiled
+    code; `compact` drops finished lanes from all of them at once.
     """
+
+    #: Its arrays indexed by lane position: what `compact` keeps the rows of.
+    LANE_ARRAYS = (
+        "gamma", "episodes", "episode", "active", "G0", "ids", "done",
+        "action", "acting", "finished", "bad",
+    )  # fmt: skip
 
     def __init__(self, lanes: list[tuple], draws_per_decision: int) -> None:
         configs = [c for c, _ in lanes]
@@ -126,25 +179,33 @@ class LaneBatch:
         self.G0 = np.zeros(self.L)
         self.idx = np.arange(self.L)
         self.ids = np.arange(self.L)  # lane position -> index into ``results``
+        self.action = np.zeros(self.L, dtype=np.int64)
+        self.acting = np.zeros(self.L, dtype=bool)
+        self.finished = np.zeros(self.L, dtype=bool)
+        self.bad = np.zeros(self.L, dtype=bool)
+        self.done = np.zeros(self.L, dtype=bool)  # finished in compiled code, for Python
         self.steps = 0
+        self.step_counter = np.zeros(1, dtype=np.int64)  # counted in compiled code
         # natively batched environments run in the compiled loops, given these
         self.native = hasattr(self.env, "kernel_args")
         self.env_args = self.env.kernel_args() if self.native else None
         self.feat = self.features.kernel_args()
-        self.done = np.zeros(self.L, dtype=bool)  # finished in compiled code, for Python
 
-    @property
-    def record_arrays(self) -> tuple:
-        """(episode, episodes, ids, returns, lengths): what `record_episode` writes to."""
-        return self.episode, self.episodes, self.ids, self._returns, self._lengths
+    def lanes(self) -> Lanes:
+        """The batch's per-lane arrays for compiled code (the same arrays, not copies)."""
+        return Lanes(
+            self.action, self.acting, self.active, self.G0, self.finished, self.bad, self.done,
+            self.u.buf, self.u.pos, self.episode, self.episodes, self.ids, self._returns,
+            self._lengths, self.step_counter,
+        )  # fmt: skip
 
-    def compact(self, arrays: dict, rings: dict) -> tuple[dict, dict] | None:
-        """Drop lanes that are no longer active, when enough are, from the batch and arrays.
+    def compact(self) -> np.ndarray | None:
+        """Drop lanes that are no longer active, when enough are; return the positions kept.
 
-        Returns the compacted ``arrays`` (indexed by lane on their first axis) and
-        ``rings`` (on their second), or None when nothing was dropped. Lanes keep
-        their order, their streams and their state, so no number changes; only the
-        work of dead lanes stops.
+        None when nothing was dropped (fewer than a quarter of the lanes are dead,
+        or the environment cannot drop lanes). Lanes keep their order, their
+        streams and their state, so no number changes; only the work of dead
+        lanes stops. The caller drops the same positions from its own arrays.
         """
         dead = self.L - int(self.active.sum())
         if dead == 0 or dead < self.L // 4 or not hasattr(self.env, "compact"):
@@ -153,16 +214,14 @@ class LaneBatch:
         self.env.compact(keep)
         self.u.compact(keep)
         self.configs = [self.configs[i] for i in keep]
-        for name in ("gamma", "episodes", "episode", "active", "G0", "ids", "done"):
+        for name in self.LANE_ARRAYS:
             setattr(self, name, getattr(self, name)[keep])
         self.L = len(keep)
         self.idx = np.arange(self.L)
         self.env_args = self.env.kernel_args() if self.native else None
-        return {k: v[keep] for k, v in arrays.items()}, {
-            k: np.ascontiguousarray(v[:, keep]) for k, v in rings.items()
-        }
+        return keep
 
-    def service(self, status: int, bad: np.ndarray, **weights: np.ndarray) -> None:
+    def service(self, status: int, weights: dict[str, np.ndarray]) -> None:
         """Do what a compiled run returned to Python for, but episode ends.
 
         New blocks of uniforms (the agent's, the environment's) for the lanes that
@@ -174,10 +233,10 @@ class LaneBatch:
         if status & ENV_REFILL:
             self.env.refill()
         if status & BAD:
-            i = np.flatnonzero(bad)
-            bad[i] = False
+            i = np.flatnonzero(self.bad)
+            self.bad[i] = False
             self.diverge(i)
-            self.keep_weights(i, **weights)
+            self.keep_weights(i, weights)
 
     def step_sizes(self, name: str) -> np.ndarray:
         """Per-lane step sizes from config field ``name``: (L, F), or (L, 1) when none is scaled.
@@ -202,8 +261,8 @@ class LaneBatch:
         self.active[done] = False
         return lanes[self.episode[lanes] < self.episodes[lanes]]
 
-    def keep_weights(self, lanes: np.ndarray, **weights: np.ndarray) -> None:
-        """Store the learned parameters of ``lanes`` (positions) in their results."""
+    def keep_weights(self, lanes: np.ndarray, weights: dict[str, np.ndarray]) -> None:
+        """Store the learned parameters ``weights`` of ``lanes`` (positions) in their results."""
         for i in lanes:
             self.results[self.ids[i]].weights = {k: v[i].copy() for k, v in weights.items()}
 
@@ -212,3 +271,4 @@ class LaneBatch:
         for i in lanes:
             self.results[self.ids[i]].mark_diverged(int(self.episode[i]))
         self.active[lanes] = False
+        self.acting[lanes] = False

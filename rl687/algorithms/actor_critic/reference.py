@@ -19,13 +19,14 @@ from rl687.algorithms.actor_critic.config import ActorCriticConfig
 from rl687.episodes import Episodes, setup
 from rl687.features import step_sizes
 from rl687.formulas import (
-    DIVERGENCE_THRESHOLD,
     actor_step,
-    add_scaled,
+    actor_update,
+    diverged,
     dot,
-    linear_values,
-    sample_categorical,
-    softmax,
+    q_values,
+    semi_gradient_update,
+    softmax_action,
+    td_error,
 )
 from rl687.rng import lane_seeds
 
@@ -40,25 +41,24 @@ def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
     w = np.zeros(features.n_features)
     theta = np.zeros((env.action_space.n, features.n_features))
     out = Episodes.empty(config.episodes)
+    h, pi, steps = (np.empty(env.action_space.n) for _ in range(3))
 
     for episode in range(config.episodes):
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
         phi = features(obs)
         I, G0, t = 1.0, 0.0, 0
         while True:
-            pi = softmax(linear_values(theta, phi), sigma)
-            A = int(sample_categorical(pi, rng.random()))
+            A = int(softmax_action(q_values(theta, phi, h), sigma, rng.random(), pi))
             obs, R, terminated, truncated, _ = env.step(A)
             phi_next = features(obs)
             v_next = 0.0 if terminated else dot(w, phi_next)
-            delta = R + gamma * v_next - dot(w, phi)
-            if not abs(delta) <= DIVERGENCE_THRESHOLD:
+            delta = td_error(R, gamma, v_next, dot(w, phi))
+            if diverged(delta):
                 out.mark_diverged(episode)
                 out.weights = {"w": w, "theta": theta}
                 return out
-            add_scaled(w, delta, alpha_w, phi)
-            for a, step in enumerate(actor_step(pi, A, I * delta, sigma, np.empty_like(pi))):
-                add_scaled(theta[a], step, alpha_theta, phi)
+            semi_gradient_update(w, delta, alpha_w, phi)
+            actor_update(theta, actor_step(pi, A, I * delta, sigma, steps), alpha_theta, phi)
             I = gamma * I
             phi = phi_next
             G0 += R

@@ -19,13 +19,13 @@ import numpy as np
 from rl687.algorithms.sarsa.config import SarsaConfig
 from rl687.episodes import Episodes, setup
 from rl687.formulas import (
-    DIVERGENCE_THRESHOLD,
-    add_scaled,
-    discounted_sum,
+    diverged,
     dot,
     epsilon_at,
-    epsilon_greedy,
-    linear_values,
+    epsilon_greedy_action,
+    n_step_return,
+    q_values,
+    semi_gradient_update,
 )
 from rl687.rng import lane_seeds
 
@@ -40,11 +40,14 @@ def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
     w = np.zeros((env.action_space.n, features.n_features))
     out = Episodes.empty(config.episodes)
 
+    q = np.empty(env.action_space.n)
+
     def policy(phi: np.ndarray, epsilon: float) -> int:
-        return int(epsilon_greedy(linear_values(w, phi), rng.random(2), epsilon))
+        u = rng.random(2)
+        return int(epsilon_greedy_action(q_values(w, phi, q), u[0], u[1], epsilon))
 
     # all store and access operations can take their index mod n + 1
-    S, A, R = [None] * (n + 1), [0] * (n + 1), [0.0] * (n + 1)
+    S, A, R = [None] * (n + 1), [0] * (n + 1), np.zeros(n + 1)
     for episode in range(config.episodes):
         epsilon = epsilon_at(
             episode, config.epsilon, config.epsilon_decay, config.decay_every, config.epsilon_min
@@ -67,18 +70,17 @@ def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
             tau = t - n + 1
             if tau >= 0:
                 end = min(tau + n, T)
-                window = np.array([R[i % (n + 1)] for i in range(tau + 1, end + 1)])
-                G = discounted_sum(window, gamma_powers, end - tau)
-                if not (end == T and terminated):
-                    b = end % (n + 1)
-                    G = G + gamma_powers[end - tau] * dot(w[A[b]], S[b])
+                bootstrap = not (end == T and terminated)
+                b = end % (n + 1)
+                q_end = dot(w[A[b]], S[b]) if bootstrap else 0.0
+                G = n_step_return(R, tau % (n + 1), end - tau, gamma_powers, bootstrap, q_end)
                 phi, a = S[tau % (n + 1)], A[tau % (n + 1)]
                 delta = G - dot(w[a], phi)
-                if not abs(delta) <= DIVERGENCE_THRESHOLD:
+                if diverged(delta):
                     out.mark_diverged(episode)
                     out.weights = {"w": w}
                     return out
-                add_scaled(w[a], delta, alpha, phi)
+                semi_gradient_update(w[a], delta, alpha, phi)
             if tau == T - 1:
                 break
             t += 1
