@@ -17,10 +17,11 @@ step. With ``alpha_scaling``, α is a vector of per-feature step sizes α / ‖c
 `rl687.algorithms.sarsa.reference.sarsa_reference` computes with n = 1, bit for
 bit: z ← 0 · z + ∇q̂ leaves φ(S) in the block of A and ±0 elsewhere, so the
 update adds (α δ) φ(S) to w_A by the very operations of n-step SARSA's
-`add_scaled` and adds ±0 (no change) to the other blocks; δ is summed in the same
-order, (R + γ q̂(S′, A′, w)) − q̂(S, A, w), with the same weights; and the agent's
-generator gives the same two uniforms per decision, A′ drawn at a cut episode's
-end too.
+`semi_gradient_update` and adds ±0 (no change) to the other blocks; δ is summed
+in the same order, (R + γ q̂(S′, A′, w)) − q̂(S, A, w) (`td_error`; n-step
+SARSA's G_{t:t+1} = 0 + R + γ q̂(S′, A′, w) is the same number), with the same
+weights; and the agent's generator gives the same two uniforms per decision, A′
+drawn at a cut episode's end too.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 from rl687.algorithms.sarsa_lambda.config import SarsaLambdaConfig
 from rl687.algorithms.sarsa_lambda.traces import accumulate_trace, traced_update
 from rl687.episodes import Episodes, setup
-from rl687.formulas import DIVERGENCE_THRESHOLD, dot, epsilon_at, epsilon_greedy, linear_values
+from rl687.formulas import diverged, dot, epsilon_at, epsilon_greedy, linear_values, td_error
 from rl687.rng import lane_seeds
 
 
@@ -62,13 +63,13 @@ def sarsa_lambda_reference(config: SarsaLambdaConfig, run: int = 0) -> Episodes:
             G0 += R
             t += 1
             accumulate_trace(z, decay, A, phi)
-            target = float(R)
+            q_next = 0.0
             if not terminated:
-                q_next = linear_values(w, phi_next)
-                A_next = policy(q_next, epsilon)
-                target = target + gamma * q_next[A_next]
-            delta = target - dot(w[A], phi)
-            if not abs(delta) <= DIVERGENCE_THRESHOLD:
+                q = linear_values(w, phi_next)
+                A_next = policy(q, epsilon)
+                q_next = q[A_next]
+            delta = td_error(float(R), gamma, q_next, dot(w[A], phi))
+            if diverged(delta):
                 out.mark_diverged(episode)
                 out.weights = {"w": w}
                 return out
