@@ -62,6 +62,8 @@ def sarsa_lambda_reference(config: SarsaLambdaConfig, run: int = 0) -> Episodes:
             phi_next = features(obs)
             G0 += R
             t += 1
+            # With λ = 0 the next lines are one-step SARSA's update, operation for operation:
+            # z is φ(S) in block A and ±0 elsewhere, so w_A gets (α δ) φ(S) (see above).
             accumulate_trace(z, decay, A, phi)
             q_next = 0.0
             if not terminated:
