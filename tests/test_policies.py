@@ -7,15 +7,23 @@ import pytest
 
 from rl687.experiment import split_batches
 from rl687.formulas import (
+    DIVERGENCE_THRESHOLD,
+    actor_step,
+    actor_update,
     add_scaled,
     add_scaled_dots,
     discounted_sum,
+    diverged,
     dot,
     epsilon_greedy_action,
     linear_values,
+    n_step_return,
     q_values,
     sample_action,
+    semi_gradient_update,
     softmax,
+    softmax_action,
+    td_error,
 )
 from rl687.jit import borrowed, compiled
 
@@ -135,6 +143,67 @@ def test_discounted_sum_adds_in_order():
     r, g = np.array([1.0, 2.0, 4.0]), np.array([1.0, 0.5, 0.25])
     assert discounted_sum(r, g, 3) == (1.0 + 0.5 * 2.0) + 0.25 * 4.0
     assert discounted_sum(r, g, 1) == 1.0
+
+
+@pytest.mark.parametrize("tau_slot", range(5))
+@pytest.mark.parametrize("m", [0, 1, 3, 4])
+def test_n_step_return_walks_its_ring_from_tau(tau_slot, m):
+    rng = np.random.default_rng(10 * tau_slot + m)
+    R, gamma_powers = rng.normal(size=5), 0.9 ** np.arange(5)
+    window = [R[(tau_slot + 1 + k) % 5] for k in range(m)]  # R_{τ+1}, …, R_{τ+m}
+    G = 0.0
+    for k in range(m):  # the direct sum, in order
+        G += gamma_powers[k] * window[k]
+    assert n_step_return(R, tau_slot, m, gamma_powers, False, 123.0) == G  # q unused
+    q = rng.normal()
+    assert n_step_return(R, tau_slot, m, gamma_powers, True, q) == G + gamma_powers[m] * q
+    assert G == pytest.approx(math.fsum(0.9**k * window[k] for k in range(m)))
+
+
+def test_n_step_return_is_the_books_sum_over_an_episode():
+    # G_{τ:τ+n} = R_{τ+1} + γ R_{τ+2} + … + γ^{n−1} R_{τ+n} + γ^n q̂(S_{τ+n}, A_{τ+n})
+    rewards, gamma, n = [1.0, -2.0, 0.5, 4.0, 3.0], 0.5, 3
+    ring = np.array([0.0] + rewards[:n])  # R_1..R_n in slots 1..n, τ = 0 in slot 0
+    want = 1.0 + 0.5 * -2.0 + 0.25 * 0.5 + 0.125 * 10.0
+    assert n_step_return(ring, 0, n, gamma ** np.arange(n + 1), True, 10.0) == want
+
+
+def test_td_error_is_r_plus_gamma_v_next_minus_v():
+    assert td_error(1.0, 0.9, 2.0, 0.5) == (1.0 + 0.9 * 2.0) - 0.5
+    assert td_error(-1.0, 1.0, 0.0, 3.0) == -4.0  # terminal S′: v̂(S′) = 0
+
+
+def test_divergence_is_a_large_or_non_finite_error():
+    assert not diverged(DIVERGENCE_THRESHOLD) and not diverged(-DIVERGENCE_THRESHOLD)
+    assert diverged(DIVERGENCE_THRESHOLD * 1.0001) and diverged(-np.inf)
+    assert diverged(np.nan)
+
+
+def test_semi_gradient_and_actor_updates_are_the_scaled_additions():
+    rng = np.random.default_rng(2)
+    w, theta, phi = rng.normal(size=9), rng.normal(size=(3, 9)), rng.normal(size=9)
+    alpha = np.full(9, 0.1)
+    got = semi_gradient_update(w.copy(), 0.7, alpha, phi)
+    np.testing.assert_array_equal(got, add_scaled(w.copy(), 0.7, alpha, phi))
+    pi = np.array([0.2, 0.5, 0.3])
+    steps = actor_step(pi, 1, 0.4, 2.0, np.empty(3))
+    np.testing.assert_array_equal(steps, [0.4 * (0 - 0.2) / 2.0, 0.4 * (1 - 0.5) / 2.0, -0.06])
+    got = actor_update(theta.copy(), steps, alpha, phi)
+    for a in range(3):  # θ_a ← θ_a + α^θ I δ (e_A − π)_a / σ φ, row by row
+        np.testing.assert_array_equal(got[a], add_scaled(theta[a].copy(), steps[a], alpha, phi))
+
+
+def test_softmax_action_is_the_policy_then_its_inverse_cdf():
+    h, pi = np.array([0.0, np.log(3.0)]), np.empty(2)
+    assert softmax_action(h, 1.0, 0.2, pi) == 0
+    np.testing.assert_array_equal(pi, softmax(h[None], 1.0)[0])
+    assert softmax_action(h, 1.0, 0.25, pi) == 1
+    h3 = np.array([1.0, 2.0, 0.5])
+    for u in (0.0, 0.3, 0.7, 0.99):
+        assert softmax_action(h3, 0.5, u, pi3 := np.empty(3)) == sample_action(
+            softmax(h3[None], 0.5)[0], u
+        )
+        np.testing.assert_allclose(pi3, np.exp(h3 / 0.5) / np.exp(h3 / 0.5).sum())
 
 
 def test_work_is_shared_out_by_cost():
