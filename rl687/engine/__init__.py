@@ -1,6 +1,11 @@
-"""The batched engine: many lanes of one algorithm stepped together in compiled loops."""
+"""The batched engine: many lanes of one algorithm stepped together in compiled loops.
 
-from rl687.engine.lanes import LaneBatch, batch_key
+`LaneBatch` and `Lanes` (`rl687.engine.lanes`) hold what every algorithm keeps
+per lane; `LaneAlgorithm` (`rl687.engine.driver`) is how an algorithm plugs
+into the one driver that runs them all.
+"""
+
+from rl687.engine.lanes import LaneBatch, Lanes, batch_key
 
 
 def run_lanes(lanes: list[tuple]) -> LaneBatch:
@@ -10,4 +15,4 @@ def run_lanes(lanes: list[tuple]) -> LaneBatch:
     return get(lanes[0][0].algo).lanes(lanes)
 
 
-__all__ = ["LaneBatch", "batch_key", "run_lanes"]
+__all__ = ["LaneBatch", "Lanes", "batch_key", "run_lanes"]

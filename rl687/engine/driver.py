@@ -34,12 +34,15 @@ An algorithm plugs in as a `LaneAlgorithm`:
 ``episode_length(agent, i)``
     T of lane i's episode just finished.
 
-The four functions are written in the subset of Python numba compiles; the
-driver compiles them into its loops for lanes of this ``agent`` (they are
-overloads of the functions below of the same names, chosen by the agent's
-type, so every compiled loop is compiled once per algorithm and kept in
-numba's cache). ``next_features`` and ``episode_length`` also run in Python
-on the batch's numpy arrays.
+The four functions are written in the subset of Python numba compiles, as
+plain functions or `rl687.jit.compiled` ones; what they call must be
+compiled. The driver compiles them into its loops for lanes of this
+``agent``: each loop calls the function of its name below, an overload that
+numba chooses by the agent's type, so each loop is compiled once per algorithm
+and kept in numba's cache. (The cache's index records the agent's type, so
+its class must live at the top level of an importable module.)
+``next_features`` and ``episode_length`` also run in Python, on the batch's
+numpy arrays.
 """
 
 from __future__ import annotations
