@@ -39,6 +39,9 @@ SETTING_KEYS: dict[str, tuple[str, str]] = {
     "ac_cartpole": ("actor-critic", "CartPole-v1"),
     "ac_acrobot": ("actor-critic", "Acrobot-v1"),
     "ac_gridworld": ("actor-critic", "rl687/GridWorld687-v0"),
+    "sarsa_lambda_cartpole": ("sarsa-lambda", "CartPole-v1"),
+    "sarsa_lambda_acrobot": ("sarsa-lambda", "Acrobot-v1"),
+    "sarsa_lambda_gridworld": ("sarsa-lambda", "rl687/GridWorld687-v0"),
 }
 
 
