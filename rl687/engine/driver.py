@@ -95,33 +95,62 @@ def episode_length(agent, i):
 _OPTIONS = {k: v for k, v in JIT.items() if k != "cache"}
 
 
-def _calling(fn):
-    """A function of the hooks' form that calls the compiled ``fn`` (numba compiles it)."""
-    arity = fn.py_func.__code__.co_argcount
-    if arity == 2:
-        return lambda a, b: fn(a, b)
-    if arity == 4:
-        return lambda a, b, c, d: fn(a, b, c, d)
-    if arity == 6:
-        return lambda a, b, c, d, e, f: fn(a, b, c, d, e, f)
-    raise TypeError(f"{fn.py_func.__name__} takes {arity} arguments; a hook takes 2, 4 or 6")
+def _compiled(fn, inline: bool):
+    """``fn`` compiled with rl687's options (inlined where it is called if ``inline``)."""
+    return fn if isinstance(fn, Dispatcher) else compiled(inline=inline)(fn)
 
 
-def _implement(hook, agent_class: type, fn, inline: bool) -> None:
-    """Make ``fn`` what ``hook`` does in compiled code for agents of ``agent_class``.
+def _implement(algorithm: LaneAlgorithm) -> None:
+    """Make the algorithm's functions what the driver's four do for lanes of its agent.
 
-    ``fn`` is compiled (inlined where it is called if ``inline``) unless it is
-    already; the overload numba chooses for this agent type calls it.
+    Each is an overload, chosen when its ``agent`` argument is of the algorithm's
+    agent class: a small function that takes its arguments as `borrowed` (as
+    every caller holds them for the call) and calls the algorithm's, compiled
+    into it (the step only if ``inline_step``). Borrowed where it is compiled,
+    the algorithm's function takes views of the arrays at no cost.
     """
-    fn = fn if isinstance(fn, Dispatcher) else compiled(inline=inline)(fn)
-    impl = _calling(fn)
+    cls = algorithm.agent
+    step_fn = _compiled(algorithm.step, algorithm.inline_step)
+    start_fn = _compiled(algorithm.start_lane, True)
+    features_fn = _compiled(algorithm.next_features, True)
+    length_fn = _compiled(algorithm.episode_length, True)
 
-    def select(*args):
-        if any(getattr(a, "instance_class", None) is agent_class for a in args):
-            return impl
-        return None
+    def ours(agent) -> bool:
+        return getattr(agent, "instance_class", None) is cls
 
-    overload(hook, jit_options=_OPTIONS, strict=False)(select)
+    @overload(step, jit_options=_OPTIONS)
+    def _step(g, lanes, agent, reward, terminated, truncated):
+        if not ours(agent):
+            return None
+
+        def impl(g, lanes, agent, reward, terminated, truncated):
+            lanes, agent, reward, terminated, truncated = borrowed(
+                (lanes, agent, reward, terminated, truncated)
+            )
+            return step_fn(g, lanes, agent, reward, terminated, truncated)
+
+        return impl
+
+    @overload(start_lane, jit_options=_OPTIONS)
+    def _start_lane(i, g, lanes, agent):
+        if not ours(agent):
+            return None
+
+        def impl(i, g, lanes, agent):
+            lanes, agent = borrowed((lanes, agent))
+            return start_fn(i, g, lanes, agent)
+
+        return impl
+
+    @overload(next_features, jit_options=_OPTIONS)
+    def _next_features(agent, g):
+        if ours(agent):
+            return lambda agent, g: features_fn(agent, g)
+
+    @overload(episode_length, jit_options=_OPTIONS)
+    def _episode_length(agent, i):
+        if ours(agent):
+            return lambda agent, i: length_fn(agent, i)
 
 
 @dataclass(frozen=True)
@@ -152,10 +181,7 @@ class LaneAlgorithm:
                 raise TypeError(f"{self.agent.__name__}.{attr} names no field: {sorted(unknown)}")
         if not getattr(self.agent, "WEIGHTS", ()):
             raise TypeError(f"{self.agent.__name__}.WEIGHTS must name its learned parameters")
-        _implement(step, self.agent, self.step, self.inline_step)
-        _implement(start_lane, self.agent, self.start_lane, True)
-        _implement(next_features, self.agent, self.next_features, True)
-        _implement(episode_length, self.agent, self.episode_length, True)
+        _implement(self)
 
     def features_at(self, agent, g: int) -> np.ndarray:
         """``next_features(agent, g)`` in Python: the array itself, to write φ(S_0) into."""
