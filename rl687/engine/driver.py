@@ -157,9 +157,10 @@ def _implement(algorithm: LaneAlgorithm) -> None:
 class LaneAlgorithm:
     """An algorithm as the driver runs it: its agent's arrays and its compiled functions.
 
-    See the module's docstring for what each is. ``inline_step`` compiles the
-    step into the driver's loop rather than calling it (for a small step); the
-    start of a lane is always compiled in.
+    See the module's docstring for what each is. With ``inline_step`` the step
+    is compiled into the small function through which the driver's loop calls
+    it, where its arguments are borrowed, so that its views of them cost nothing;
+    otherwise it is called from there. The start of a lane is always compiled in.
     """
 
     agent: type
