@@ -67,7 +67,7 @@ def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
     return G
 
 
-@compiled(inline=True)
+@compiled  # numbers only: LLVM inlines it, at less cost than numba's inlining
 def td_error(R, gamma, v_next, v):
     """The TD error δ = R + γ v̂(S′, w) − v̂(S, w) (Sutton & Barto, 2018, eq. 6.5; §13.5).
 
@@ -76,7 +76,7 @@ def td_error(R, gamma, v_next, v):
     return R + gamma * v_next - v
 
 
-@compiled(inline=True)
+@compiled  # numbers only: LLVM inlines it, at less cost than numba's inlining
 def diverged(delta):
     """Whether an update of error δ stops the run: |δ| > `DIVERGENCE_THRESHOLD`, or not finite."""
     return not abs(delta) <= DIVERGENCE_THRESHOLD

@@ -175,7 +175,7 @@ ACTOR_CRITIC = LaneAlgorithm(
     start_lane=start_lane,
     next_features=next_features,
     episode_length=episode_length,
-    inline_step=True,
+    inline_step=False,
 )
 
 
