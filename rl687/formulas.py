@@ -311,12 +311,3 @@ def softmax(h: np.ndarray, sigma) -> np.ndarray:
     sig = np.ascontiguousarray(np.broadcast_to(sigma, h.shape[:-1]), dtype=float).ravel()
     rows = _rows(h, h.shape[-1])
     return _softmax_rows(rows, sig, np.empty_like(rows)).reshape(h.shape)
-
-
-def sample_categorical(pi: np.ndarray, u) -> np.ndarray:
-    """Actions sampled from π (..., |A|), one uniform u (...) each, by inverting the CDF."""
-    pi = np.asarray(pi, dtype=float)
-    us = np.broadcast_to(u, pi.shape[:-1]).ravel()
-    rows = _rows(pi, pi.shape[-1])
-    actions = [sample_action(rows[i], float(us[i])) for i in range(len(rows))]
-    return np.array(actions, dtype=np.int64).reshape(pi.shape[:-1])
