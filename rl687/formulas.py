@@ -78,7 +78,7 @@ def td_error(R, gamma, v_next, v):
 
 @compiled  # numbers only: LLVM inlines it, at less cost than numba's inlining
 def diverged(delta):
-    """Whether an update of error δ stops the run: |δ| > `DIVERGENCE_THRESHOLD`, or not finite."""
+    """Whether an update of error δ stops the run: ``|δ|`` > `DIVERGENCE_THRESHOLD`, or NaN."""
     return not abs(delta) <= DIVERGENCE_THRESHOLD
 
 
@@ -100,7 +100,7 @@ def semi_gradient_update(w, delta, alpha, phi):
 def epsilon_greedy_action(q, u0, u1, epsilon):
     """The ε-greedy choice (Sutton & Barto, 2018, §2.2, §5.4, §10.2), from two uniforms.
 
-    With probability ε an action uniformly at random, ⌊u₁·|A|⌋ if u₀ < ε;
+    With probability ε an action uniformly at random, ``⌊u₁·|A|⌋`` if u₀ < ε;
     otherwise the greedy argmax_a q(a), the lowest index on ties.
     """
     n_actions = q.shape[0]
@@ -115,7 +115,7 @@ def epsilon_greedy_action(q, u0, u1, epsilon):
 
 @compiled(inline=True)
 def softmax_action(h, sigma, u, pi):
-    """The softmax choice A ~ π(·|s, θ) (Sutton & Barto, 2018, §13.2, eq. 13.2), from one uniform.
+    """The softmax choice ``A ~ π(·|s, θ)`` (Sutton & Barto, 2018, §13.2, eq. 13.2), one uniform.
 
         π(a|s, θ) = exp(h(s, a, θ) / σ) / Σ_b exp(h(s, b, θ) / σ)
 
@@ -130,10 +130,10 @@ def softmax_action(h, sigma, u, pi):
 def actor_update(theta, steps, alpha_theta, phi):
     """θ_a ← θ_a + α^θ steps_a φ(S) for every action a (Sutton & Barto, 2018, §13.5).
 
-    With ``steps`` = `actor_step` = I δ (e_A − π(·|S)) / σ, this is the actor's
-    update θ ← θ + α^θ I δ ∇ln π(A|S, θ) of one-step actor-critic: for the
+    With ``steps`` = `actor_step` = ``I δ (e_A − π(·|S)) / σ``, this is the actor's
+    update ``θ ← θ + α^θ I δ ∇ln π(A|S, θ)`` of one-step actor-critic: for the
     softmax in linear preferences θ_a·φ(S) / σ the eligibility vector is
-    ∇ln π(A|S, θ) = (e_A − π(·|S)) φ(S)ᵀ / σ (eq. 13.9, with the temperature).
+    ``∇ln π(A|S, θ) = (e_A − π(·|S)) φ(S)ᵀ / σ`` (eq. 13.9, with the temperature).
     """
     for a in range(theta.shape[0]):
         add_scaled(theta[a], steps[a], alpha_theta, phi)
