@@ -279,6 +279,19 @@ def test_every_field_of_every_configuration_has_a_flag(algo, command):
         assert getattr(args, field.name) is not None, option
 
 
+#: The algorithms registered by the package, in the registry's order.
+REAL = tuple(ALGORITHMS)
+
+
+def _having(field: str) -> list[str]:
+    """The package's algorithms whose configuration has ``field``."""
+    return [
+        name
+        for name in REAL
+        if field in {f.name for f in dataclasses.fields(ALGORITHMS[name].config)}
+    ]
+
+
 @pytest.mark.parametrize("command", ["run", "sweep"])
 def test_the_help_gives_each_field_its_docstring_and_default(capsys, command):
     text = _help(capsys, command)
@@ -288,7 +301,7 @@ def test_the_help_gives_each_field_its_docstring_and_default(capsys, command):
         for algo, default in flag.defaults.items():
             if flag.name not in REQUIRED:
                 assert f"{default})" in text or f"{default};" in text, (flag.name, algo)
-    assert "Step size α > 0. (sarsa: 0.001)" in text
+    assert f"Step size α > 0. ({', '.join(_having('alpha'))}: 0.001)" in text
     assert "Episodes per run. (default: 500)" in text
 
 
@@ -386,14 +399,14 @@ def test_a_registered_algorithm_gets_its_flags(fake_algorithm, capsys):
     flags = {f.name: f for f in config_flags()}
     assert flags["beta"].option == "--beta" and flags["beta"].kind is float
     assert flags["rounds"].kind is int and flags["rounds"].defaults == {"fake": 3}
-    assert flags["order"].defaults == {"sarsa": 1, "actor-critic": 1, "fake": 2}
+    assert flags["order"].defaults == {**{name: 1 for name in REAL}, "fake": 2}
     text = _help(capsys, "sweep")
     assert "a fake algorithm (--algo fake):" in text
     assert "--beta BETA,... Step size β > 0 of the fake. (fake: 0.25)" in text
     assert "Rounds per episode, at least 1. (fake: 3)" in text
     assert "--order ORDER,... Order k of the Fourier basis" in text
-    assert "(sarsa, actor-critic: 1; fake: 2)" in text
-    assert "Step size α > 0. (sarsa: 0.001)" in text  # no longer every algorithm's
+    assert f"({', '.join(REAL)}: 1; fake: 2)" in text
+    assert f"Step size α > 0. ({', '.join(_having('alpha'))}: 0.001)" in text  # not every one's
     args = cli.build_parser().parse_args(
         ["sweep", "--algo", "fake", "--env", "CartPole-v1", "--beta", "0.5,1", "--rounds", "4"]
     )
