@@ -448,8 +448,7 @@ def plot_gridworld_values(
     for i, (r, c) in enumerate(CELLS):
         if (r, c) != GOAL_CELL:  # terminal: its value is 0 by definition, not an estimate
             grid[r, c] = v[i]
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("0.6")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.6")
     image = ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, vmin=vmin, vmax=vmax)
     lo, hi = image.get_clim()
     gr, gc = GOAL_CELL
