@@ -201,8 +201,12 @@ def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | N
         text += f"the highest final mean return of Sarsa(λ), {num(shown.max())}, is that of "
         text += f"{', '.join(top)}; n-step SARSA ({n}) ends at {num(ref['last_mean'])}. "
     for word, pick in (("Above", lambda v: v.low > 0), ("Below", lambda v: v.high < 0)):
-        names = [k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is not None and pick(v)]
-        text += f"{word} n-step SARSA beyond the spread between runs: {', '.join(names) or 'none'}. "
+        names = [
+            k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is not None and pick(v)
+        ]
+        text += (
+            f"{word} n-step SARSA beyond the spread between runs: {', '.join(names) or 'none'}. "
+        )
     bad = [k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is None]
     if bad:
         text += f"Not compared, a run diverged: {', '.join(bad)}."
@@ -305,7 +309,12 @@ class LambdaPage:
                 make_config(
                     "sarsa-lambda",
                     env_id=env_id,
-                    **{**mine["setting"], **budget, "lam": lam, "alpha_scaling": p["alpha_scaling"]},
+                    **{
+                        **mine["setting"],
+                        **budget,
+                        "lam": lam,
+                        "alpha_scaling": p["alpha_scaling"],
+                    },
                 )
                 for lam in lams
             ]
@@ -322,8 +331,7 @@ class LambdaPage:
     def frame(self, env_id: str) -> pd.DataFrame:
         """Every run on ``env_id``, the settings told apart by name in the column ``algo``."""
         parts = [
-            to_frame(c, self.results[c]).assign(algo=lambda_name(c.lam))
-            for c in self.sweep[env_id]
+            to_frame(c, self.results[c]).assign(algo=lambda_name(c.lam)) for c in self.sweep[env_id]
         ]
         c = self.sarsa[env_id]
         parts.append(to_frame(c, self.results[c]).assign(algo=sarsa_name(c.n)))
@@ -405,7 +413,5 @@ class LambdaPage:
 
     def findings(self) -> None:
         """What the runs say, one list item per environment (`findings`)."""
-        lines = [
-            findings(env_name(e), self.summaries[e], self.versus[e]) for e in self.envs
-        ]
+        lines = [findings(env_name(e), self.summaries[e], self.versus[e]) for e in self.envs]
         _markdown("\n".join(lines))
