@@ -51,8 +51,11 @@ __all__ = [
     "versus_sarsa",
 ]
 
-#: How the page's settings are told apart in the column ``algo``.
-LAMBDA_PREFIX, SARSA_PREFIX = "Sarsa(λ), ", "n-step SARSA, "
+#: How the names of the Sarsa(λ) settings begin, in the column ``algo``.
+LAMBDA_PREFIX = "Sarsa(λ), "
+
+#: How the name of the n-step SARSA setting begins, in the column ``algo``.
+SARSA_PREFIX = "n-step SARSA, "
 
 #: The page's parameters (the names of its ``parameters`` cell).
 PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "seed", "smooth")
