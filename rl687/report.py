@@ -21,7 +21,7 @@ Executions run in parallel. The notebooks run experiments themselves, so the
 cores are shared: with P notebooks at a time out of W worker processes, each
 notebook's engine gets ``W // P`` (at least 1), passed in the environment as
 ``RL687_WORKERS``; ``RL687_NO_CACHE=1`` turns the results cache off. Inside a
-notebook, `engine_options` turns both into keyword arguments of `rl687.run`.
+notebook, `rl687.pages.engine_options` turns both into keyword arguments of `rl687.run`.
 
 An execution is skipped when its output is up to date: newer than its notebook
 and than every source file of the package, executed without error and with the

@@ -22,9 +22,9 @@ import pytest
 import yaml
 
 from rl687.errors import ConfigError
+from rl687.pages import engine_options
 from rl687.report import (
     apply_overrides,
-    engine_options,
     load_report,
     notebook_parameters,
     parse_overrides,
