@@ -14,7 +14,9 @@ import rl687
 
 distributed = pytest.importorskip("distributed")
 
-SWEEP = dict(alpha=[0.001, 0.004, 0.016], episodes=120, runs=4, workers=2, cache=False)
+# Long enough that a worker killed once the cluster is busy dies mid-sweep, with the
+# engine already compiled (as `make venv` leaves it): a few seconds of work in all.
+SWEEP = dict(alpha=[0.001, 0.004, 0.016], episodes=400, runs=4, workers=2, cache=False)
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +51,7 @@ def test_a_worker_killed_mid_sweep_loses_nothing(client, local):
     def kill_once_busy():
         while not any(client.processing().values()):
             time.sleep(0.01)
-        time.sleep(0.3)
+        time.sleep(0.1)
         os.kill(victim, signal.SIGKILL)
         killed["at"] = time.monotonic()
 
