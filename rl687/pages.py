@@ -365,33 +365,20 @@ PAGE_PARAMETERS = {
     ),
 }
 
+
+def _base_fields(algo: str) -> tuple[str, ...]:
+    """The page's parameters that are fields of ``algo``'s configuration, in the page's order."""
+    import dataclasses
+
+    from rl687.algorithms import get
+
+    fields = {f.name for f in dataclasses.fields(get(algo).config) if f.init}
+    return tuple(name for name in PAGE_PARAMETERS[algo] if name in fields)
+
+
 #: The parameters of each algorithm's page that make its base setting's configuration.
-BASE_FIELDS = {
-    "sarsa": (
-        "env_id",
-        "alpha",
-        "n",
-        "order",
-        "epsilon",
-        "epsilon_decay",
-        "decay_every",
-        "gamma",
-        "episodes",
-        "runs",
-        "seed",
-    ),
-    "actor-critic": (
-        "env_id",
-        "alpha_w",
-        "alpha_theta",
-        "sigma",
-        "order",
-        "gamma",
-        "episodes",
-        "runs",
-        "seed",
-    ),
-}
+BASE_FIELDS = {algo: _base_fields(algo) for algo in PAGE_PARAMETERS}
+
 
 #: The sections of each algorithm's page, and the sweeps of its parameters.
 PAGE_SWEEPS = {
