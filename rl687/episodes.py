@@ -45,8 +45,25 @@ class Episodes:
         self.diverged[episode:] = True
 
 
-def setup(config, alpha: float):
-    """Return (env, features, per-feature step sizes α) for a reference run."""
-    env = gym.make(config.env_id)
+def setup(config, alpha: float, env: gym.Env | None = None):
+    """Return (env, features, per-feature step sizes α) for a reference run.
+
+    ``env`` is the environment to run in, by default ``gym.make(config.env_id)``
+    (one that counts its steps, `StepCounter`, for example).
+    """
+    env = gym.make(config.env_id) if env is None else env
     features = make_features(config, env.observation_space)
     return env, features, step_sizes(features, alpha, config.alpha_scaling)
+
+
+class StepCounter(gym.Wrapper):
+    """An environment that counts the steps taken in it, over all its episodes: ``steps``."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self.steps = 0
+
+    def step(self, action):
+        """Step the environment, counting the step."""
+        self.steps += 1
+        return self.env.step(action)

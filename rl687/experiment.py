@@ -31,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from rl687 import __version__, budget, provenance, warmup
+from rl687 import __version__, budget, jit, provenance, tiers, warmup
 from rl687 import cache as store
 from rl687.algorithms import make_config
 from rl687.cache import cache_dir
@@ -192,15 +192,15 @@ def compute(
     )
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
-    if chunks and client is None:  # workers forked after this compile nothing
-        warmup.ensure_compiled(
-            {batch_key(ch[0][0]): ch[0][0] for ch in chunks}.values(),
-            announce=progress.say if progress is not None else None,
-        )
+    say = progress.say if progress is not None else None
+    if client is None:
+        results = _local_chunks(lane_lists, workers, say)
+    else:
+        results = _map_chunks(lane_lists, workers, client)
     if progress is not None:
         progress.start(len(configs), complete, stats["runs"], stats["cached"])
     try:
-        for k, (episodes, n_steps) in _map_chunks(lane_lists, workers, client):
+        for k, (episodes, n_steps) in results:
             stats["steps"] += n_steps
             stats["lanes"] += len(episodes)
             with _interrupts_deferred():  # an entry and its count, both or neither
@@ -264,6 +264,62 @@ def _map_chunks(lane_lists: list[list], workers: int, client=None):
     from rl687.pool import map_unordered
 
     yield from map_unordered(_run_chunk, lane_lists, workers)
+
+
+def _local_chunks(lane_lists: list[list], workers: int, say=None):
+    """`_map_chunks` here, compiling the engine first, or in the background (`rl687.tiers`).
+
+    If some batch group's engine is not on disk, it compiles in a process of its
+    own while the lanes sure to be short run one by one in the reference loops;
+    the lanes left then run on the engine, which ``say`` is told of.
+    """
+    groups = {batch_key(lanes[0][0]): lanes[0][0] for lanes in lane_lists}
+    cold = [c for c in groups.values() if not warmup.is_ready(c)]
+    compiling = None
+    if cold and jit.CACHE_DIR and any(_short(lanes[0]) for lanes in lane_lists):
+        if say is not None:
+            say(
+                "compiling the engine in the background (the first run only; 10-20 s); "
+                "meanwhile, short runs go through the reference loops, with the same numbers"
+            )
+        compiling = warmup.BackgroundCompile(cold)
+        done: set[int] = set()
+        for k, lanes in enumerate(lane_lists):
+            if not compiling.running():
+                break
+            if warmup.is_ready(lanes[0][0]) or not _short(lanes[0]):
+                continue
+            done.add(k)
+            yield k, _reference_chunk(lanes, compiling)
+        lane_lists = [lanes if k not in done else [] for k, lanes in enumerate(lane_lists)]
+    rest = [k for k, lanes in enumerate(lane_lists) if lanes]
+    if not rest:  # all run: the engine goes on compiling, for the next run
+        return
+    if compiling is not None:
+        compiling.wait()
+    warmup.ensure_compiled(groups.values(), announce=say)  # workers forked after it compile nothing
+    for j, result in _map_chunks([lane_lists[k] for k in rest], workers):
+        yield rest[j], result
+
+
+def _short(lane: tuple) -> bool:
+    """Whether ``lane`` surely takes at most `rl687.tiers.REFERENCE_SECONDS` in a reference loop."""
+    seconds = tiers.reference_seconds(lane[0], *dims(lane[0]))
+    return seconds is not None and seconds <= tiers.REFERENCE_SECONDS
+
+
+def _reference_chunk(lanes: list[tuple], compiling) -> tuple[list[Episodes], int]:
+    """A chunk's results: its lanes in reference loops while ``compiling`` runs, then the engine."""
+    results, steps = [], 0
+    for j, lane in enumerate(lanes):
+        if not compiling.running() or not _short(lane):
+            compiling.wait()
+            rest, n = _run_chunk(lanes[j:])
+            return results + rest, steps + n
+        episodes, n = tiers.reference_lane(lane)
+        results.append(episodes)
+        steps += n
+    return results, steps
 
 
 def lane_cost(lane: tuple) -> int:

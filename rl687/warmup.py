@@ -7,12 +7,22 @@ processes compiling and writing the same cache at once can crash (numba issue
 the first process compiles and writes the cache, the others wait and then load
 it. A forked child inherits what its parent compiled, so a local pool whose
 parent has warmed up compiles nothing.
+
+Each batch group made ready leaves a mark beside the cache (`is_ready`), so a
+later process knows, without compiling anything, whether its engine would load
+from disk; `compile_in_background` makes groups ready in a process of their
+own (``python -m rl687.warmup``) while this one goes on with other work.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
+import pickle
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -29,6 +39,29 @@ def engine_on_disk() -> bool:
         return False
     directory = Path(jit.CACHE_DIR)
     return directory.is_dir() and any(directory.rglob("*.nbi"))
+
+
+def _mark(config) -> Path | None:
+    """The file whose presence says that ``config``'s batch group is compiled on disk."""
+    if not jit.CACHE_DIR:
+        return None
+    name = hashlib.sha256(repr(batch_key(config)).encode()).hexdigest()[:20]
+    return Path(jit.CACHE_DIR) / "ready" / name
+
+
+def is_ready(config) -> bool:
+    """Whether ``config``'s engine is compiled, here or on disk: running it compiles nothing."""
+    mark = _mark(config)
+    return batch_key(config) in _ready or (mark is not None and mark.exists())
+
+
+def _set_ready(config) -> None:
+    _ready.add(batch_key(config))
+    mark = _mark(config)
+    if mark is not None:
+        with contextlib.suppress(OSError):  # a mark that cannot be written costs a wait, no more
+            mark.parent.mkdir(parents=True, exist_ok=True)
+            mark.touch()
 
 
 @contextlib.contextmanager
@@ -69,7 +102,7 @@ def ensure_compiled(configs: Iterable, announce: Callable[[str], None] | None = 
                 announce("compiling the engine (the first run only; about 20 s)")
                 announce = None
             run_lanes([(config.replace(episodes=1, runs=1), 0)])
-        _ready.add(key)
+            _set_ready(config)
 
 
 def compile_configs(configs: Iterable, announce: Callable[[str], None] | None = print) -> int:
@@ -87,3 +120,47 @@ def compile_configs(configs: Iterable, announce: Callable[[str], None] | None = 
             seconds = time.perf_counter() - start
             announce(f"the engine for {config.algo} on {config.env_id}: ready in {seconds:.1f} s")
     return len(groups)
+
+
+class BackgroundCompile:
+    """`ensure_compiled` for some configurations, in a process of its own.
+
+    The process is started in a session of its own, so that it goes on filling
+    numba's cache when this one ends or is interrupted: the next run loads the
+    engine instead of compiling it.
+    """
+
+    def __init__(self, configs: Iterable):
+        groups = list({batch_key(c): c for c in configs}.values())
+        fd, path = tempfile.mkstemp(prefix="rl687-compile-", suffix=".pkl")
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(groups, f)
+        self._process = subprocess.Popen(
+            [sys.executable, "-m", "rl687.warmup", path],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+
+    def running(self) -> bool:
+        """Whether it is still compiling."""
+        return self._process.poll() is None
+
+    def wait(self) -> None:
+        """Wait until it is done (whether it succeeded or not: `ensure_compiled` will tell)."""
+        self._process.wait()
+
+
+def _main(path: str) -> None:
+    """Compile the engine for the configurations pickled in ``path`` (then removed)."""
+    try:
+        with open(path, "rb") as f:
+            configs = pickle.load(f)
+    finally:
+        os.unlink(path)
+    ensure_compiled(configs)
+
+
+if __name__ == "__main__":
+    _main(sys.argv[1])

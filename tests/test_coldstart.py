@@ -29,7 +29,7 @@ def test_a_cold_process_fills_the_cache_it_is_given_and_a_warm_one_adds_nothing(
     assert all(f.startswith("rl687" + os.sep) for f in after_cold)
     warm = coldstart.first_result_seconds("sarsa", "rl687/GridWorld687-v0", str(tmp_path))
     assert _files(tmp_path) == after_cold, "the warm process compiled again"
-    assert cold > 0 and warm > 0
+    assert 0 < cold["result"] <= cold["engine"] and 0 < warm["result"] <= warm["engine"]
 
 
 def test_a_step_moves_its_weights_twice_and_three_feature_vectors():

@@ -31,9 +31,12 @@ from rl687.formulas import (
 from rl687.rng import lane_seeds
 
 
-def actor_critic_reference(config: ActorCriticConfig, run: int = 0) -> Episodes:
-    """Run one-step actor-critic for ``config.episodes`` episodes against the gymnasium env."""
-    env, features, alpha_w = setup(config, config.alpha_w)
+def actor_critic_reference(config: ActorCriticConfig, run: int = 0, env=None) -> Episodes:
+    """Run one-step actor-critic for ``config.episodes`` episodes against the gymnasium env.
+
+    ``env``, if given, is the environment to run in instead of ``gym.make(config.env_id)``.
+    """
+    env, features, alpha_w = setup(config, config.alpha_w, env)
     alpha_theta = step_sizes(features, config.alpha_theta, config.alpha_scaling)
     agent_seed, env_seed = lane_seeds(config.seed, run)
     rng = np.random.default_rng(agent_seed)

@@ -30,9 +30,12 @@ from rl687.formulas import (
 from rl687.rng import lane_seeds
 
 
-def sarsa_reference(config: SarsaConfig, run: int = 0) -> Episodes:
-    """Run n-step SARSA for ``config.episodes`` episodes against the gymnasium env."""
-    env, features, alpha = setup(config, config.alpha)
+def sarsa_reference(config: SarsaConfig, run: int = 0, env=None) -> Episodes:
+    """Run n-step SARSA for ``config.episodes`` episodes against the gymnasium env.
+
+    ``env``, if given, is the environment to run in instead of ``gym.make(config.env_id)``.
+    """
+    env, features, alpha = setup(config, config.alpha, env)
     agent_seed, env_seed = lane_seeds(config.seed, run)
     rng = np.random.default_rng(agent_seed)
     n, gamma = config.n, config.gamma

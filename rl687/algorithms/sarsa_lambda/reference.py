@@ -35,9 +35,12 @@ from rl687.formulas import diverged, dot, epsilon_at, epsilon_greedy, linear_val
 from rl687.rng import lane_seeds
 
 
-def sarsa_lambda_reference(config: SarsaLambdaConfig, run: int = 0) -> Episodes:
-    """Run Sarsa(λ) for ``config.episodes`` episodes against the gymnasium env."""
-    env, features, alpha = setup(config, config.alpha)
+def sarsa_lambda_reference(config: SarsaLambdaConfig, run: int = 0, env=None) -> Episodes:
+    """Run Sarsa(λ) for ``config.episodes`` episodes against the gymnasium env.
+
+    ``env``, if given, is the environment to run in instead of ``gym.make(config.env_id)``.
+    """
+    env, features, alpha = setup(config, config.alpha, env)
     agent_seed, env_seed = lane_seeds(config.seed, run)
     rng = np.random.default_rng(agent_seed)
     gamma, decay = config.gamma, config.gamma * config.lam
