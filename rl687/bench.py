@@ -24,8 +24,9 @@ Before the timings, each loop runs one short episode, so that compiling (or
 loading the compiled functions from numba's cache) is not counted.
 
 Each is reported in microseconds per environment step, with the ratios
-reference/engine (the speed-up), engine/floor (what learning adds) and the
-bound (floor + learning)/floor.
+reference/engine (the speed-up), engine/floor (what learning adds), the
+bound (floor + learning)/floor, and engine/(floor + learning): what the
+engine's own bookkeeping adds to the least it could cost.
 """
 
 from __future__ import annotations
@@ -307,6 +308,7 @@ def measure(quick: bool = False) -> list[dict]:
                 "speedup": reference / engine,
                 "engine_over_floor": engine / floor,
                 "bound": (floor + learning) / floor,
+                "engine_over_bound": engine / (floor + learning),
             }
         )
     return rows
@@ -476,13 +478,14 @@ def main(
     rows = measure(quick)
     print(
         f"{'workload':66} {'steps':>8} {'reference':>10} {'engine':>8} {'floor':>8} "
-        f"{'learning':>8} {'ref/eng':>8} {'eng/floor':>9} {'bound':>6}"
+        f"{'learning':>8} {'ref/eng':>8} {'eng/floor':>9} {'bound':>6} {'eng/bound':>9}"
     )
     for r in rows:
         print(
             f"{r['workload']:66} {r['steps']:8d} {r['reference_us']:10.1f} "
-            f"{r['engine_us']:8.2f} {r['floor_us']:8.2f} {r['learning_us']:8.2f} "
-            f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x"
+            f"{r['engine_us']:8.3f} {r['floor_us']:8.3f} {r['learning_us']:8.3f} "
+            f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x "
+            f"{r['engine_over_bound']:8.2f}x"
         )
     e = many_lanes()
     ratio = e["engine_us"] / e["memory_bound_us"]

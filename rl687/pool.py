@@ -10,6 +10,7 @@ workers are terminated at once rather than left to finish their work.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -20,6 +21,35 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 #: Seconds between a worker's checks that its parent is alive.
 WATCH_INTERVAL = 0.2
+
+
+#: What an interrupt is made of, held back while this process forks.
+INTERRUPTS = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextlib.contextmanager
+def interrupts_held_across_fork():
+    """Block SIGINT and SIGTERM while the block forks; they are acted on when it is done.
+
+    An interrupt that arrives as the process forks would be raised inside
+    Python's own after-fork hooks, which ignore exceptions: the interrupt would
+    be lost. Held back, it waits and is raised after the block. A forked child
+    inherits the block and must lift it (`release_interrupts`).
+    """
+    if not hasattr(signal, "pthread_sigmask"):  # no signal masks: nothing to hold
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, INTERRUPTS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def release_interrupts() -> None:
+    """In a child forked by `interrupts_held_across_fork`: receive SIGINT and SIGTERM again."""
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, INTERRUPTS)
 
 
 def _context():
@@ -36,6 +66,7 @@ def _watch_parent(parent: int) -> None:
 def _init_worker(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, if it forked one
+    release_interrupts()
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
 
@@ -65,7 +96,8 @@ def map_unordered(fn: Callable, items: list, workers: int) -> Iterator[tuple[int
     )
     finished = False
     try:
-        futures = {pool.submit(fn, item): k for k, item in enumerate(items)}
+        with interrupts_held_across_fork():  # the workers are forked at the first submit
+            futures = {pool.submit(fn, item): k for k, item in enumerate(items)}
         for future in as_completed(futures):
             yield futures[future], future.result()
         finished = True

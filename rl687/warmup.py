@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from rl687 import jit
+from rl687 import jit, pool
 from rl687.engine import batch_key, run_lanes
 
 _ready: set[tuple] = set()
@@ -135,13 +135,14 @@ class BackgroundCompile:
         fd, path = tempfile.mkstemp(prefix="rl687-compile-", suffix=".pkl")
         with os.fdopen(fd, "wb") as f:
             pickle.dump(groups, f)
-        self._process = subprocess.Popen(
-            [sys.executable, "-m", "rl687.warmup", path],
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            start_new_session=True,
-        )
+        with pool.interrupts_held_across_fork():
+            self._process = subprocess.Popen(
+                [sys.executable, "-m", "rl687.warmup", path],
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                start_new_session=True,
+            )
 
     def running(self) -> bool:
         """Whether it is still compiling."""
@@ -154,6 +155,7 @@ class BackgroundCompile:
 
 def _main(path: str) -> None:
     """Compile the engine for the configurations pickled in ``path`` (then removed)."""
+    pool.release_interrupts()
     try:
         with open(path, "rb") as f:
             configs = pickle.load(f)
