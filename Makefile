@@ -23,9 +23,12 @@ venv: $(STAMP)
 # The stamp is newer than both inputs once they are installed, so an unchanged
 # tree costs nothing; editing either file reinstalls. The engine is compiled for
 # every algorithm and environment of the study once here, so a first run is warm.
+# --no-compile: the installed packages' modules are byte-compiled when first
+# imported, not all of them at install (a third of pip's time, mostly for modules
+# nothing here imports).
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python -m pip install --quiet --no-compile --disable-pip-version-check -r requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
 	$(BIN)/rl687 compile
 	@touch $@

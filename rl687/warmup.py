@@ -42,10 +42,15 @@ def engine_on_disk() -> bool:
 
 
 def _mark(config) -> Path | None:
-    """The file whose presence says that ``config``'s batch group is compiled on disk."""
+    """The file whose presence says that ``config``'s engine is compiled on disk.
+
+    One per algorithm, environment and kind of features: what decides the types
+    numba compiles for (the order or the bounds of the features do not).
+    """
     if not jit.CACHE_DIR:
         return None
-    name = hashlib.sha256(repr(batch_key(config)).encode()).hexdigest()[:20]
+    compiled_for = (config.algo, config.env_id, config.features)
+    name = hashlib.sha256(repr(compiled_for).encode()).hexdigest()[:20]
     return Path(jit.CACHE_DIR) / "ready" / name
 
 

@@ -249,6 +249,7 @@ def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
         return run_chunk(lanes)
 
     monkeypatch.setattr(experiment, "_run_chunk", fail_second)
+    monkeypatch.setattr(experiment.warmup, "is_ready", lambda config: True)  # the engine's path
     with pytest.raises(KeyboardInterrupt):
         experiment.compute([grid, pole], workers=1)
     first = grid if calls[0] == grid.env_id else pole

@@ -102,4 +102,28 @@ def test_a_ready_engine_is_marked_on_disk(tmp_path, monkeypatch):
     assert warmup.is_ready(config)
     monkeypatch.setattr(warmup, "_ready", set())  # another process: only the mark is left
     assert warmup.is_ready(config)
-    assert not warmup.is_ready(config.replace(order=config.order + 1))
+    assert warmup.is_ready(config.replace(order=config.order + 1))  # the same compiled code
+    assert not warmup.is_ready(make_config("actor-critic", env_id=config.env_id))
+
+
+def test_runs_finished_in_reference_loops_are_kept_when_interrupted(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    grid = make_config("sarsa", env_id="rl687/GridWorld687-v0", episodes=3, runs=2)
+    pole = make_config("sarsa", env_id="CartPole-v1", episodes=3, runs=2)
+    _cold(monkeypatch, 100)
+    reference_lane, envs = tiers.reference_lane, []
+
+    def interrupted_at_the_second_setting(lane):
+        envs.append(lane[0].env_id)
+        if len(set(envs)) == 2:
+            raise KeyboardInterrupt
+        return reference_lane(lane)
+
+    monkeypatch.setattr(tiers, "reference_lane", interrupted_at_the_second_setting)
+    with pytest.raises(KeyboardInterrupt):
+        experiment.compute([grid, pole], workers=1)
+    first = grid if envs[0] == grid.env_id else pole
+    second = pole if first is grid else grid
+    kept = {p.stem for p in tmp_path.glob("*.npz")}
+    assert kept == {experiment.run_key(first, r) for r in range(2)}
+    assert not kept & {experiment.run_key(second, r) for r in range(2)}
