@@ -95,9 +95,10 @@ def workloads_table(quick: bool):
             "speedup": "reference / engine",
             "engine_over_floor": "engine / floor",
             "bound": "(floor + learning) / floor",
+            "engine_over_bound": "engine / (floor + learning)",
         }
     )
-    return table.style.format(precision=2).hide(axis="index")
+    return table.style.format(precision=3).hide(axis="index")
 
 
 def lanes_figure(lane_counts: list[int], repeats: int) -> None:
