@@ -288,14 +288,24 @@ def time_learning(w: Workload, steps: int) -> float:
     return (time.perf_counter() - start) / (repeats * L) * 1e6
 
 
-def measure(quick: bool = False) -> list[dict]:
-    """Run every workload; return one row of measurements per workload."""
+def measure(quick: bool = False, repeats: int | None = None) -> list[dict]:
+    """Run every workload; return one row of measurements per workload.
+
+    The engine, the floor and the learning are timed ``repeats`` times in turn
+    (default 3, 1 if ``quick``), and each keeps its least time, as ``timeit``
+    does: what another process on the machine adds to a timing is never negative,
+    so the least is the nearest to the cost itself.
+    """
+    repeats = (1 if quick else 3) if repeats is None else repeats
     rows = []
     for w in workloads(quick):
         warm_up(w)
-        engine, steps, lengths = time_engine(w)
-        floor = time_floor(w, lengths)
-        learning = time_learning(w, steps)
+        engine = floor = learning = np.inf
+        for _ in range(repeats):
+            e, steps, lengths = time_engine(w)
+            engine = min(engine, e)
+            floor = min(floor, time_floor(w, lengths))
+            learning = min(learning, time_learning(w, steps))
         reference = time_reference(w)
         rows.append(
             {
