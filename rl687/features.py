@@ -192,7 +192,8 @@ def _fourier_phasor(states, low, width, pi_m, out):
                 angle = x[j] * pi_m[m]
                 re[j, m], im[j, m] = math.cos(angle), math.sin(angle)
         size = K
-        a_re[:K], a_im[:K] = re[d - 1], im[d - 1]
+        for m in range(K):  # element by element: a slice assignment compiles a shape check
+            a_re[m], a_im[m] = re[d - 1, m], im[d - 1, m]
         for j in range(d - 2, 0, -1):
             for m in range(K):
                 cr, ci = re[j, m], im[j, m]
@@ -204,7 +205,8 @@ def _fourier_phasor(states, low, width, pi_m, out):
             a_re, b_re = b_re, a_re
             a_im, b_im = b_im, a_im
         if d == 1:
-            out[i, :] = a_re[:F]
+            for c in range(F):
+                out[i, c] = a_re[c]
             continue
         row = out[i]
         for m in range(K):  # the first dimension: only the real part is needed
@@ -232,7 +234,9 @@ def features_into(feat, observations, out):
     kind, low, width, pi_C, pi_m, table = feat
     if observations.ndim == 1:
         for i in range(observations.shape[0]):
-            out[i, :] = table[observations[i]]
+            row = table[observations[i]]
+            for f in range(out.shape[1]):
+                out[i, f] = row[f]
     elif kind == DIRECT:
         _fourier_direct(observations, low, width, pi_C, out)
     else:
