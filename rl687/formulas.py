@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from rl687.jit import compiled
-from rl687.simd import MAX_ROWS, add_scaled_partial_sums8, combine8, partial_sums8
+from rl687.simd import MAX_ROWS, add_scaled_sums8, combine8, partial_sums8
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -156,7 +156,7 @@ def dot(a, b):
     if b.shape[0] != n:
         raise ValueError("dot: a and b must have the same length")
     n8 = n - n % 8
-    s = combine8(partial_sums8(a, b, n8), 0) if n8 > 0 else 0.0  # eight zeros sum to 0.0
+    s = combine8(partial_sums8(a, b, n8)) if n8 > 0 else 0.0  # eight zeros sum to 0.0
     for i in range(np.uint64(n8), np.uint64(n)):  # unsigned: no test for negative indices
         s += a[i] * b[i]
     return s
@@ -166,32 +166,35 @@ def dot(a, b):
 def add_scaled_dots(x, Y, steps, phi, psi, out):
     """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
-    The same numbers as `add_scaled` on each vector followed by `dot` with ψ,
-    in one pass that reads φ and ψ once (`rl687.simd.add_scaled_partial_sums8`;
+    The same numbers as `add_scaled` on each vector (α = 1) followed by `dot`
+    with ψ, in one pass that reads φ and ψ once (`rl687.simd.add_scaled_sums8`;
     for up to `MAX_ROWS` rows of Y, else one vector at a time). With x = w, the rows
     of Y = θ and the steps of one-step actor-critic, this is the update of a step
     followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
     """
     n = x.shape[0]
-    if Y.shape[1] != n or phi.shape[0] != n or psi.shape[0] != n or steps.shape[0] < 1 + Y.shape[0]:
-        raise ValueError("add_scaled_dots: x, the rows of Y, phi and psi must have one length")
-    n8 = n - n % 8
     K = Y.shape[0]
-    if K <= MAX_ROWS:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8)
-        for k in range(1 + K):  # x is row 0, then the rows of Y; the last n mod 8 in order
-            z = x if k == 0 else Y[k - 1]
-            out[k] = combine8(sums, k)
-            for f in range(n8, n):
+    if (
+        Y.shape[1] != n or phi.shape[0] != n or psi.shape[0] != n
+        or steps.shape[0] < 1 + K or out.shape[0] < 1 + K
+    ):  # fmt: skip
+        raise ValueError(
+            "add_scaled_dots: x, the rows of Y, phi and psi must have one length, "
+            "steps and out one more entry than Y has rows"
+        )
+    n8 = n - n % 8 if K <= MAX_ROWS else 0  # more rows: every element one at a time
+    if n8 > 0:
+        add_scaled_sums8(x, Y, steps, phi, psi, n8, out)
+    for k in range(1 + K):  # x is row 0, then the rows of Y; the elements past n8 in order
+        z = x if k == 0 else Y[k - 1]
+        if n8 == 0:
+            for f in range(n):
                 z[f] = z[f] + steps[k] * phi[f]
-                out[k] += z[f] * psi[f]
-    else:
-        one = np.ones(1)
-        add_scaled(x, steps[0], one, phi)
-        out[0] = dot(x, psi)
-        for k in range(K):
-            add_scaled(Y[k], steps[1 + k], one, phi)
-            out[1 + k] = dot(Y[k], psi)
+            out[k] = dot(z, psi)
+            continue
+        for f in range(n8, n):
+            z[f] = z[f] + steps[k] * phi[f]
+            out[k] += z[f] * psi[f]
     return out
 
 

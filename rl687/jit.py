@@ -82,11 +82,22 @@ if CACHE_DIR is None:  # nowhere to keep compiled code: compile in every process
 numba.config.CACHE_DIR = CACHE_DIR  # read whenever a dispatcher sets up its cache
 
 
-def compiled(fn=None, *, inline: bool = False):
-    """``numba.njit`` with rl687's options, cached in `CACHE_DIR`; inlined if ``inline``."""
+#: numba's options for a function called only from compiled code: no wrapper to
+#: call it from Python (a CPython one, which unboxes every argument, and a C one).
+#: Such a function cannot be called from Python: numba would run it without one.
+INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+
+def compiled(fn=None, *, inline: bool = False, inner: bool = False):
+    """``numba.njit`` with rl687's options, cached in `CACHE_DIR`.
+
+    Inlined where it is called if ``inline``; with the options `INNER` if
+    ``inner``, for a function only compiled code calls.
+    """
+    options = {**JIT, **({"inline": "always"} if inline else {}), **(INNER if inner else {})}
 
     def decorate(f):
-        return njit(**JIT, **({"inline": "always"} if inline else {}))(f)
+        return njit(**options)(f)
 
     return decorate if fn is None else decorate(fn)
 

@@ -14,12 +14,13 @@ compiler:
 ``partial_sums8(a, b, n8)``
     the partial sums of a·b over the first ``n8`` elements (a multiple of 8);
 
-``add_scaled_partial_sums8(x, Y, steps, phi, psi, n8)``
+``add_scaled_sums8(x, Y, steps, phi, psi, n8, out)``
     x ← x + steps[0] φ and Y_k ← Y_k + steps[1 + k] φ for each row of Y (at most
-    `MAX_ROWS`), over the first ``n8`` elements, with the partial sums of the
-    updated x·ψ and each Y_k·ψ: eight numbers for x, then eight per row (zeros
-    past the last row). One pass reads φ and ψ once for all of them: the
-    actor-critic update followed by v̂(S′, w) and the preferences at S′.
+    `MAX_ROWS`; more rows are left as they are), over the first ``n8``
+    elements, and the partial sums of the updated x·ψ and each Y_k·ψ, each
+    eight combined as `combine8` combines them, into out[0] (x) and out[1 + k].
+    One pass reads φ and ψ once for all of them: the actor-critic update
+    followed by v̂(S′, w) and the preferences at S′.
 
 Arrays must be one-dimensional (Y two-dimensional), C-contiguous and float64;
 `partial_sums8` gives any other arrays the same sums from a plain loop.
@@ -106,26 +107,28 @@ def _partial_sums8_simd(typingctx, a, b, n8):
     return sig, codegen
 
 
-#: Rows of Y that `add_scaled_partial_sums8` takes; each count has a loop of its own.
+#: Rows of Y that `add_scaled_sums8` takes; each count has a loop of its own.
 MAX_ROWS = 4
 
 
+def _combine8(builder, s):
+    """((s₀ + s₁) + (s₂ + s₃)) + ((s₄ + s₅) + (s₆ + s₇)): `combine8` in LLVM instructions."""
+    add = builder.fadd
+    return add(add(add(s[0], s[1]), add(s[2], s[3])), add(add(s[4], s[5]), add(s[6], s[7])))
+
+
 @intrinsic
-def _add_scaled_partial_sums8_simd(typingctx, x, Y, steps, phi, psi, n8):
-    if not (_is_vector(x, Y, steps, phi, psi) and x.ndim == 1 and Y.ndim == 2):
-        raise TypingError("x, steps, phi, psi: C-contiguous float64 vectors; Y: a matrix")
-    size = 8 * (1 + MAX_ROWS)
-    sig = types.UniTuple(types.float64, size)(x, Y, steps, phi, psi, n8)
+def _add_scaled_sums8_simd(typingctx, x, Y, steps, phi, psi, n8, out):
+    if not (_is_vector(x, Y, steps, phi, psi, out) and x.ndim == 1 and Y.ndim == 2):
+        raise TypingError("x, steps, phi, psi, out: C-contiguous float64 vectors; Y: a matrix")
+    sig = types.none(x, Y, steps, phi, psi, n8, out)
 
     def codegen(context, builder, signature, args):
         t = signature.args
-        px, ps, pphi, ppsi = (_data(context, builder, t[k], args[k]) for k in (0, 2, 3, 4))
+        px, ps, pphi, ppsi, pout = (_data(context, builder, t[k], args[k]) for k in (0, 2, 3, 4, 6))
         Ya = context.make_array(t[1])(context, builder, args[1])
         K, F = builder.extract_value(Ya.shape, 0), builder.extract_value(Ya.shape, 1)
         c = lambda v: ir.Constant(F.type, v)  # noqa: E731
-        out = cgutils.alloca_once(builder, ir.DoubleType(), size=size)
-        for k in range(size):
-            builder.store(ir.Constant(ir.DoubleType(), 0.0), builder.gep(out, [c(k)]))
         done = builder.append_basic_block("rows.done")
         switch = builder.switch(K, done)
         for rows in range(MAX_ROWS + 1):  # the loop for this many rows of Y
@@ -148,12 +151,14 @@ def _add_scaled_partial_sums8_simd(typingctx, x, Y, steps, phi, psi, n8):
                         terms.append(builder.fmul(new, g))
                     return terms
 
-                for k, v in enumerate(_blocks(builder, args[5], 1 + rows, body)):
-                    builder.store(v, builder.gep(out, [c(k)]))
+                sums = _blocks(builder, args[5], 1 + rows, body)
+                for k in range(1 + rows):
+                    builder.store(
+                        _combine8(builder, sums[8 * k : 8 * k + 8]), builder.gep(pout, [c(k)])
+                    )
                 builder.branch(done)
         builder.position_at_end(done)
-        sums = [builder.load(builder.gep(out, [c(k)])) for k in range(size)]
-        return context.make_tuple(builder, signature.return_type, sums)
+        return context.get_dummy_value()
 
     return sig, codegen
 
@@ -185,12 +190,14 @@ def _partial_sums8(a, b, n8):
 
 
 @compiled(inline=True)
-def combine8(s, k):
-    """((s₀ + s₁) + (s₂ + s₃)) + ((s₄ + s₅) + (s₆ + s₇)) of the k-th eight of ``s``."""
-    b = 8 * k
-    return ((s[b] + s[b + 1]) + (s[b + 2] + s[b + 3])) + (
-        (s[b + 4] + s[b + 5]) + (s[b + 6] + s[b + 7])
-    )
+def combine8(s):
+    """((s₀ + s₁) + (s₂ + s₃)) + ((s₄ + s₅) + (s₆ + s₇)) of the eight sums ``s``.
+
+    Unpacked by position, not indexed: a tuple indexed by a number known only
+    at run time is compiled as a switch over all its elements.
+    """
+    s0, s1, s2, s3, s4, s5, s6, s7 = s
+    return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
 
 
-add_scaled_partial_sums8 = _add_scaled_partial_sums8_simd
+add_scaled_sums8 = _add_scaled_sums8_simd

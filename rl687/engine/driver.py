@@ -67,7 +67,7 @@ from rl687.engine.lanes import (
     reset_lane,
 )
 from rl687.envs.batched import step_native
-from rl687.jit import JIT, borrowed, compiled
+from rl687.jit import INNER, JIT, borrowed, compiled
 
 # --- what an algorithm supplies, one overload per agent type --------------------
 
@@ -92,12 +92,12 @@ def episode_length(agent, i):
     raise NotImplementedError("compiled code only: the overload of the lanes' agent")
 
 
-_OPTIONS = {k: v for k, v in JIT.items() if k != "cache"}
+_OPTIONS = {**{k: v for k, v in JIT.items() if k != "cache"}, **INNER}
 
 
 def _compiled(fn, inline: bool):
     """``fn`` compiled with rl687's options (inlined where it is called if ``inline``)."""
-    return fn if isinstance(fn, Dispatcher) else compiled(inline=inline)(fn)
+    return fn if isinstance(fn, Dispatcher) else compiled(inline=inline, inner=True)(fn)
 
 
 def _implement(algorithm: LaneAlgorithm) -> None:

@@ -155,15 +155,17 @@ def step(g, lanes, agent, R, terminated, truncated):
                 sizes[1 + a] = alpha_theta[i, 0] * h[a]
             add_scaled_dots(wi, theta[i], sizes, phi_i, phi_next[i], after)
             v[i] = after[0]
-            status |= choose(i, after[1:], lanes, agent)
-            continue
-        semi_gradient_update(wi, delta, alpha_w[i], phi_i)
-        actor_update(theta[i], h, alpha_theta[i], phi_i)
-        if episode_ended:
-            lanes.finished[i] = True
-            status |= FINISHED
+            h_next = after[1:]
         else:
-            status |= act(i, lanes, agent, phi_next)
+            semi_gradient_update(wi, delta, alpha_w[i], phi_i)
+            actor_update(theta[i], h, alpha_theta[i], phi_i)
+            if episode_ended:
+                lanes.finished[i] = True
+                status |= FINISHED
+                continue
+            v[i] = dot(wi, phi_next[i])  # the values at S' (`act`)
+            h_next = q_values(theta[i], phi_next[i], h)
+        status |= choose(i, h_next, lanes, agent)  # A' ~ π(·|S', θ)
     return status
 
 

@@ -42,7 +42,7 @@ import numpy as np
 from numba.core.errors import TypingError
 from numba.extending import overload
 
-from rl687.jit import JIT
+from rl687.jit import INNER, JIT
 
 
 class BatchedEnv(abc.ABC):
@@ -235,7 +235,7 @@ def observe_native(env):
 # the loop had `rl687.jit.borrowed` were lost (numba 0.68).
 
 
-@overload(step_native, jit_options=JIT)
+@overload(step_native, jit_options={**JIT, **INNER})
 def _step_native(env, actions, mask):
     step = _kernels_of(env, "step_native", TypingError).step
 
@@ -245,7 +245,7 @@ def _step_native(env, actions, mask):
     return impl
 
 
-@overload(reset_native, jit_options=JIT)
+@overload(reset_native, jit_options={**JIT, **INNER})
 def _reset_native(env, i):
     reset = _kernels_of(env, "reset_native", TypingError).reset
 
@@ -255,7 +255,7 @@ def _reset_native(env, i):
     return impl
 
 
-@overload(observe_native, jit_options=JIT)
+@overload(observe_native, jit_options={**JIT, **INNER})
 def _observe_native(env):
     observations = _kernels_of(env, "observe_native", TypingError).observations
 
