@@ -20,13 +20,16 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import NamedTuple
 
 import gymnasium as gym
 import numpy as np
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from rl687.envs.batched import NATIVE, BatchedCartPole, BatchedGridWorld
 from rl687.errors import ConfigError
-from rl687.jit import compiled
+from rl687.jit import INNER, JIT, compiled
 
 #: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇), its batched class's.
 CARTPOLE_BOUNDS = BatchedCartPole.bounds
@@ -108,10 +111,11 @@ class FourierBasis:
         """
         return self.phasor(s, out) if self.method == "phasor" else self.direct(s, out)
 
-    def kernel_args(self) -> tuple:
-        """The basis in the layout of `features_into`."""
-        kind = PHASOR if self.method == "phasor" else DIRECT
-        return (kind, self.low, self.width, self._pi_C, self._pi_m, np.zeros((1, 1)))
+    def kernel_args(self) -> FourierPhasor | FourierDirect:
+        """The basis as `features_into` takes it: its arrays for the method it uses."""
+        if self.method == "phasor":
+            return FourierPhasor(self.low, self.width, self._pi_m)
+        return FourierDirect(self.low, self.width, self._pi_C)
 
     def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
         """φ of a batch of states (L, d) into ``out`` (L, n_features, C-contiguous)."""
@@ -217,31 +221,68 @@ def _fourier_phasor(states, low, width, pi_m, out):
     return out
 
 
-#: Kinds of feature map, the first field of `kernel_args`.
-DIRECT, PHASOR, TABULAR = 0, 1, 2
+class FourierDirect(NamedTuple):
+    """A Fourier basis as `features_into` takes it, evaluated directly (`_fourier_direct`)."""
+
+    low: np.ndarray  # (d,)
+    width: np.ndarray  # (d,) high − low
+    pi_C: np.ndarray  # (F, d) π c of every coefficient vector c
 
 
-@compiled
+class FourierPhasor(NamedTuple):
+    """A Fourier basis as `features_into` takes it, evaluated by phasors (`_fourier_phasor`)."""
+
+    low: np.ndarray  # (d,)
+    width: np.ndarray  # (d,) high − low
+    pi_m: np.ndarray  # (k + 1,) π m, m = 0..k
+
+
+class Table(NamedTuple):
+    """Tabular features as `features_into` takes them: φ(s) = table[s]."""
+
+    table: np.ndarray  # (n_states, F)
+
+
 def features_into(feat, observations, out):
-    """φ of every lane into ``out``, from a feature map's `kernel_args` tuple ``feat``.
+    """φ of every lane into ``out``, from a feature map's `kernel_args` ``feat``.
 
     ``observations`` are what the environment's observations are to the
     features (`rl687.envs.batched.observe_native`): (L, d) states, which a
-    Fourier basis reads, or (L,) integer states of a ``Discrete`` environment,
-    whose features are rows of a table. Which of the two is decided when numba
-    compiles this for the type of ``observations`` (the other branch is pruned).
+    Fourier basis reads (`FourierDirect`, `FourierPhasor`), or (L,) integer
+    states of a ``Discrete`` environment, whose features are rows of a `Table`.
+    In compiled code, the function of ``feat``'s kind, chosen when numba
+    compiles the caller for its type: only that one is compiled.
     """
-    kind, low, width, pi_C, pi_m, table = feat
-    if observations.ndim == 1:
-        for i in range(observations.shape[0]):
-            row = table[observations[i]]
-            for f in range(out.shape[1]):
-                out[i, f] = row[f]
-    elif kind == DIRECT:
-        _fourier_direct(observations, low, width, pi_C, out)
-    else:
-        _fourier_phasor(observations, low, width, pi_m, out)
+    if isinstance(feat, FourierDirect):
+        return _fourier_direct(observations, feat.low, feat.width, feat.pi_C, out)
+    if isinstance(feat, FourierPhasor):
+        return _fourier_phasor(observations, feat.low, feat.width, feat.pi_m, out)
+    out[...] = feat.table[observations]
     return out
+
+
+@overload(features_into, jit_options={**JIT, **INNER})
+def _features_into(feat, observations, out):
+    kind = getattr(feat, "instance_class", None)
+    if kind is FourierDirect:
+        return lambda feat, observations, out: _fourier_direct(
+            observations, feat.low, feat.width, feat.pi_C, out
+        )
+    if kind is FourierPhasor:
+        return lambda feat, observations, out: _fourier_phasor(
+            observations, feat.low, feat.width, feat.pi_m, out
+        )
+    if kind is Table:
+
+        def rows(feat, observations, out):
+            for i in range(observations.shape[0]):
+                row = feat.table[observations[i]]
+                for f in range(out.shape[1]):  # element by element: see `_fourier_phasor`
+                    out[i, f] = row[f]
+            return out
+
+        return rows
+    raise TypingError(f"features_into takes a feature map's kernel_args(); got {feat}")
 
 
 class TabularFeatures:
@@ -269,10 +310,9 @@ class TabularFeatures:
         out[...] = phi
         return out
 
-    def kernel_args(self) -> tuple:
-        """The table in the layout of `features_into`."""
-        none = np.zeros(1)
-        return (TABULAR, none, none, np.zeros((1, 1)), none, self.table)
+    def kernel_args(self) -> Table:
+        """The table as `features_into` takes it."""
+        return Table(self.table)
 
     def batch(self, states: np.ndarray, out: np.ndarray) -> np.ndarray:
         """φ of a batch of integer states (L,) into ``out`` (L, n_features)."""

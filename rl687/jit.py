@@ -3,9 +3,17 @@
 ``cache``: compiled once and kept on disk; ``nogil``; ``error_model="numpy"``:
 x / 0 gives inf or NaN as numpy does, instead of raising. No ``fastmath``: the
 compiler may not reorder or fuse floating-point operations, so each result is
-the IEEE result of the operations as written. The small formulas called inside
-the loops are inlined where they are called (the same operations, without a
-call and the reference counting of its array arguments at every use).
+the IEEE result of the operations as written.
+
+The formulas the loops call (`rl687.formulas`) are compiled once each, as
+functions of their own, and LLVM inlines them into their callers when it
+optimises the whole module; numba's own inlining (``inline``, numba's
+``inline="always"``) copies a function's code into every place it is called
+before typing it there, so a formula called from several places is typed,
+lowered and optimised again at each: it is kept for a few lines used once
+(and for what an algorithm's functions are compiled into, see
+`rl687.engine.driver`). A function only compiled code calls is compiled
+without the wrappers that let Python call it (`INNER`).
 
 The compiled runs of the engine take their arrays as `borrowed`: numba's
 reference counting of every view taken inside a loop (an atomic increment and
