@@ -217,7 +217,7 @@ def compact_agent(agent: NamedTuple, keep: np.ndarray) -> NamedTuple:
 # --- the compiled loops ---------------------------------------------------------------
 
 
-@compiled
+@compiled(inline=True)
 def next_episodes(g, env, feat, lanes, agent):
     """In compiled code, what Python does when episodes finish: record each, start the next.
 
@@ -225,7 +225,8 @@ def next_episodes(g, env, feat, lanes, agent):
     collect its weights; so is a lane whose block of uniforms ran out in this
     very iteration, for Python to start once it has drawn more. φ(S_0) of the
     others goes to ``next_features(agent, g)``. Returns the status bits that
-    still need Python.
+    still need Python. Compiled into `run_native`, its one caller, where the
+    arrays are `borrowed`.
     """
     phi = next_features(agent, g)
     status = 0

@@ -44,7 +44,7 @@ class AcrobotArrays(NamedTuple):
     spos: np.ndarray  # (L,) how many of each lane's are used
 
 
-@compiled(inline=True)
+@compiled
 def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
     m1 = m2 = l1 = I1 = I2 = 1.0
@@ -68,7 +68,7 @@ def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     return dtheta1, dtheta2, ddtheta1, ddtheta2
 
 
-@compiled(inline=True)
+@compiled
 def _wrap(x, m, M):
     """Gymnasium's ``wrap``: add or subtract M − m until m <= x <= M."""
     diff = M - m
@@ -97,21 +97,19 @@ def step(env, actions, mask):
         k2 = _dsdt(y0 + dt2 * k1[0], y1 + dt2 * k1[1], y2 + dt2 * k1[2], y3 + dt2 * k1[3], a, two)
         k3 = _dsdt(y0 + dt2 * k2[0], y1 + dt2 * k2[1], y2 + dt2 * k2[2], y3 + dt2 * k2[3], a, two)
         k4 = _dsdt(y0 + dt * k3[0], y1 + dt * k3[1], y2 + dt * k3[2], y3 + dt * k3[3], a, two)
-        ns = np.empty(4)
-        for j, yj in enumerate((y0, y1, y2, y3)):
-            ns[j] = yj + dt / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j])
-        ns[0] = _wrap(ns[0], -math.pi, math.pi)
-        ns[1] = _wrap(ns[1], -math.pi, math.pi)
-        ns[2] = min(max(ns[2], -MAX_VEL_1), MAX_VEL_1)
-        ns[3] = min(max(ns[3], -MAX_VEL_2), MAX_VEL_2)
-        for j in range(4):
-            state[i, j] = ns[j]
-        state[i, 4] = a
-        th1, th2 = ns[0], ns[1]
+        # each variable as gymnasium's rk4: y0 + dt / 6 (k1 + 2 k2 + 2 k3 + k4)
+        th1 = y0 + dt / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        th2 = y1 + dt / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        dth1 = y2 + dt / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        dth2 = y3 + dt / 6.0 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+        th1, th2 = _wrap(th1, -math.pi, math.pi), _wrap(th2, -math.pi, math.pi)
+        dth1 = min(max(dth1, -MAX_VEL_1), MAX_VEL_1)
+        dth2 = min(max(dth2, -MAX_VEL_2), MAX_VEL_2)
+        state[i, 0], state[i, 1], state[i, 2], state[i, 3], state[i, 4] = th1, th2, dth1, dth2, a
         done = -math.cos(th1) - math.cos(th2 + th1) > 1.0
         obs[i, 0], obs[i, 1] = math.cos(th1), math.sin(th1)
         obs[i, 2], obs[i, 3] = math.cos(th2), math.sin(th2)
-        obs[i, 4], obs[i, 5] = ns[2], ns[3]
+        obs[i, 4], obs[i, 5] = dth1, dth2
         terminated[i] = done
         reward[i] = 0.0 if done else -1.0
         elapsed[i] += 1
