@@ -30,13 +30,14 @@ compiles on its own behalf (the `rl687.simd` overloads) is kept there too.
 
 from __future__ import annotations
 
+import gc
 import os
 import tempfile
 from pathlib import Path
 
 import numba
 from numba import njit, types
-from numba.core import cgutils
+from numba.core import cgutils, event
 from numba.extending import intrinsic
 
 from rl687.provenance import digest
@@ -88,6 +89,35 @@ if CACHE_DIR is None:  # nowhere to keep compiled code: compile in every process
 
 
 numba.config.CACHE_DIR = CACHE_DIR  # read whenever a dispatcher sets up its cache
+
+
+class _CollectorPaused(event.Listener):
+    """Python's cyclic garbage collector paused while numba compiles, from the outermost compile.
+
+    Compiling allocates millions of small objects, and every so many the
+    collector walks all that are alive; numba's own take most of it, so a
+    collector left running spends about a tenth of a cold start walking them.
+    Numba compiles one function at a time (under its compiler lock); the
+    collector is enabled again, if it was, when the outermost compile ends.
+    """
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.was_enabled = False
+
+    def on_start(self, ev) -> None:
+        if self.depth == 0:
+            self.was_enabled = gc.isenabled()
+            gc.disable()
+        self.depth += 1
+
+    def on_end(self, ev) -> None:
+        self.depth -= 1
+        if self.depth == 0 and self.was_enabled:
+            gc.enable()
+
+
+event.register("numba:compile", _CollectorPaused())
 
 
 #: numba's options for a function called only from compiled code: no wrapper to
