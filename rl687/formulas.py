@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from rl687.jit import compiled
-from rl687.simd import MAX_ROWS, add_scaled_sums8, combine8, partial_sums8
+from rl687.simd import MAX_ROWS, MIN_ROWS, add_scaled_sums8, combine8, partial_sums8
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
@@ -170,10 +170,11 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
     """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
     The same numbers as `add_scaled` on each vector (α = 1) followed by `dot`
-    with ψ, in one pass that reads φ and ψ once (`rl687.simd.add_scaled_sums8`;
-    for up to `MAX_ROWS` rows of Y, else one vector at a time). With x = w, the rows
-    of Y = θ and the steps of one-step actor-critic, this is the update of a step
-    followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
+    with ψ, in one pass that reads φ and ψ once (`rl687.simd.add_scaled_sums8`,
+    for `MIN_ROWS` to `MAX_ROWS` rows of Y; else one vector at a time). With
+    x = w, the rows of Y = θ and the steps of one-step actor-critic, this is the
+    update of a step followed by v̂(S′, w) and the preferences θ_a·φ(S′) the
+    next step needs.
     """
     n = x.shape[0]
     K = Y.shape[0]
@@ -185,7 +186,7 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
             "add_scaled_dots: x, the rows of Y, phi and psi must have one length, "
             "steps and out one more entry than Y has rows"
         )
-    n8 = n - n % 8 if K <= MAX_ROWS else 0  # more rows: every element one at a time
+    n8 = n - n % 8 if MIN_ROWS <= K <= MAX_ROWS else 0  # else every element one at a time
     if n8 > 0:
         add_scaled_sums8(x, Y, steps, phi, psi, n8, out)
     for k in range(1 + K):  # x is row 0, then the rows of Y; the elements past n8 in order

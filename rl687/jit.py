@@ -13,7 +13,8 @@ before typing it there, so a formula called from several places is typed,
 lowered and optimised again at each: it is kept for a few lines used once
 (and for what an algorithm's functions are compiled into, see
 `rl687.engine.driver`). A function only compiled code calls is compiled
-without the wrappers that let Python call it (`INNER`).
+without the wrappers that let Python call it (`INNER`); and Python's garbage
+collector is paused while numba compiles (`_CollectorPaused`).
 
 The compiled runs of the engine take their arrays as `borrowed`: numba's
 reference counting of every view taken inside a loop (an atomic increment and

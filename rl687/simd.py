@@ -15,9 +15,9 @@ compiler:
     the partial sums of a·b over the first ``n8`` elements (a multiple of 8);
 
 ``add_scaled_sums8(x, Y, steps, phi, psi, n8, out)``
-    x ← x + steps[0] φ and Y_k ← Y_k + steps[1 + k] φ for each row of Y (at most
-    `MAX_ROWS`; more rows are left as they are), over the first ``n8``
-    elements, and the partial sums of the updated x·ψ and each Y_k·ψ, each
+    x ← x + steps[0] φ and Y_k ← Y_k + steps[1 + k] φ for each row of Y (from
+    `MIN_ROWS` to `MAX_ROWS` rows; others are left as they are), over the first
+    ``n8`` elements, and the partial sums of the updated x·ψ and each Y_k·ψ, each
     eight combined as `combine8` combines them, into out[0] (x) and out[1 + k].
     One pass reads φ and ψ once for all of them: the actor-critic update
     followed by v̂(S′, w) and the preferences at S′.
@@ -108,7 +108,8 @@ def _partial_sums8_simd(typingctx, a, b, n8):
 
 
 #: Rows of Y that `add_scaled_sums8` takes; each count has a loop of its own.
-MAX_ROWS = 4
+#: (No environment of the study has fewer than two actions.)
+MIN_ROWS, MAX_ROWS = 2, 4
 
 
 def _combine8(builder, s):
@@ -131,7 +132,7 @@ def _add_scaled_sums8_simd(typingctx, x, Y, steps, phi, psi, n8, out):
         c = lambda v: ir.Constant(F.type, v)  # noqa: E731
         done = builder.append_basic_block("rows.done")
         switch = builder.switch(K, done)
-        for rows in range(MAX_ROWS + 1):  # the loop for this many rows of Y
+        for rows in range(MIN_ROWS, MAX_ROWS + 1):  # the loop for this many rows of Y
             block = builder.append_basic_block(f"rows.{rows}")
             switch.add_case(c(rows), block)
             with builder.goto_block(block):
