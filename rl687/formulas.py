@@ -4,8 +4,9 @@ Each is written once, as a compiled function of one lane (`numba`), and called
 from both the single-run reference loops and the batched steps of
 `rl687.algorithms` (the array wrappers at the end serve the notebooks). Each
 is compiled once, as a function of its own, which LLVM inlines into the loops
-that call it (see `rl687.jit`); only the few lines beneath another formula
-(`softmax_into`, `sample_action`, `discounted_sum`) are inlined by numba. So every
+that call it (``forceinline``, see `rl687.jit`); only the few lines beneath
+another formula (`softmax_into`, `sample_action`, `discounted_sum`) are
+inlined by numba. So every
 number is computed by the same floating-point operations in the same order,
 whichever loop asks for it: the reference loop and the engine agree by
 construction, and ``tests/test_equivalence.py`` checks that they do.
@@ -37,7 +38,7 @@ from rl687.simd import MAX_ROWS, MIN_ROWS, add_scaled_sums8, combine8, partial_s
 DIVERGENCE_THRESHOLD = 1e6
 
 
-@compiled
+@compiled(forceinline=True)
 def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""
     return max(floor, epsilon - decay * (episode // every))
@@ -46,7 +47,7 @@ def epsilon_at(episode, epsilon, decay, every, floor):
 # --- the book's quantities -------------------------------------------------------
 
 
-@compiled
+@compiled(forceinline=True)
 def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
     """The n-step return G_{τ:τ+n} of n-step SARSA (Sutton & Barto, 2018, §7.2 and §10.2).
 
@@ -70,7 +71,7 @@ def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
     return G
 
 
-@compiled
+@compiled(forceinline=True)
 def td_error(R, gamma, v_next, v):
     """The TD error δ = R + γ v̂(S′, w) − v̂(S, w) (Sutton & Barto, 2018, eq. 6.5; §13.5).
 
@@ -79,13 +80,13 @@ def td_error(R, gamma, v_next, v):
     return R + gamma * v_next - v
 
 
-@compiled
+@compiled(forceinline=True)
 def diverged(delta):
     """Whether an update of error δ stops the run: ``|δ|`` > `DIVERGENCE_THRESHOLD`, or NaN."""
     return not abs(delta) <= DIVERGENCE_THRESHOLD
 
 
-@compiled
+@compiled(forceinline=True)
 def semi_gradient_update(w, delta, alpha, phi):
     """The semi-gradient update w ← w + α δ ∇v̂(S, w) (Sutton & Barto, 2018, §9.3, §9.4).
 
@@ -99,7 +100,7 @@ def semi_gradient_update(w, delta, alpha, phi):
     return add_scaled(w, delta, alpha, phi)
 
 
-@compiled
+@compiled(forceinline=True)
 def epsilon_greedy_action(q, u0, u1, epsilon):
     """The ε-greedy choice (Sutton & Barto, 2018, §2.2, §5.4, §10.2), from two uniforms.
 
@@ -116,7 +117,7 @@ def epsilon_greedy_action(q, u0, u1, epsilon):
     return uniform if u0 < epsilon else best
 
 
-@compiled
+@compiled(forceinline=True)
 def softmax_action(h, sigma, u, pi):
     """The softmax choice ``A ~ π(·|s, θ)`` (Sutton & Barto, 2018, §13.2, eq. 13.2), one uniform.
 
@@ -129,7 +130,7 @@ def softmax_action(h, sigma, u, pi):
     return sample_action(pi, u)
 
 
-@compiled
+@compiled(forceinline=True)
 def actor_update(theta, steps, alpha_theta, phi):
     """θ_a ← θ_a + α^θ steps_a φ(S) for every action a (Sutton & Barto, 2018, §13.5).
 
@@ -146,7 +147,7 @@ def actor_update(theta, steps, alpha_theta, phi):
 # --- the compiled formulas of one lane -------------------------------------------
 
 
-@compiled
+@compiled(forceinline=True)
 def dot(a, b):
     """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise.
 
@@ -165,7 +166,7 @@ def dot(a, b):
     return s
 
 
-@compiled
+@compiled(forceinline=True)
 def add_scaled_dots(x, Y, steps, phi, psi, out):
     """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
@@ -202,7 +203,7 @@ def add_scaled_dots(x, Y, steps, phi, psi, out):
     return out
 
 
-@compiled
+@compiled(forceinline=True)
 def add_scaled(x, c, alpha, phi):
     """Add (α c) φ to x in place; α has one entry per feature, or one for all."""
     if alpha.shape[0] == 1:
@@ -215,7 +216,7 @@ def add_scaled(x, c, alpha, phi):
     return x
 
 
-@compiled
+@compiled(forceinline=True)
 def q_values(w, phi, out):
     """q̂(s, a, w) = w_a·φ(s) for every action a, into ``out`` (w of shape (|A|, d))."""
     for a in range(w.shape[0]):
@@ -250,7 +251,7 @@ def sample_action(pi, u):
     return a
 
 
-@compiled
+@compiled(forceinline=True)
 def actor_step(pi, action, coef, sigma, out):
     """The actor's step per action, c (e_A − π) / σ, into ``out``: ∇ ln π = (e_A − π) φᵀ / σ.
 

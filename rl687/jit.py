@@ -6,15 +6,17 @@ compiler may not reorder or fuse floating-point operations, so each result is
 the IEEE result of the operations as written.
 
 The formulas the loops call (`rl687.formulas`) are compiled once each, as
-functions of their own, and LLVM inlines them into their callers when it
-optimises the whole module; numba's own inlining (``inline``, numba's
-``inline="always"``) copies a function's code into every place it is called
-before typing it there, so a formula called from several places is typed,
-lowered and optimised again at each: it is kept for a few lines used once
-(and for what an algorithm's functions are compiled into, see
-`rl687.engine.driver`). A function only compiled code calls is compiled
-without the wrappers that let Python call it (`INNER`); and Python's garbage
-collector is paused while numba compiles (`_CollectorPaused`).
+functions of their own that LLVM must inline into every caller when it
+optimises the caller's module (``forceinline``: without it LLVM keeps some as
+calls, and the GridWorld's steps, a few features each, take twice as long).
+numba's own inlining (``inline``, numba's ``inline="always"``) copies a
+function's code into every place it is called before typing it there, so a
+formula called from several places is typed, lowered and optimised again at
+each: it is kept for a few lines used once (and for what an algorithm's
+functions are compiled into, see `rl687.engine.driver`). A function only
+compiled code calls is compiled without the wrappers that let Python call it
+(`INNER`); and Python's garbage collector is paused while numba compiles
+(`_CollectorPaused`).
 
 The compiled runs of the engine take their arrays as `borrowed`: numba's
 reference counting of every view taken inside a loop (an atomic increment and
@@ -127,13 +129,20 @@ event.register("numba:compile", _CollectorPaused())
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 
-def compiled(fn=None, *, inline: bool = False, inner: bool = False):
+def compiled(fn=None, *, inline: bool = False, forceinline: bool = False, inner: bool = False):
     """``numba.njit`` with rl687's options, cached in `CACHE_DIR`.
 
-    Inlined where it is called if ``inline``; with the options `INNER` if
-    ``inner``, for a function only compiled code calls.
+    Inlined where it is called: by numba if ``inline`` (its code copied into
+    the caller before typing), by LLVM if ``forceinline`` (compiled once, then
+    inlined into every caller's module). With the options `INNER` if ``inner``,
+    for a function only compiled code calls.
     """
-    options = {**JIT, **({"inline": "always"} if inline else {}), **(INNER if inner else {})}
+    options = {
+        **JIT,
+        **({"inline": "always"} if inline else {}),
+        **({"forceinline": True} if forceinline else {}),
+        **(INNER if inner else {}),
+    }
 
     def decorate(f):
         return njit(**options)(f)

@@ -12,7 +12,7 @@ from rl687.formulas import add_scaled
 from rl687.jit import compiled
 
 
-@compiled
+@compiled(forceinline=True)
 def accumulate_trace(z, decay, action, phi):
     """The trace step z ← γλ z + ∇q̂(S, A, w): each entry times ``decay`` = γλ, φ(S) added to A's.
 
@@ -30,7 +30,7 @@ def accumulate_trace(z, decay, action, phi):
     return z
 
 
-@compiled
+@compiled(forceinline=True)
 def traced_update(w, delta, alpha, z):
     """The update w ← w + α δ z, block by block by `rl687.formulas.add_scaled`."""
     for b in range(w.shape[0]):

@@ -44,7 +44,7 @@ class AcrobotArrays(NamedTuple):
     spos: np.ndarray  # (L,) how many of each lane's are used
 
 
-@compiled
+@compiled(forceinline=True)
 def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
     m1 = m2 = l1 = I1 = I2 = 1.0
@@ -68,7 +68,7 @@ def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     return dtheta1, dtheta2, ddtheta1, ddtheta2
 
 
-@compiled
+@compiled(forceinline=True)
 def _wrap(x, m, M):
     """Gymnasium's ``wrap``: add or subtract M − m until m <= x <= M."""
     diff = M - m
