@@ -2,7 +2,11 @@
 
 Each is written once, as a compiled function of one lane (`numba`), and called
 from both the single-run reference loops and the batched steps of
-`rl687.algorithms` (the array wrappers at the end serve the notebooks). So every
+`rl687.algorithms` (the array wrappers at the end serve the notebooks). Each
+is compiled once, as a function of its own, which LLVM inlines into the loops
+that call it (``forceinline``, see `rl687.jit`); only the few lines beneath
+another formula (`softmax_into`, `sample_action`, `discounted_sum`) are
+inlined by numba. So every
 number is computed by the same floating-point operations in the same order,
 whichever loop asks for it: the reference loop and the engine agree by
 construction, and ``tests/test_equivalence.py`` checks that they do.
@@ -28,13 +32,13 @@ import math
 import numpy as np
 
 from rl687.jit import compiled
-from rl687.simd import MAX_ROWS, add_scaled_partial_sums8, combine8, partial_sums8
+from rl687.simd import MAX_ROWS, MIN_ROWS, add_scaled_sums8, combine8, partial_sums8
 
 #: A TD error larger than this (or not finite) marks the run as diverged.
 DIVERGENCE_THRESHOLD = 1e6
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def epsilon_at(episode, epsilon, decay, every, floor):
     """ε in episode ``episode`` (from 0): max(floor, ε₀ − decay · ⌊episode / every⌋)."""
     return max(floor, epsilon - decay * (episode // every))
@@ -43,7 +47,7 @@ def epsilon_at(episode, epsilon, decay, every, floor):
 # --- the book's quantities -------------------------------------------------------
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
     """The n-step return G_{τ:τ+n} of n-step SARSA (Sutton & Barto, 2018, §7.2 and §10.2).
 
@@ -67,7 +71,7 @@ def n_step_return(R, tau_slot, m, gamma_powers, bootstrap, q):
     return G
 
 
-@compiled  # numbers only: LLVM inlines it, at less cost than numba's inlining
+@compiled(forceinline=True)
 def td_error(R, gamma, v_next, v):
     """The TD error δ = R + γ v̂(S′, w) − v̂(S, w) (Sutton & Barto, 2018, eq. 6.5; §13.5).
 
@@ -76,13 +80,13 @@ def td_error(R, gamma, v_next, v):
     return R + gamma * v_next - v
 
 
-@compiled  # numbers only: LLVM inlines it, at less cost than numba's inlining
+@compiled(forceinline=True)
 def diverged(delta):
     """Whether an update of error δ stops the run: ``|δ|`` > `DIVERGENCE_THRESHOLD`, or NaN."""
     return not abs(delta) <= DIVERGENCE_THRESHOLD
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def semi_gradient_update(w, delta, alpha, phi):
     """The semi-gradient update w ← w + α δ ∇v̂(S, w) (Sutton & Barto, 2018, §9.3, §9.4).
 
@@ -96,7 +100,7 @@ def semi_gradient_update(w, delta, alpha, phi):
     return add_scaled(w, delta, alpha, phi)
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def epsilon_greedy_action(q, u0, u1, epsilon):
     """The ε-greedy choice (Sutton & Barto, 2018, §2.2, §5.4, §10.2), from two uniforms.
 
@@ -113,7 +117,7 @@ def epsilon_greedy_action(q, u0, u1, epsilon):
     return uniform if u0 < epsilon else best
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def softmax_action(h, sigma, u, pi):
     """The softmax choice ``A ~ π(·|s, θ)`` (Sutton & Barto, 2018, §13.2, eq. 13.2), one uniform.
 
@@ -126,7 +130,7 @@ def softmax_action(h, sigma, u, pi):
     return sample_action(pi, u)
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def actor_update(theta, steps, alpha_theta, phi):
     """θ_a ← θ_a + α^θ steps_a φ(S) for every action a (Sutton & Barto, 2018, §13.5).
 
@@ -143,7 +147,7 @@ def actor_update(theta, steps, alpha_theta, phi):
 # --- the compiled formulas of one lane -------------------------------------------
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def dot(a, b):
     """a·b = Σ_i a_i b_i, summed as eight interleaved partial sums combined pairwise.
 
@@ -156,46 +160,50 @@ def dot(a, b):
     if b.shape[0] != n:
         raise ValueError("dot: a and b must have the same length")
     n8 = n - n % 8
-    s = combine8(partial_sums8(a, b, n8), 0) if n8 > 0 else 0.0  # eight zeros sum to 0.0
+    s = combine8(partial_sums8(a, b, n8)) if n8 > 0 else 0.0  # eight zeros sum to 0.0
     for i in range(np.uint64(n8), np.uint64(n)):  # unsigned: no test for negative indices
         s += a[i] * b[i]
     return s
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def add_scaled_dots(x, Y, steps, phi, psi, out):
     """Add steps₀ φ to x and steps_{1+k} φ to each row Y_k; then out = (x·ψ, Y_0·ψ, …).
 
-    The same numbers as `add_scaled` on each vector followed by `dot` with ψ,
-    in one pass that reads φ and ψ once (`rl687.simd.add_scaled_partial_sums8`;
-    for up to `MAX_ROWS` rows of Y, else one vector at a time). With x = w, the rows
-    of Y = θ and the steps of one-step actor-critic, this is the update of a step
-    followed by v̂(S′, w) and the preferences θ_a·φ(S′) the next step needs.
+    The same numbers as `add_scaled` on each vector (α = 1) followed by `dot`
+    with ψ, in one pass that reads φ and ψ once (`rl687.simd.add_scaled_sums8`,
+    for `MIN_ROWS` to `MAX_ROWS` rows of Y; else one vector at a time). With
+    x = w, the rows of Y = θ and the steps of one-step actor-critic, this is the
+    update of a step followed by v̂(S′, w) and the preferences θ_a·φ(S′) the
+    next step needs.
     """
     n = x.shape[0]
-    if Y.shape[1] != n or phi.shape[0] != n or psi.shape[0] != n or steps.shape[0] < 1 + Y.shape[0]:
-        raise ValueError("add_scaled_dots: x, the rows of Y, phi and psi must have one length")
-    n8 = n - n % 8
     K = Y.shape[0]
-    if K <= MAX_ROWS:
-        sums = add_scaled_partial_sums8(x, Y, steps, phi, psi, n8)
-        for k in range(1 + K):  # x is row 0, then the rows of Y; the last n mod 8 in order
-            z = x if k == 0 else Y[k - 1]
-            out[k] = combine8(sums, k)
-            for f in range(n8, n):
+    if (
+        Y.shape[1] != n or phi.shape[0] != n or psi.shape[0] != n
+        or steps.shape[0] < 1 + K or out.shape[0] < 1 + K
+    ):  # fmt: skip
+        raise ValueError(
+            "add_scaled_dots: x, the rows of Y, phi and psi must have one length, "
+            "steps and out one more entry than Y has rows"
+        )
+    n8 = n - n % 8 if MIN_ROWS <= K <= MAX_ROWS else 0  # else every element one at a time
+    if n8 > 0:
+        add_scaled_sums8(x, Y, steps, phi, psi, n8, out)
+    for k in range(1 + K):  # x is row 0, then the rows of Y; the elements past n8 in order
+        z = x if k == 0 else Y[k - 1]
+        if n8 == 0:
+            for f in range(n):
                 z[f] = z[f] + steps[k] * phi[f]
-                out[k] += z[f] * psi[f]
-    else:
-        one = np.ones(1)
-        add_scaled(x, steps[0], one, phi)
-        out[0] = dot(x, psi)
-        for k in range(K):
-            add_scaled(Y[k], steps[1 + k], one, phi)
-            out[1 + k] = dot(Y[k], psi)
+            out[k] = dot(z, psi)
+            continue
+        for f in range(n8, n):
+            z[f] = z[f] + steps[k] * phi[f]
+            out[k] += z[f] * psi[f]
     return out
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def add_scaled(x, c, alpha, phi):
     """Add (α c) φ to x in place; α has one entry per feature, or one for all."""
     if alpha.shape[0] == 1:
@@ -208,7 +216,7 @@ def add_scaled(x, c, alpha, phi):
     return x
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def q_values(w, phi, out):
     """q̂(s, a, w) = w_a·φ(s) for every action a, into ``out`` (w of shape (|A|, d))."""
     for a in range(w.shape[0]):
@@ -243,7 +251,7 @@ def sample_action(pi, u):
     return a
 
 
-@compiled(inline=True)
+@compiled(forceinline=True)
 def actor_step(pi, action, coef, sigma, out):
     """The actor's step per action, c (e_A − π) / σ, into ``out``: ∇ ln π = (e_A − π) φᵀ / σ.
 

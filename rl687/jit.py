@@ -3,9 +3,20 @@
 ``cache``: compiled once and kept on disk; ``nogil``; ``error_model="numpy"``:
 x / 0 gives inf or NaN as numpy does, instead of raising. No ``fastmath``: the
 compiler may not reorder or fuse floating-point operations, so each result is
-the IEEE result of the operations as written. The small formulas called inside
-the loops are inlined where they are called (the same operations, without a
-call and the reference counting of its array arguments at every use).
+the IEEE result of the operations as written.
+
+The formulas the loops call (`rl687.formulas`) are compiled once each, as
+functions of their own that LLVM must inline into every caller when it
+optimises the caller's module (``forceinline``: without it LLVM keeps some as
+calls, and the GridWorld's steps, a few features each, take twice as long).
+numba's own inlining (``inline``, numba's ``inline="always"``) copies a
+function's code into every place it is called before typing it there, so a
+formula called from several places is typed, lowered and optimised again at
+each: it is kept for a few lines used once (and for what an algorithm's
+functions are compiled into, see `rl687.engine.driver`). A function only
+compiled code calls is compiled without the wrappers that let Python call it
+(`INNER`); and Python's garbage collector is paused while numba compiles
+(`_CollectorPaused`).
 
 The compiled runs of the engine take their arrays as `borrowed`: numba's
 reference counting of every view taken inside a loop (an atomic increment and
@@ -22,13 +33,14 @@ compiles on its own behalf (the `rl687.simd` overloads) is kept there too.
 
 from __future__ import annotations
 
+import gc
 import os
 import tempfile
 from pathlib import Path
 
 import numba
 from numba import njit, types
-from numba.core import cgutils
+from numba.core import cgutils, event
 from numba.extending import intrinsic
 
 from rl687.provenance import digest
@@ -82,11 +94,58 @@ if CACHE_DIR is None:  # nowhere to keep compiled code: compile in every process
 numba.config.CACHE_DIR = CACHE_DIR  # read whenever a dispatcher sets up its cache
 
 
-def compiled(fn=None, *, inline: bool = False):
-    """``numba.njit`` with rl687's options, cached in `CACHE_DIR`; inlined if ``inline``."""
+class _CollectorPaused(event.Listener):
+    """Python's cyclic garbage collector paused while numba compiles, from the outermost compile.
+
+    Compiling allocates millions of small objects, and every so many the
+    collector walks all that are alive; numba's own take most of it, so a
+    collector left running spends about a tenth of a cold start walking them.
+    Numba compiles one function at a time (under its compiler lock); the
+    collector is enabled again, if it was, when the outermost compile ends.
+    """
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.was_enabled = False
+
+    def on_start(self, ev) -> None:
+        if self.depth == 0:
+            self.was_enabled = gc.isenabled()
+            gc.disable()
+        self.depth += 1
+
+    def on_end(self, ev) -> None:
+        self.depth -= 1
+        if self.depth == 0 and self.was_enabled:
+            gc.enable()
+
+
+event.register("numba:compile", _CollectorPaused())
+
+
+#: numba's options for a function called only from compiled code: no wrapper to
+#: call it from Python (a CPython one, which unboxes every argument, and a C one).
+#: Such a function cannot be called from Python: numba would run it without one.
+INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+
+
+def compiled(fn=None, *, inline: bool = False, forceinline: bool = False, inner: bool = False):
+    """``numba.njit`` with rl687's options, cached in `CACHE_DIR`.
+
+    Inlined where it is called: by numba if ``inline`` (its code copied into
+    the caller before typing), by LLVM if ``forceinline`` (compiled once, then
+    inlined into every caller's module). With the options `INNER` if ``inner``,
+    for a function only compiled code calls.
+    """
+    options = {
+        **JIT,
+        **({"inline": "always"} if inline else {}),
+        **({"forceinline": True} if forceinline else {}),
+        **(INNER if inner else {}),
+    }
 
     def decorate(f):
-        return njit(**JIT, **({"inline": "always"} if inline else {}))(f)
+        return njit(**options)(f)
 
     return decorate if fn is None else decorate(fn)
 

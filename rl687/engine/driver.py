@@ -67,7 +67,7 @@ from rl687.engine.lanes import (
     reset_lane,
 )
 from rl687.envs.batched import step_native
-from rl687.jit import JIT, borrowed, compiled
+from rl687.jit import INNER, JIT, borrowed, compiled
 
 # --- what an algorithm supplies, one overload per agent type --------------------
 
@@ -92,12 +92,12 @@ def episode_length(agent, i):
     raise NotImplementedError("compiled code only: the overload of the lanes' agent")
 
 
-_OPTIONS = {k: v for k, v in JIT.items() if k != "cache"}
+_OPTIONS = {**{k: v for k, v in JIT.items() if k != "cache"}, **INNER}
 
 
 def _compiled(fn, inline: bool):
     """``fn`` compiled with rl687's options (inlined where it is called if ``inline``)."""
-    return fn if isinstance(fn, Dispatcher) else compiled(inline=inline)(fn)
+    return fn if isinstance(fn, Dispatcher) else compiled(inline=inline, inner=True)(fn)
 
 
 def _implement(algorithm: LaneAlgorithm) -> None:
@@ -217,7 +217,7 @@ def compact_agent(agent: NamedTuple, keep: np.ndarray) -> NamedTuple:
 # --- the compiled loops ---------------------------------------------------------------
 
 
-@compiled
+@compiled(inline=True)
 def next_episodes(g, env, feat, lanes, agent):
     """In compiled code, what Python does when episodes finish: record each, start the next.
 
@@ -225,7 +225,8 @@ def next_episodes(g, env, feat, lanes, agent):
     collect its weights; so is a lane whose block of uniforms ran out in this
     very iteration, for Python to start once it has drawn more. φ(S_0) of the
     others goes to ``next_features(agent, g)``. Returns the status bits that
-    still need Python.
+    still need Python. Compiled into `run_native`, its one caller, where the
+    arrays are `borrowed`.
     """
     phi = next_features(agent, g)
     status = 0
