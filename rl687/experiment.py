@@ -279,7 +279,7 @@ def _local_chunks(lane_lists: list[list], workers: int, say=None):
     if cold and jit.CACHE_DIR and any(_short(lanes[0]) for lanes in lane_lists):
         if say is not None:
             say(
-                "compiling the engine in the background (the first run only; 10-20 s); "
+                "compiling the engine in the background (the first run only; about 10 s); "
                 "meanwhile, short runs go through the reference loops, with the same numbers"
             )
         compiling = warmup.BackgroundCompile(cold)

@@ -1,12 +1,13 @@
 """Runs that begin before their engine is compiled: the reference loops, meanwhile.
 
 Compiling the batched engine for a new (algorithm, environment) takes numba
-10–20 s; a short run needs far less than that in the single-run reference loops
-of `rl687.algorithms`, which give the same numbers bit for bit
-(``tests/test_equivalence.py``). So a run whose engine is not yet on disk starts
-it compiling in a process of its own (`rl687.warmup.BackgroundCompile`) and
-runs its lanes, one by one, in the reference loops, until the engine is ready;
-the lanes left then go to the engine. Which loop ran a lane changes how long it
+6–9 s (``rl687 bench --cold``, on two cores); a short run needs far less than
+that in the single-run reference loops of `rl687.algorithms`, which give the
+same numbers bit for bit (``tests/test_equivalence.py``). So a run whose engine
+is not yet on disk starts it compiling in a process of its own
+(`rl687.warmup.BackgroundCompile`) and runs its lanes, one by one, in the
+reference loops, until the engine is ready; the lanes left then go to the
+engine. Which loop ran a lane changes how long it
 took, never its numbers.
 
 A lane goes to a reference loop only if it is sure to be short: at most
@@ -22,8 +23,10 @@ import gymnasium as gym
 from rl687.algorithms import get
 from rl687.episodes import Episodes, StepCounter
 
-#: The most seconds a lane may take in a reference loop (`reference_seconds`) while compiling.
-REFERENCE_SECONDS = 5.0
+#: The most seconds a lane may take in a reference loop (`reference_seconds`) while compiling:
+#: about what compiling takes, so that a lane started just before the engine is ready ends
+#: about when a lane on the engine, waiting for it, would have.
+REFERENCE_SECONDS = 8.0
 
 #: A reference loop's µs per environment step: this much, plus `PER_WEIGHT_US` per weight.
 #: Twice what ``rl687 bench`` measures (12–15 µs on this project's small workloads,

@@ -104,7 +104,7 @@ def ensure_compiled(configs: Iterable, announce: Callable[[str], None] | None = 
             continue
         with _compile_lock():
             if announce is not None and not engine_on_disk():
-                announce("compiling the engine (the first run only; about 20 s)")
+                announce("compiling the engine (the first run only; about 10 s)")
                 announce = None
             run_lanes([(config.replace(episodes=1, runs=1), 0)])
             _set_ready(config)
