@@ -23,14 +23,16 @@ venv: $(STAMP)
 # The stamp is newer than both inputs once they are installed, so an unchanged
 # tree costs nothing; editing either file reinstalls. The engine is compiled for
 # every algorithm and environment of the study once here, so a first run is warm.
-# --no-compile: the installed packages' modules are byte-compiled when first
-# imported, not all of them at install (a third of pip's time, mostly for modules
-# nothing here imports).
+# pip installs without byte-compiling (a third of its time, on one core); the
+# packages are byte-compiled on the other core while the engine compiles on this
+# one (compileall reports the odd file it cannot compile, such as a package's
+# templates: that is not an error here).
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --no-compile --disable-pip-version-check -r requirements.txt
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
-	$(BIN)/rl687 compile
+	( $(BIN)/python -m compileall -q -j 0 "$$($(BIN)/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" > /dev/null 2>&1 || true ) & \
+	$(BIN)/rl687 compile; status=$$?; wait; exit $$status
 	@touch $@
 
 # The site tests drive Debian's chromium through playwright; playwright's own
