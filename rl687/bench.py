@@ -288,15 +288,14 @@ def time_learning(w: Workload, steps: int) -> float:
     return (time.perf_counter() - start) / (repeats * L) * 1e6
 
 
-def measure(quick: bool = False, repeats: int | None = None) -> list[dict]:
+def measure(quick: bool = False, repeats: int = 3) -> list[dict]:
     """Run every workload; return one row of measurements per workload.
 
-    The engine, the floor and the learning are timed ``repeats`` times in turn
-    (default 3, 1 if ``quick``), and each keeps its least time, as ``timeit``
-    does: what another process on the machine adds to a timing is never negative,
-    so the least is the nearest to the cost itself.
+    The engine, the floor and the learning are timed ``repeats`` times in turn,
+    and each keeps its least time, as ``timeit`` does: what another process on
+    the machine adds to a timing is never negative, so the least is the nearest
+    to the cost itself.
     """
-    repeats = (1 if quick else 3) if repeats is None else repeats
     rows = []
     for w in workloads(quick):
         warm_up(w)

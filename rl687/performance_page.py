@@ -86,6 +86,7 @@ def machine() -> str:
 def workloads_table(quick: bool):
     """The fixed workloads' µs per step and their ratios (`rl687.bench.measure`), styled."""
     rows = pd.DataFrame(bench.measure(quick=quick))
+    rows["workload"] = rows["workload"].str.split().str[0]  # "(a)": the text above says what
     table = rows.rename(
         columns={
             "reference_us": "reference µs",
