@@ -89,17 +89,24 @@ def workloads_table(quick: bool):
     rows["workload"] = rows["workload"].str.split().str[0]  # "(a)": the text above says what
     table = rows.rename(
         columns={
-            "reference_us": "reference µs",
+            "reference_us": "ref. µs",
             "engine_us": "engine µs",
             "floor_us": "floor µs",
             "learning_us": "learning µs",
-            "speedup": "reference / engine",
+            "speedup": "ref. / engine",
             "engine_over_floor": "engine / floor",
-            "bound": "(floor + learning) / floor",
+            "bound": "bound",  # (floor + learning) / floor, as the text above says
             "engine_over_bound": "engine / (floor + learning)",
         }
     )
-    return table.style.format(precision=3).hide(axis="index")
+    micro = [c for c in table.columns if c.endswith("µs")]
+    ratios = [c for c in table.columns if c not in micro and c not in ("workload", "steps")]
+    return (
+        table.style.format("{:.3g}", subset=micro)
+        .format("{:.2f}", subset=ratios)
+        .set_table_styles([{"selector": "td, th", "props": "padding: 0.1em 0.2em"}])
+        .hide(axis="index")
+    )
 
 
 def lanes_figure(lane_counts: list[int], repeats: int) -> None:
