@@ -23,15 +23,17 @@ import gymnasium as gym
 from rl687.algorithms import get
 from rl687.episodes import Episodes, StepCounter
 
-#: The most seconds a lane may take in a reference loop (`reference_seconds`) while compiling:
-#: about what compiling takes, so that a lane started just before the engine is ready ends
-#: about when a lane on the engine, waiting for it, would have.
+#: The most seconds a lane may take in a reference loop (`reference_seconds`) while the
+#: engine compiles. About what compiling takes, so that a lane started just before the
+#: engine is ready ends about when a lane waiting for the engine would have.
 REFERENCE_SECONDS = 8.0
 
-#: A reference loop's µs per environment step: this much, plus `PER_WEIGHT_US` per weight.
+#: A reference loop's cost of an environment step in µs, before `PER_WEIGHT_US` per weight.
 #: Twice what ``rl687 bench`` measures (12–15 µs on this project's small workloads,
 #: 53 µs on actor-critic with 4 × 4096 weights), so that the bound holds on a slower machine.
 PER_STEP_US = 30.0
+
+#: A reference loop's cost of an environment step in µs for each weight (see `PER_STEP_US`).
 PER_WEIGHT_US = 0.005
 
 

@@ -8,10 +8,11 @@ the first process compiles and writes the cache, the others wait and then load
 it. A forked child inherits what its parent compiled, so a local pool whose
 parent has warmed up compiles nothing.
 
-Each batch group made ready leaves a mark beside the cache (`is_ready`), so a
-later process knows, without compiling anything, whether its engine would load
-from disk; `compile_in_background` makes groups ready in a process of their
-own (``python -m rl687.warmup``) while this one goes on with other work.
+An engine made ready leaves a mark beside the cache, one per algorithm,
+environment and kind of features (`is_ready`), so that a later process knows,
+without compiling anything, whether its engine would load from disk;
+`BackgroundCompile` makes engines ready in a process of their own
+(``python -m rl687.warmup``) while this one goes on with other work.
 """
 
 from __future__ import annotations
