@@ -297,7 +297,10 @@ def _local_chunks(lane_lists: list[list], workers: int, say=None):
         return
     if compiling is not None:
         compiling.wait()
-    warmup.ensure_compiled(groups.values(), announce=say)  # workers forked after it compile nothing
+    # the engines the lanes left need; workers forked after this compile nothing
+    warmup.ensure_compiled(
+        {batch_key(lane_lists[k][0][0]): lane_lists[k][0][0] for k in rest}.values(), announce=say
+    )
     for j, result in _map_chunks([lane_lists[k] for k in rest], workers):
         yield rest[j], result
 
