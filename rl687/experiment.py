@@ -18,6 +18,7 @@ index, the library version and the source of the modules that compute results.
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import functools
 import hashlib
@@ -143,10 +144,12 @@ def compute(
     grouped by `rl687.engine.batch_key`, cut into chunks and run over ``workers``
     processes (default: all cores), or as tasks of the Dask ``client`` (or of the
     scheduler named by ``RL687_SCHEDULER``). Each run is cached as soon as its
-    chunk is done. ``stats``, if given, is kept up to date as the work goes, so
-    that it is right even after an interrupt: ``runs`` (of all settings),
-    ``cached`` (read from the cache), ``saved`` (computed and cached), ``steps``
-    (environment steps taken) and ``lanes`` (lanes run).
+    chunk is done. A run asked for more than once (two equal configurations, as a
+    sweep's value that is the base setting's) is read or run once, and each
+    asker gets its own copy. ``stats``, if given, is kept up to date as the work
+    goes, so that it is right even after an interrupt: ``runs`` (of all settings,
+    each distinct run once), ``cached`` (read from the cache), ``saved`` (computed
+    and cached), ``steps`` (environment steps taken) and ``lanes`` (lanes run).
 
     Raises
     ------
@@ -167,21 +170,30 @@ def compute(
     # what the results alone need, before even looking at the cache
     budget.check_fits(budget.estimate(configs, [], running, dims), budget.available_memory())
     stats = {} if stats is None else stats
-    stats.update(runs=sum(c.runs for c in configs), cached=0, saved=0, steps=0, lanes=0)
+    stats.update(runs=0, cached=0, saved=0, steps=0, lanes=0)
     out: list[list[Episodes | None]] = [[None] * c.runs for c in configs]
     todo: dict[tuple, list[tuple]] = {}
-    complete = 0
+    first: dict[str, tuple[int, int]] = {}  # run key -> (config, run) that reads or runs it
+    again: dict[tuple[int, int], list[tuple[int, int]]] = {}  # -> the others that ask for it
     keys = [setting_key(c) for c in configs]
     for i, c in enumerate(configs):
         expected = expected_entry(c) if cache else None
         for r in range(c.runs):
             key = run_key(c, r, keys[i])
+            if key in first:
+                again.setdefault(first[key], []).append((i, r))
+                continue
+            first[key] = (i, r)
+            stats["runs"] += 1
             if cache and (hit := store.load(directory, key, expected)) is not None:
                 out[i][r] = hit
                 stats["cached"] += 1
             else:
                 todo.setdefault(batch_key(c), []).append((c, r, i))
-        complete += all(x is not None for x in out[i])
+    for i, r in again:
+        if out[i][r] is not None:
+            _copy_to(out, i, r, again)
+    complete = sum(all(x is not None for x in runs) for runs in out)
     chunks = split_batches(
         list(todo.values()),
         workers,
@@ -206,6 +218,8 @@ def compute(
             with _interrupts_deferred():  # an entry and its count, both or neither
                 for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
                     out[i][run] = ep
+                    if (i, run) in again:
+                        _copy_to(out, i, run, again)
                     if cache and store.save(directory, run_key(c, run, keys[i]), ep):
                         stats["saved"] += 1
             if progress is not None:
@@ -214,6 +228,12 @@ def compute(
         if progress is not None:
             progress.close()
     return out
+
+
+def _copy_to(out: list[list], i: int, r: int, again: dict) -> None:
+    """Give each (config, run) of ``again[(i, r)]`` a copy of ``out[i][r]``: the same run."""
+    for j, s in again[(i, r)]:
+        out[j][s] = copy.deepcopy(out[i][r])
 
 
 @contextlib.contextmanager

@@ -245,3 +245,28 @@ def test_more_runs_of_a_setting_reuse_the_runs_already_cached(cache_path):
         assert np.array_equal(a.returns, b.returns, equal_nan=True)
     for a, b in zip(first, again[: few.runs], strict=True):
         assert np.array_equal(a.returns, b.returns, equal_nan=True)
+
+
+def test_a_run_asked_for_twice_is_run_once_and_each_asker_gets_its_own_copy(cache_path):
+    # a sweep's value that is the base setting's asks for the base setting's runs again
+    base = rl687.make_config("sarsa", **SETTING)
+    sweep = [base.replace(alpha=a) for a in (0.001, SETTING["alpha"])]
+    more = base.replace(runs=5)
+    stats: dict = {}
+    out = compute([base, *sweep, more], workers=1, stats=stats)
+    assert stats["lanes"] == 5 + base.runs  # runs 0..4 of the base, 0..2 of α = 0.001, once
+    assert stats["runs"] == stats["saved"] == 5 + base.runs
+    alone = compute([more], workers=1, cache=False)[0]
+    for asked in (out[0], out[2], out[3][: base.runs]):
+        for a, b in zip(asked, alone[: base.runs], strict=True):
+            assert np.array_equal(a.returns, b.returns, equal_nan=True)
+            assert np.array_equal(a.lengths, b.lengths)
+            assert np.array_equal(a.weights["w"], b.weights["w"])
+    assert out[0][0] is not out[2][0] and out[0][0].returns is not out[2][0].returns
+    out[0][0].returns[:] = 0.0  # a caller's change to its copy reaches no other
+    assert np.array_equal(out[2][0].returns, alone[0].returns, equal_nan=True)
+    stats = {}
+    cached = compute([base, base], workers=1, stats=stats)
+    assert stats["runs"] == stats["cached"] == base.runs and stats["lanes"] == 0
+    assert cached[0][1] is not cached[1][1]
+    assert np.array_equal(cached[1][1].returns, alone[1].returns, equal_nan=True)
