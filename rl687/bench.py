@@ -8,9 +8,10 @@ engine
     the batched engine on all lanes;
 floor
     what no implementation can avoid: stepping the batched environment and
-    computing every lane's features, in a compiled loop like the engine's, with
-    a fixed random policy and no learning; each lane replays the episode lengths
-    of its engine run, so the floor takes the same steps and the same resets.
+    computing the features of every lane that stepped, in a compiled loop like
+    the engine's, with a fixed random policy and no learning; each lane replays
+    the episode lengths of its engine run, so the floor takes the same steps
+    and the same resets.
     Like the engine's, its time starts before the batch exists, so it includes
     creating the batched environment with every lane's stream;
 learning
@@ -149,7 +150,7 @@ def time_engine(w: Workload) -> tuple[float, int, list[np.ndarray]]:
 
 @compiled
 def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps):
-    """Step the lanes in ``acting`` and compute every lane's features, no learning.
+    """Step the lanes in ``acting`` and compute their features, no learning.
 
     Actions are ``actions[k mod K]``. A lane whose episode has had its recorded
     length (``lengths[i, episode[i]]``, ``left`` steps to go) is reset and its
@@ -163,7 +164,7 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
     K = actions.shape[0]
     while True:
         refill = step_native(env, actions[k % K], acting)
-        observe(env, feat, phi)
+        observe(env, feat, phi, acting)
         k += 1
         running = False
         for i in range(acting.shape[0]):

@@ -162,11 +162,16 @@ def _scaled(s, low, width, x):
 
 
 @compiled
-def _fourier_direct(states, low, width, pi_C, out):
-    """out[i, c] = cos(π c·x_i), the products summed over j = 0, 1, … in order."""
+def _fourier_direct(states, low, width, pi_C, out, which=None):
+    """out[i, c] = cos(π c·x_i), the products summed over j = 0, 1, … in order.
+
+    Only the rows i of ``which`` (a mask), if given; the others are left as they are.
+    """
     F, d = pi_C.shape
     x = np.empty(d)
     for i in range(states.shape[0]):
+        if which is not None and not which[i]:
+            continue
         _scaled(states[i], low, width, x)
         for c in range(F):
             z = x[0] * pi_C[c, 0]
@@ -177,11 +182,12 @@ def _fourier_direct(states, low, width, pi_C, out):
 
 
 @compiled
-def _fourier_phasor(states, low, width, pi_m, out):
+def _fourier_phasor(states, low, width, pi_m, out, which=None):
     """out[i, c] = Re ∏_j exp(iπ c_j x_j), built from the last dimension to the first.
 
     After dimension j the partial products of coordinates j..d−1 lie along one
-    axis, c_j varying slowest, which is the order of `FourierBasis.C`.
+    axis, c_j varying slowest, which is the order of `FourierBasis.C`. Only the
+    rows i of ``which`` (a mask), if given; the others are left as they are.
     """
     d, K = low.shape[0], pi_m.shape[0]
     F = out.shape[1]
@@ -190,6 +196,8 @@ def _fourier_phasor(states, low, width, pi_m, out):
     a_re, a_im = np.empty(F), np.empty(F)
     b_re, b_im = np.empty(F), np.empty(F)
     for i in range(states.shape[0]):
+        if which is not None and not which[i]:
+            continue
         _scaled(states[i], low, width, x)
         for j in range(d):
             for m in range(K):
@@ -243,39 +251,43 @@ class Table(NamedTuple):
     table: np.ndarray  # (n_states, F)
 
 
-def features_into(feat, observations, out):
-    """φ of every lane into ``out``, from a feature map's `kernel_args` ``feat``.
+def features_into(feat, observations, out, which=None):
+    """φ of every lane, or of the lanes of the mask ``which``, into ``out`` (from `kernel_args`).
 
     ``observations`` are what the environment's observations are to the
     features (`rl687.envs.batched.observe_native`): (L, d) states, which a
     Fourier basis reads (`FourierDirect`, `FourierPhasor`), or (L,) integer
     states of a ``Discrete`` environment, whose features are rows of a `Table`.
     In compiled code, the function of ``feat``'s kind, chosen when numba
-    compiles the caller for its type: only that one is compiled.
+    compiles the caller for its type: only that one is compiled. The rows of
+    lanes outside ``which`` are left as they are.
     """
     if isinstance(feat, FourierDirect):
-        return _fourier_direct(observations, feat.low, feat.width, feat.pi_C, out)
+        return _fourier_direct(observations, feat.low, feat.width, feat.pi_C, out, which)
     if isinstance(feat, FourierPhasor):
-        return _fourier_phasor(observations, feat.low, feat.width, feat.pi_m, out)
-    out[...] = feat.table[observations]
+        return _fourier_phasor(observations, feat.low, feat.width, feat.pi_m, out, which)
+    rows = slice(None) if which is None else which
+    out[rows] = feat.table[observations[rows]]
     return out
 
 
 @overload(features_into, jit_options={**JIT, **INNER})
-def _features_into(feat, observations, out):
+def _features_into(feat, observations, out, which=None):
     kind = getattr(feat, "instance_class", None)
     if kind is FourierDirect:
-        return lambda feat, observations, out: _fourier_direct(
-            observations, feat.low, feat.width, feat.pi_C, out
+        return lambda feat, observations, out, which=None: _fourier_direct(
+            observations, feat.low, feat.width, feat.pi_C, out, which
         )
     if kind is FourierPhasor:
-        return lambda feat, observations, out: _fourier_phasor(
-            observations, feat.low, feat.width, feat.pi_m, out
+        return lambda feat, observations, out, which=None: _fourier_phasor(
+            observations, feat.low, feat.width, feat.pi_m, out, which
         )
     if kind is Table:
 
-        def rows(feat, observations, out):
+        def rows(feat, observations, out, which=None):
             for i in range(observations.shape[0]):
+                if which is not None and not which[i]:
+                    continue
                 row = feat.table[observations[i]]
                 for f in range(out.shape[1]):  # element by element: see `_fourier_phasor`
                     out[i, f] = row[f]

@@ -69,3 +69,34 @@ def test_gridworld_features_are_a_table_over_cells():
     np.testing.assert_allclose(f(22), [1, -1, -1, 1], atol=1e-15)
     onehot = make_features(c.replace(features="onehot"), env.observation_space)
     np.testing.assert_array_equal(onehot(np.array([3, 5])), np.eye(23)[[3, 5]])
+
+
+def test_features_into_computes_the_rows_of_its_mask_in_compiled_code_and_leaves_the_rest():
+    import gymnasium as gym
+    from numba import njit
+
+    from rl687.features import TabularFeatures, features_into
+
+    @njit
+    def into(feat, observations, out, which):
+        return features_into(feat, observations, out, which)
+
+    env = gym.make(rl687.GRIDWORLD_ID)
+    table = make_features(
+        rl687.make_config("sarsa", env_id=rl687.GRIDWORLD_ID, order=1), env.observation_space
+    )
+    assert isinstance(table, TabularFeatures)
+    rng = np.random.default_rng(1)
+    which = np.array([True, False, True, True, False, False, True])
+    cases = [
+        (FourierBasis(1, [(0, 1)] * 3), rng.random((7, 3))),  # direct
+        (FourierBasis(3, [(0, 1)] * 6), rng.random((7, 6))),  # phasor
+        (table, rng.integers(23, size=7)),
+    ]
+    for features, obs in cases:
+        full = np.empty((7, features.n_features))
+        features.batch(obs, full)
+        out = np.full_like(full, -7.0)
+        into(features.kernel_args(), obs, out, which)
+        np.testing.assert_array_equal(out[which], full[which])
+        assert (out[~which] == -7.0).all()

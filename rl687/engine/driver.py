@@ -2,7 +2,7 @@
 
 An algorithm brings its own arithmetic; the driver does the rest. It starts
 every lane's first episode, then runs iterations, each the batched
-environment's step, the features of every lane's next state and the
+environment's step, the features of each stepped lane's next state and the
 algorithm's step, until one needs Python: a lane has finished its episodes or
 diverged, or a block of random numbers is used up, or an episode is left for
 Python to start (the status bits of `rl687.engine.lanes`). Then it draws the
@@ -253,7 +253,8 @@ def run_native(iterations, g, env, feat, lanes, agent):
     """Iterations g, g + 1, … of a natively batched environment, until one needs Python.
 
     Each is the environment's step (`rl687.envs.batched.step_native`), the
-    features of every lane into ``next_features(agent, g)``, the algorithm's
+    features of every lane that stepped into ``next_features(agent, g)`` (a lane
+    spending the iteration on its episode's last updates needs none), the algorithm's
     `step`, and for the lanes whose episode finished, `next_episodes`. Returns
     the status bits of the last iteration run and its g. Its arrays are
     `borrowed` for the call.
@@ -261,7 +262,7 @@ def run_native(iterations, g, env, feat, lanes, agent):
     env, feat, lanes, agent = borrowed((env, feat, lanes, agent))
     for _ in range(iterations):
         env_refill = step_native(env, lanes.action, lanes.acting)
-        observe(env, feat, next_features(agent, g))
+        observe(env, feat, next_features(agent, g), lanes.acting)
         status = step(g, lanes, agent, env.reward, env.terminated, env.truncated)
         if status & FINISHED:
             status = (status & ~FINISHED) | next_episodes(g, env, feat, lanes, agent)

@@ -96,9 +96,13 @@ def record_episode(i, lanes, length):
 
 
 @compiled(inline=True)
-def observe(env, feat, phi):
-    """φ of every lane's current observation into ``phi`` (one row per lane)."""
-    features_into(feat, observe_native(env), phi)
+def observe(env, feat, phi, stepped):
+    """φ of the current observation of each lane that ``stepped`` into its row of ``phi``.
+
+    The rows of the other lanes keep what they held: a lane that did not step
+    (its episode over, or the lane itself) reads no φ of this iteration.
+    """
+    features_into(feat, observe_native(env), phi, stepped)
 
 
 @compiled(inline=True)
