@@ -17,6 +17,7 @@ import numpy as np
 from gymnasium.envs.classic_control.acrobot import AcrobotEnv
 
 from rl687.envs.batched.base import Kernels
+from rl687.envs.batched.squares import square_as_pow
 from rl687.envs.batched.started import StartedBatch, reset_from_start
 from rl687.jit import compiled
 
@@ -24,8 +25,8 @@ from rl687.jit import compiled
 DT = 0.2
 MAX_VEL_1, MAX_VEL_2 = 4 * math.pi, 9 * math.pi
 
-#: 2.0 as data: Acrobot squares with pow(x, two), which a constant 2.0 would let
-#: the compiler turn into x·x (not always the same number as pow's).
+#: 2.0 as data: Acrobot squares with pow(x, two) (`square_as_pow`), which a constant
+#: 2.0 would let the compiler turn into x·x (not always the same number as pow's).
 TWO = np.array([2.0])
 
 
@@ -46,7 +47,7 @@ class AcrobotArrays(NamedTuple):
 
 @compiled(forceinline=True)
 def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
-    """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); ``x**two`` is pow(), as there."""
+    """Gymnasium's ``AcrobotEnv._dsdt`` ("book" dynamics); squares as pow (`square_as_pow`)."""
     m1 = m2 = l1 = I1 = I2 = 1.0
     lc1 = lc2 = 0.5
     g = 9.8
@@ -56,14 +57,14 @@ def _dsdt(theta1, theta2, dtheta1, dtheta2, a, two):
     d2 = m2 * (lc2**2 + l1 * lc2 * cos(theta2)) + I2
     phi2 = m2 * lc2 * g * cos(theta1 + theta2 - pi / 2.0)
     phi1 = (
-        -m2 * l1 * lc2 * dtheta2**two * sin(theta2)
+        -m2 * l1 * lc2 * square_as_pow(dtheta2, two) * sin(theta2)
         - 2 * m2 * l1 * lc2 * dtheta2 * dtheta1 * sin(theta2)
         + (m1 * lc1 + m2 * l1) * g * cos(theta1 - pi / 2)
         + phi2
     )
-    ddtheta2 = (a + d2 / d1 * phi1 - m2 * l1 * lc2 * dtheta1**two * sin(theta2) - phi2) / (
-        m2 * lc2**2 + I2 - d2**two / d1
-    )
+    ddtheta2 = (
+        a + d2 / d1 * phi1 - m2 * l1 * lc2 * square_as_pow(dtheta1, two) * sin(theta2) - phi2
+    ) / (m2 * lc2**2 + I2 - square_as_pow(d2, two) / d1)
     ddtheta1 = -(d2 * ddtheta2 + phi1) / d1
     return dtheta1, dtheta2, ddtheta1, ddtheta2
 
