@@ -155,20 +155,23 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
     Actions are ``actions[k mod K]``. A lane whose episode has had its recorded
     length (``lengths[i, episode[i]]``, ``left`` steps to go) is reset and its
     features computed, as the engine does, until it has replayed all its
-    episodes. Runs until every lane has, or the environment needs Python;
-    returns the next k.
+    episodes. Runs until every lane has, or the environment needs Python, or a
+    quarter of the lanes have replayed theirs (for Python to drop them, as the
+    engine drops its dead lanes: an environment may step every lane); returns
+    the next k.
     """
     env, feat, actions, lengths, episode, left, acting, phi, steps = borrowed(
         (env, feat, actions, lengths, episode, left, acting, phi, steps)
     )
-    K = actions.shape[0]
+    K, L = actions.shape[0], acting.shape[0]
     while True:
         refill = step_native(env, actions[k % K], acting)
         observe(env, feat, phi, acting)
         k += 1
-        running = False
-        for i in range(acting.shape[0]):
+        dead = 0
+        for i in range(L):
             if not acting[i]:
+                dead += 1
                 continue
             steps[0] += 1
             left[i] -= 1
@@ -179,8 +182,8 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
                     refill |= reset_lane(env, feat, i, phi)
                 else:
                     acting[i] = False
-            running |= acting[i]
-        if refill or not running:
+                    dead += 1
+        if refill or dead == L or (dead > 0 and dead >= L // 4):
             return k
 
 
@@ -189,9 +192,19 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
 
     Each lane replays the episode lengths the engine's run of it had (the same
     steps and the same resets, in a compiled loop like the engine's), under a
-    fixed random policy and with no learning. Its timing, like the engine's,
-    starts before the batch exists: it includes creating the batched
-    environment with each lane's stream, and the feature map.
+    fixed random policy and with no learning (`replay`).
+    """
+    seconds, steps = replay(w, episode_lengths)
+    return seconds / max(steps, 1) * 1e6
+
+
+def replay(w: Workload, episode_lengths: list[np.ndarray]) -> tuple[float, int]:
+    """The floor's run: seconds, and the environment steps taken (the engine's, replayed).
+
+    Lanes that have replayed all their episodes are dropped as the engine drops
+    its dead lanes. The timing, like the engine's, starts before the batch
+    exists: it includes creating the batched environment with each lane's
+    stream, and the feature map.
     """
     episodes = [ep[ep > 0] for ep in episode_lengths]
     L = len(w.lanes)
@@ -212,7 +225,14 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     while np.count_nonzero(acting):
         k = _floor_run(env_args, feat, actions, k, lengths, episode, left, acting, phi, steps)
         env.refill()
-    return (time.perf_counter() - start) / max(int(steps[0]), 1) * 1e6
+        dead = len(acting) - int(np.count_nonzero(acting))
+        if dead and dead >= len(acting) // 4:  # as `LaneBatch.compact` drops the engine's
+            keep = np.flatnonzero(acting)
+            env.compact(keep)
+            env_args = env.kernel_args()
+            lengths, episode, left, acting = lengths[keep], episode[keep], left[keep], acting[keep]
+            phi, actions = phi[keep], np.ascontiguousarray(actions[:, keep])
+    return time.perf_counter() - start, int(steps[0])
 
 
 @compiled
