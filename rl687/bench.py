@@ -397,11 +397,13 @@ def scaling_with_lanes(counts=(1, 4, 16, 64, 256), episodes: int = 10) -> list[d
     return rows
 
 
-def many_lanes(lanes: int = 1000, episodes: int = 1) -> dict:
+def many_lanes(lanes: int = 1000, episodes: int = 1, repeats: int = 2) -> dict:
     """Workload (e): actor-critic on Acrobot-v1, order 3, ``lanes`` lanes, against its memory bound.
 
-    The engine's µs per step beside `rl687.membound.bound_us`: the bytes a step
-    moves over the bandwidth measured now, on this machine.
+    The engine's µs per step beside its floor and learning at this many lanes,
+    whose weights no longer stay in the caches, and beside
+    `rl687.membound.bound_us`: the bytes a step moves over the bandwidth
+    measured now, on this machine. Each is the least of ``repeats`` timings.
     """
     c = rl687.make_config(
         "actor-critic", env_id="Acrobot-v1", order=3, alpha_w=0.001, alpha_theta=0.001,
@@ -409,16 +411,26 @@ def many_lanes(lanes: int = 1000, episodes: int = 1) -> dict:
     )  # fmt: skip
     w = Workload(f"{lanes} lanes", [(c, run) for run in range(lanes)], 1, episodes)
     warm_up(w)
-    engine, steps, _ = time_engine(w)
+    engine = floor = learning = np.inf
+    for _ in range(repeats):
+        e, steps, lengths = time_engine(w)
+        engine = min(engine, e)
+        floor = min(floor, time_floor(w, lengths))
+        learning = min(learning, time_learning(w, steps))
     rate = membound.bandwidth()
     n_features, n_actions = (c.order + 1) ** 6, 3
+    memory = membound.bound_us(n_features, n_actions, rate)
     return {
         "workload": f"(e) actor-critic · Acrobot-v1, order 3 (4096 features), {lanes} lanes",
         "steps": steps,
         "engine_us": engine,
+        "floor_us": floor,
+        "learning_us": learning,
+        "engine_over_bound": engine / (floor + learning),
         "bytes_per_step": membound.bytes_per_step(n_features, n_actions),
         "bandwidth_gb_s": rate / 1e9,
-        "memory_bound_us": membound.bound_us(n_features, n_actions, rate),
+        "memory_bound_us": memory,
+        "learning_over_memory": learning / memory,
     }
 
 
@@ -518,11 +530,17 @@ def main(
             f"{r['engine_over_bound']:8.2f}x"
         )
     e = many_lanes()
-    ratio = e["engine_us"] / e["memory_bound_us"]
+    floor, learning = e["floor_us"], e["learning_us"]
     print(
-        f"{e['workload']:66} {e['steps']:8d} engine {e['engine_us']:.2f} µs; memory bound "
-        f"{e['memory_bound_us']:.2f} µs ({e['bytes_per_step'] / 1e3:.0f} kB a step at "
-        f"{e['bandwidth_gb_s']:.1f} GB/s); engine/bound {ratio:.2f}x"
+        f"{e['workload']:66} {e['steps']:8d} {'-':>10} {e['engine_us']:8.3f} "
+        f"{floor:8.3f} {learning:8.3f} {'':8} {e['engine_us'] / floor:8.2f}x "
+        f"{(floor + learning) / floor:5.2f}x {e['engine_over_bound']:8.2f}x"
+    )
+    print(
+        f"    (e)'s learning against memory: {e['memory_bound_us']:.2f} µs to move "
+        f"{e['bytes_per_step'] / 1e3:.0f} kB a step at {e['bandwidth_gb_s']:.1f} GB/s; "
+        f"learning/memory {e['learning_over_memory']:.2f}x, "
+        f"engine/memory {e['engine_us'] / e['memory_bound_us']:.2f}x"
     )
     result = {"cores": cores, "version": rl687.__version__, "workloads": rows, "many_lanes": e}
     if cold_rows is not None:
