@@ -44,15 +44,22 @@ import rl687
 from rl687 import coldstart, membound, study
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
+from rl687.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
 from rl687.config import env_spaces
 from rl687.engine import run_lanes
 from rl687.engine.lanes import make_env_and_features, observe, reset_lane
 from rl687.envs.batched import step_native
+from rl687.errors import ConfigError
+from rl687.experiment import CHUNK_LOG_ENV
 from rl687.features import make_features
 from rl687.formulas import add_scaled, add_scaled_dots, dot, q_values
 from rl687.jit import borrowed, compiled
 
-REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
+REFERENCE = {
+    "sarsa": sarsa_reference,
+    "actor-critic": actor_critic_reference,
+    "sarsa-lambda": sarsa_lambda_reference,
+}
 
 
 @dataclass
@@ -454,7 +461,13 @@ def report_workload(workers: int) -> dict:
 
     root = find_root()
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, RL687_CACHE_DIR=tmp, RL687_GENERATED_DIR=str(Path(tmp) / "gen"))
+        log = Path(tmp) / "chunks.jsonl"
+        env = dict(
+            os.environ,
+            RL687_CACHE_DIR=tmp,
+            RL687_GENERATED_DIR=str(Path(tmp) / "gen"),
+            **{CHUNK_LOG_ENV: str(log)},
+        )
         cmd = [sys.executable, "-m", "rl687", "report", "--no-build", "--workers", str(workers)]
         start = time.perf_counter()
         proc = subprocess.Popen(
@@ -483,12 +496,70 @@ def report_workload(workers: int) -> dict:
         for f in Path(tmp).glob("*.npz"):
             with np.load(f, allow_pickle=False) as z:
                 steps += int(z["lengths"].sum())
+        groups: dict[tuple, int] = {}
+        for line in log.read_text().splitlines() if log.exists() else []:
+            chunk = json.loads(line)
+            key = (chunk["algo"], chunk["env_id"], chunk["features"], chunk["order"])
+            groups[key] = groups.get(key, 0) + chunk["steps"]
     return {
         "workers": workers,
         "seconds": elapsed,
         "steps": steps,
         "us_per_step": elapsed / max(steps, 1) * 1e6,
         "peak_rss_gib": peak[0] / 2**30,
+        "groups": [
+            dict(zip(("algo", "env_id", "features", "order"), k, strict=True), steps=n)
+            for k, n in sorted(groups.items(), key=lambda kv: -kv[1])
+        ],
+    }
+
+
+def report_bound(
+    groups: list[dict], cores: int, lanes: int = 10, episodes: int = 30, least: float = 0.001
+) -> dict:
+    """A lower bound of workload (d): the floor and learning of every step it took, over ``cores``.
+
+    ``groups`` are the batch groups of a `report_workload` run with the environment
+    steps each took. A group's floor and learning per step are measured on a
+    sample of it: ``lanes`` lanes of the study's setting of its algorithm and
+    environment at its order, for ``episodes`` episodes (the least of two
+    timings). Groups with fewer than a fraction ``least`` of all steps are left
+    out (their samples, often diverging within a few steps, would time making a
+    batch more than stepping it), and so is the learning of an algorithm
+    without a learning kernel here (Sarsa(λ)): both keep the bound a bound.
+    Returns the CPU-seconds and the seconds on ``cores`` cores, with no time
+    for anything else (the notebooks' own work, their start, their figures),
+    the steps left out, and each group's figures.
+    """
+    rows, total, left_out = [], 0.0, 0
+    everything = sum(g["steps"] for g in groups)
+    for g in groups:
+        if g["steps"] < least * everything:
+            left_out += g["steps"]
+            continue
+        try:
+            setting = dict(study.page(g["algo"], g["env_id"])["setting"])
+        except ConfigError:
+            setting = {}
+        setting.update(order=g["order"], features=g["features"], episodes=episodes)
+        config = rl687.make_config(g["algo"], env_id=g["env_id"], **setting)
+        w = Workload("sample", [(config, run) for run in range(lanes)], 1, 1)
+        warm_up(w)
+        floor = learning = np.inf
+        for _ in range(2):
+            _, steps, lengths = time_engine(w)
+            floor = min(floor, time_floor(w, lengths))
+            learns = config.algo in ("sarsa", "actor-critic")
+            learning = min(learning, time_learning(w, steps) if learns else 0.0)
+        seconds = g["steps"] * (floor + learning) / 1e6
+        total += seconds
+        rows.append({**g, "floor_us": floor, "learning_us": learning, "seconds": seconds})
+    return {
+        "cpu_seconds": total,
+        "seconds": total / cores,
+        "cores": cores,
+        "steps_left_out": left_out,
+        "groups": rows,
     }
 
 
@@ -503,9 +574,9 @@ def main(
     """Print the table of measurements (and write it as JSON if asked).
 
     With ``report``, also time workload (d), the whole report cold, with one
-    worker and with all cores. With ``cold``, first the seconds from a fresh
-    process to a first result, from an empty compile cache and warm
-    (`rl687.coldstart`).
+    worker and with all cores, and its bound (`report_bound`). With ``cold``,
+    first the seconds from a fresh process to a first result, from an empty
+    compile cache and warm (`rl687.coldstart`).
     """
     gym.logger.min_level = 40
     cores = default_cores()
@@ -559,6 +630,15 @@ def main(
         if len(runs) == 2:
             print(f"{cores} workers against 1: {runs[0]['seconds'] / runs[1]['seconds']:.2f}x")
         result["report"] = runs
+        last = runs[-1]
+        bound = report_bound(last["groups"], cores)
+        print(
+            f"(d)'s bound: the floor and learning of its {last['steps']:,} steps, batch group "
+            f"by group, take {bound['cpu_seconds']:.1f} CPU-s, {bound['seconds']:.1f} s on "
+            f"{cores} cores with nothing else; (d) took {last['seconds'] / bound['seconds']:.2f}x "
+            f"({bound['steps_left_out']:,} steps of groups too small to time left out)"
+        )
+        result["report_bound"] = bound
     if json_path:
         with open(json_path, "w") as f:
             json.dump(result, f, indent=2)

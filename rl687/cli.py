@@ -366,7 +366,8 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     bench.add_argument(
         "--report",
         action="store_true",
-        help="also time (d): the report's experiments, cold, on 1 and on all cores",
+        help="also time (d): the report's experiments, cold, on 1 and on all cores, "
+        "against the floor and learning of the steps they took",
     )
     report = sub.add_parser(
         "report",

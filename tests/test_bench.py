@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import json
+
+import pytest
+
 import rl687
 from rl687 import bench
 
@@ -20,3 +24,37 @@ def test_the_floor_takes_the_engines_steps_when_it_drops_the_lanes_done():
     assert max(int(ep.sum()) for ep in lengths) > 5 * min(int(ep.sum()) for ep in lengths)
     _, floor_steps = bench.replay(w, lengths)
     assert floor_steps == steps
+
+
+def test_each_chunk_run_leaves_a_line_in_the_chunk_log(tmp_path, monkeypatch):
+    from rl687.experiment import CHUNK_LOG_ENV, compute
+
+    log = tmp_path / "chunks.jsonl"
+    monkeypatch.setenv(CHUNK_LOG_ENV, str(log))
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    configs = [
+        rl687.make_config("sarsa", env_id="CartPole-v1", episodes=3, runs=2),
+        rl687.make_config("actor-critic", env_id="CartPole-v1", episodes=3, runs=3),
+    ]
+    stats: dict = {}
+    compute(configs, workers=2, stats=stats)
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    assert {line["algo"] for line in lines} == {"sarsa", "actor-critic"}
+    assert sum(line["lanes"] for line in lines) == stats["lanes"] == 5
+    assert sum(line["steps"] for line in lines) == stats["steps"] > 0
+
+
+def test_the_report_bound_is_each_groups_steps_times_its_floor_and_learning():
+    groups = [
+        dict(algo="sarsa", env_id="CartPole-v1", features="fourier", order=1, steps=10_000),
+        dict(algo="sarsa-lambda", env_id="CartPole-v1", features="fourier", order=1, steps=5_000),
+    ]
+    tiny = dict(algo="sarsa", env_id="CartPole-v1", features="fourier", order=2, steps=10)
+    bound = bench.report_bound([*groups, tiny], cores=2, lanes=2, episodes=3)
+    assert bound["steps_left_out"] == 10  # too few steps to time: left out, a bound still
+    sarsa, lam = bound["groups"]
+    assert sarsa["floor_us"] > 0 and sarsa["learning_us"] > 0
+    assert lam["learning_us"] == 0.0  # no learning kernel: its floor alone, still a bound
+    want = sum(g["steps"] * (g["floor_us"] + g["learning_us"]) / 1e6 for g in bound["groups"])
+    assert bound["cpu_seconds"] == pytest.approx(want)
+    assert bound["seconds"] == pytest.approx(want / 2)
