@@ -90,20 +90,21 @@ def run_key(config, run: int, key: str | None = None) -> str:
 
 
 #: The environment variable naming a file that each chunk of lanes run appends one
-#: line to (JSON: its batch group, lanes, environment steps and seconds), where the
-#: time of a long request went; unset, nothing is written.
+#: line to (JSON: its batch group, lanes, environment steps, seconds and
+#: CPU-seconds): where the time of a long request went. Unset, nothing is written.
 CHUNK_LOG_ENV = "RL687_CHUNK_LOG"
 
 
 def _run_chunk(lanes: list[tuple]) -> tuple[list[Episodes], int]:
     warmup.ensure_compiled([lanes[0][0]])
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     batch = run_lanes(lanes)
     if path := os.environ.get(CHUNK_LOG_ENV):
         c = lanes[0][0]
         line = dict(
             algo=c.algo, env_id=c.env_id, features=c.features, order=c.order, lanes=len(lanes),
             steps=batch.steps, seconds=round(time.perf_counter() - start, 4),
+            cpu_seconds=round(time.process_time() - cpu, 4),
         )  # fmt: skip
         with open(path, "a") as f:  # one short write: lines of other processes do not mix
             f.write(json.dumps(line) + "\n")
