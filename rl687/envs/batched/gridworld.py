@@ -14,7 +14,7 @@ import numpy as np
 
 from rl687.envs.batched.base import Kernels, NativeBatch
 from rl687.envs.gridworld import GridWorld687Env
-from rl687.jit import compiled
+from rl687.jit import borrowed, compiled
 from rl687.rng import UniformBuffer
 
 #: Fourier input bounds of the (row, column) coordinates of a cell.
@@ -41,14 +41,20 @@ class GridWorldArrays(NamedTuple):
 def step(env, actions, mask):
     """`GridWorld687Env.step` in each lane of ``mask``: s' = the first cell with u < cdf(s').
 
-    As the env (``argmax`` of ``cdf > u``), cell 0 if there is none. Returns True
-    when some lane's block of uniforms is used up.
+    As the env (``argmax`` of ``cdf > u``), cell 0 if there is none. The cdf
+    never decreases (a cumulative sum of probabilities), so the first cell with
+    u < cdf(s') is the number of cells with cdf(s') <= u: counted without a
+    branch. Returns True when some lane's block of uniforms is used up. Its
+    arrays are `borrowed` for the call, so that a lane's row of the cdf is a
+    view at no cost.
     """
+    env, actions, mask = borrowed((env, actions, mask))
     s, P_cumsum, R, terminal, ubuf, upos = (
         env.cells, env.P_cumsum, env.R, env.terminal, env.ubuf, env.upos,
     )  # fmt: skip
     elapsed, max_steps = env.elapsed, env.max_steps
     reward, terminated, truncated = env.reward, env.terminated, env.truncated
+    n_cells = P_cumsum.shape[2]
     refill = False
     for i in range(s.shape[0]):
         if not mask[i]:
@@ -58,11 +64,10 @@ def step(env, actions, mask):
         upos[i] = k + 1
         refill |= k + 1 == ubuf.shape[1]
         cdf = P_cumsum[s[i], actions[i]]
-        nxt = 0
-        for x in range(cdf.shape[0]):
-            if cdf[x] > u:
-                nxt = x
-                break
+        below = 0
+        for x in range(n_cells):
+            below += cdf[x] <= u
+        nxt = below if below < n_cells else 0
         s[i] = nxt
         reward[i], terminated[i] = R[nxt], terminal[nxt]
         elapsed[i] += 1
