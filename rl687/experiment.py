@@ -90,8 +90,9 @@ def run_key(config, run: int, key: str | None = None) -> str:
 
 
 #: The environment variable naming a file that each chunk of lanes run appends one
-#: line to (JSON: its batch group, lanes, environment steps, seconds and
-#: CPU-seconds): where the time of a long request went. Unset, nothing is written.
+#: JSON line to, with its batch group, lanes, environment steps, seconds and
+#: CPU-seconds, so that one sees where the time of a long request went. Unset,
+#: nothing is written.
 CHUNK_LOG_ENV = "RL687_CHUNK_LOG"
 
 

@@ -23,8 +23,8 @@ from numba.extending import intrinsic
 
 from rl687.jit import compiled
 
-#: The largest error of the C library's pow, in ULP: 0.54 for glibc's and musl's
-#: (Arm's optimized routines, "Worst-case error: 0.54 ULP").
+#: The largest error of the C library's pow, in ULP, 0.54 for glibc's and musl's
+#: (both are Arm's optimized routines, whose worst case is 0.54 ULP).
 POW_ERROR_ULP = 0.54
 
 _EXPONENT, _MANTISSA = 0x7FF, (1 << 52) - 1
