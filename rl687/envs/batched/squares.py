@@ -1,17 +1,18 @@
 """pow(x, 2.0) as the C library computes it, mostly without calling it.
 
 Gymnasium's Acrobot squares with ``x**2`` on numpy floats, which is the C
-library's ``pow(x, 2.0)``: not always x·x, whose one rounding is exact, since
-pow may be off by a little more than half a unit in the last place (ULP).
-`square_as_pow` gives pow's number at a fraction of its cost:
+library's ``pow(x, 2.0)``. That is not always x·x (the exact square rounded
+once), since pow may be off by a little more than half a unit in the last
+place (ULP). `square_as_pow` gives pow's number at a fraction of its cost::
 
-    hi = x·x (rounded),  lo = x·x − hi (exact, by a fused multiply-add),
+    hi = x·x (rounded),  lo = x·x − hi (exact, by a fused multiply-add)
 
-so x² = hi + lo exactly, with |lo| <= ULP(hi) / 2. A pow whose error is at most
-`POW_ERROR_ULP` can return only hi when |lo| < (1 − `POW_ERROR_ULP`) ULP(hi):
-every other number lies more than `POW_ERROR_ULP` from x². Only when x² lies
-nearer than that to a midpoint between two numbers (about 8 % of squares), or
-hi is zero, subnormal, a power of two or not finite, is pow itself called.
+so that x² = hi + lo exactly, with ``abs(lo) <= ULP(hi) / 2``. A pow whose error
+is at most `POW_ERROR_ULP` can return only hi when
+``abs(lo) < (1 − POW_ERROR_ULP) · ULP(hi)``: every other number lies more than
+`POW_ERROR_ULP` from x². Only when x² lies nearer than that to a midpoint
+between two numbers (about 8 % of squares), or hi is zero, subnormal, a power
+of two or not finite, is pow itself called.
 """
 
 from __future__ import annotations
