@@ -202,7 +202,10 @@ def _fourier_phasor(states, low, width, pi_m, out, which=None):
         for j in range(d):
             for m in range(K):
                 angle = x[j] * pi_m[m]
-                re[j, m], im[j, m] = math.cos(angle), math.sin(angle)
+                if angle == 0.0:  # m = 0, or x_j = 0: cos(±0) = 1 and sin(±0) = ±0 exactly
+                    re[j, m], im[j, m] = 1.0, angle
+                else:
+                    re[j, m], im[j, m] = math.cos(angle), math.sin(angle)
         size = K
         for m in range(K):  # element by element: a slice assignment compiles a shape check
             a_re[m], a_im[m] = re[d - 1, m], im[d - 1, m]
