@@ -316,23 +316,32 @@ def time_learning(w: Workload, steps: int) -> float:
     return (time.perf_counter() - start) / (repeats * L) * 1e6
 
 
+def least_timings(w: Workload, repeats: int, learns: bool = True) -> tuple[float, ...]:
+    """The least of ``repeats`` timings of ``w``'s engine, floor and learning, and its steps (int).
+
+    µs per environment step, each timed in turn, as ``timeit`` keeps the least:
+    what another process on the machine adds to a timing is never negative.
+    Without ``learns`` (an algorithm with no learning kernel here), learning is 0.
+    """
+    engine = floor = learning = np.inf
+    for _ in range(repeats):
+        e, steps, lengths = time_engine(w)
+        engine = min(engine, e)
+        floor = min(floor, time_floor(w, lengths))
+        learning = min(learning, time_learning(w, steps) if learns else 0.0)
+    return engine, floor, learning, steps
+
+
 def measure(quick: bool = False, repeats: int = 3) -> list[dict]:
     """Run every workload; return one row of measurements per workload.
 
-    The engine, the floor and the learning are timed ``repeats`` times in turn,
-    and each keeps its least time, as ``timeit`` does: what another process on
-    the machine adds to a timing is never negative, so the least is the nearest
-    to the cost itself.
+    The engine, the floor and the learning are the least of ``repeats`` timings
+    (`least_timings`).
     """
     rows = []
     for w in workloads(quick):
         warm_up(w)
-        engine = floor = learning = np.inf
-        for _ in range(repeats):
-            e, steps, lengths = time_engine(w)
-            engine = min(engine, e)
-            floor = min(floor, time_floor(w, lengths))
-            learning = min(learning, time_learning(w, steps))
+        engine, floor, learning, steps = least_timings(w, repeats)
         reference = time_reference(w)
         rows.append(
             {
@@ -418,12 +427,7 @@ def many_lanes(lanes: int = 1000, episodes: int = 1, repeats: int = 2) -> dict:
     )  # fmt: skip
     w = Workload(f"{lanes} lanes", [(c, run) for run in range(lanes)], 1, episodes)
     warm_up(w)
-    engine = floor = learning = np.inf
-    for _ in range(repeats):
-        e, steps, lengths = time_engine(w)
-        engine = min(engine, e)
-        floor = min(floor, time_floor(w, lengths))
-        learning = min(learning, time_learning(w, steps))
+    engine, floor, learning, steps = least_timings(w, repeats)
     rate = membound.bandwidth()
     n_features, n_actions = (c.order + 1) ** 6, 3
     memory = membound.bound_us(n_features, n_actions, rate)
@@ -545,12 +549,7 @@ def report_bound(
         config = rl687.make_config(g["algo"], env_id=g["env_id"], **setting)
         w = Workload("sample", [(config, run) for run in range(lanes)], 1, 1)
         warm_up(w)
-        floor = learning = np.inf
-        for _ in range(2):
-            _, steps, lengths = time_engine(w)
-            floor = min(floor, time_floor(w, lengths))
-            learns = config.algo in ("sarsa", "actor-critic")
-            learning = min(learning, time_learning(w, steps) if learns else 0.0)
+        _, floor, learning, _ = least_timings(w, 2, learns=config.algo in ("sarsa", "actor-critic"))
         seconds = g["steps"] * (floor + learning) / 1e6
         total += seconds
         rows.append({**g, "floor_us": floor, "learning_us": learning, "seconds": seconds})

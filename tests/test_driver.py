@@ -11,6 +11,7 @@ from typing import NamedTuple
 import gymnasium as gym
 import numpy as np
 import pytest
+from checks import assert_same_run
 from numba.core.caching import NullCache
 
 import rl687
@@ -24,15 +25,6 @@ from rl687.jit import compiled
 from rl687.rng import lane_seeds
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
-
-
-def _assert_same(a, b):
-    np.testing.assert_array_equal(a.returns, b.returns)
-    np.testing.assert_array_equal(a.lengths, b.lengths)
-    np.testing.assert_array_equal(a.diverged, b.diverged)
-    assert a.weights.keys() == b.weights.keys()
-    for k in a.weights:
-        np.testing.assert_array_equal(a.weights[k], b.weights[k])
 
 
 # --- a third algorithm, on the driver's interface alone ------------------------------
@@ -161,7 +153,7 @@ def test_compaction_and_refills_keep_every_lanes_numbers(algo, params, monkeypat
     batch = run_lanes(pairs)
     assert batch.L < len(pairs)  # dead lanes were dropped
     for (config, run), got in zip(pairs, batch.results, strict=True):
-        _assert_same(got, REFERENCE[algo](config, run))
+        assert_same_run(got, REFERENCE[algo](config, run))
 
 
 def test_a_diverged_lane_stops_and_keeps_its_weights_while_the_others_go_on():
@@ -177,7 +169,7 @@ def test_a_diverged_lane_stops_and_keeps_its_weights_while_the_others_go_on():
     np.testing.assert_array_equal(bad.weights["w"], want.weights["w"])  # as they were then
     for (config, run), got in zip(pairs[1:], batch.results[1:], strict=True):
         assert not got.diverged.any()
-        _assert_same(got, sarsa_reference(config, run))
+        assert_same_run(got, sarsa_reference(config, run))
 
 
 def test_compacting_an_agent_moves_lanes_on_their_axis():

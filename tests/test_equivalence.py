@@ -3,6 +3,7 @@
 import gymnasium
 import numpy as np
 import pytest
+from checks import assert_same_run
 
 import rl687
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
@@ -68,15 +69,6 @@ def _configs(algo, env_id, episodes):
     ]
 
 
-def _assert_same(a, b):
-    np.testing.assert_array_equal(a.returns, b.returns)
-    np.testing.assert_array_equal(a.lengths, b.lengths)
-    np.testing.assert_array_equal(a.diverged, b.diverged)
-    assert a.weights.keys() == b.weights.keys()
-    for k in a.weights:
-        np.testing.assert_array_equal(a.weights[k], b.weights[k])
-
-
 @pytest.mark.parametrize("algo,env_id", list(SETTINGS))
 def test_engine_equals_reference(algo, env_id):
     episodes = 12 if env_id == "Acrobot-v1" else 25
@@ -90,7 +82,7 @@ def test_engine_equals_reference(algo, env_id):
         batch = run_lanes(lanes)
         for (c, run), got in zip(lanes, batch.results, strict=True):
             want = REFERENCE[algo](c, run)
-            _assert_same(got, want)
+            assert_same_run(got, want)
             assert np.isfinite(got.returns).all()
 
 
@@ -101,7 +93,7 @@ def test_lanes_with_different_n_share_a_batch(env_id, gamma):
     )
     lanes = [(base.replace(n=n), run) for n in (1, 2, 5, 8) for run in (0, 1)]
     for (c, run), got in zip(lanes, run_lanes(lanes).results, strict=True):
-        _assert_same(got, sarsa_reference(c, run))
+        assert_same_run(got, sarsa_reference(c, run))
 
 
 @pytest.mark.parametrize("env_id,gamma", [("CartPole-v1", 1.0), ("rl687/GridWorld687-v0", 0.9)])
@@ -111,7 +103,7 @@ def test_lanes_with_different_lambda_share_a_batch(env_id, gamma):
     )
     lanes = [(base.replace(lam=lam), run) for lam in (0.0, 0.5, 0.9, 1.0) for run in (0, 1)]
     for (c, run), got in zip(lanes, run_lanes(lanes).results, strict=True):
-        _assert_same(got, sarsa_lambda_reference(c, run))
+        assert_same_run(got, sarsa_lambda_reference(c, run))
 
 
 def test_episodes_differ_between_runs():
@@ -124,7 +116,7 @@ def test_a_lane_does_not_depend_on_its_batch():
     c, d, e = _configs("sarsa", "CartPole-v1", 15)
     alone = run_lanes([(c, 1)]).results[0]
     mixed = run_lanes([(d, 0), (c, 1), (e, 1), (d, 1)]).results[1]
-    _assert_same(alone, mixed)
+    assert_same_run(alone, mixed)
 
 
 def test_results_do_not_depend_on_the_number_of_workers():
@@ -133,7 +125,7 @@ def test_results_do_not_depend_on_the_number_of_workers():
     two = compute(configs, workers=2, cache=False)
     for runs_1, runs_2 in zip(one, two, strict=True):
         for a, b in zip(runs_1, runs_2, strict=True):
-            _assert_same(a, b)
+            assert_same_run(a, b)
 
 
 @pytest.mark.parametrize(
@@ -157,8 +149,8 @@ def test_a_diverging_step_size_stops_only_its_lane(algo, alpha):
     first = int(np.argmax(bad.diverged))
     assert np.isnan(bad.returns[first:]).all() and np.isfinite(bad.returns[:first]).all()
     assert not fine.diverged.any() and np.isfinite(fine.returns).all()
-    _assert_same(bad, REFERENCE[algo](bad_c, 0))
-    _assert_same(fine, REFERENCE[algo](good_c, 0))
+    assert_same_run(bad, REFERENCE[algo](bad_c, 0))
+    assert_same_run(fine, REFERENCE[algo](good_c, 0))
 
 
 def test_time_limit_bootstraps():
@@ -168,7 +160,7 @@ def test_time_limit_bootstraps():
     )
     got = run_lanes([(c, 0)]).results[0]
     assert (got.lengths == 500).any()
-    _assert_same(got, actor_critic_reference(c, 0))
+    assert_same_run(got, actor_critic_reference(c, 0))
 
 
 SHORT_CARTPOLE = "rl687-test/CartPoleShort-v1"
@@ -195,4 +187,4 @@ def test_truncated_episodes_bootstrap_identically(algo, params):
     got = run_lanes([(c, 0), (c, 1)]).results
     assert (got[0].lengths == 15).sum() > 5
     for run in (0, 1):
-        _assert_same(got[run], REFERENCE[algo](c, run))
+        assert_same_run(got[run], REFERENCE[algo](c, run))

@@ -1,7 +1,7 @@
 """A run that begins before its engine is compiled: reference loops meanwhile, the same numbers."""
 
-import numpy as np
 import pytest
+from checks import assert_same_run
 
 from rl687 import experiment, tiers, warmup
 from rl687.algorithms import make_config
@@ -37,15 +37,6 @@ def _cold(monkeypatch, checks):
     Compiling.started = []
 
 
-def _assert_same(a, b):
-    np.testing.assert_array_equal(a.returns, b.returns)
-    np.testing.assert_array_equal(a.lengths, b.lengths)
-    np.testing.assert_array_equal(a.diverged, b.diverged)
-    assert a.weights.keys() == b.weights.keys()
-    for k in a.weights:
-        np.testing.assert_array_equal(a.weights[k], b.weights[k])
-
-
 @pytest.mark.parametrize("algo, env_id, params", SETTINGS)
 @pytest.mark.parametrize("checks", [100, 3])  # all lanes in reference loops; a switch mid-chunk
 def test_lanes_run_while_the_engine_compiles_give_the_engines_numbers(
@@ -67,7 +58,7 @@ def test_lanes_run_while_the_engine_compiles_give_the_engines_numbers(
     assert len(ran) == (6 if checks == 100 else 2)  # the others on the engine
     for runs_got, runs_want in zip(got, want, strict=True):
         for a, b in zip(runs_got, runs_want, strict=True):
-            _assert_same(a, b)
+            assert_same_run(a, b)
     assert stats["steps"] == engine_stats["steps"] > 0
     assert stats["lanes"] == engine_stats["lanes"] == 6
     if "alpha" in params:
