@@ -41,7 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
-from scipy import stats as _scipy_stats
+from scipy import special as _special
 
 from rl687.measures import return_range
 
@@ -147,7 +147,7 @@ def t_quantile(dof: int, confidence: float = CONFIDENCE) -> float:
     if not (isinstance(dof, int | np.integer) and dof >= 1):
         raise ValueError(f"dof must be an integer >= 1; got {dof!r}")
     _check_confidence(confidence)
-    return float(_scipy_stats.t.ppf(0.5 + confidence / 2, dof))
+    return float(_special.stdtrit(dof, 0.5 + confidence / 2))
 
 
 def mean_interval(
@@ -320,8 +320,26 @@ def iqm(x: Sequence[float] | np.ndarray, axis: int | None = None) -> float | np.
     """
     arr = np.asarray(x, dtype=float)
     if axis is None:
-        return float(_scipy_stats.trim_mean(arr.ravel(), 0.25))
-    return _scipy_stats.trim_mean(arr, 0.25, axis=axis)
+        return float(_trim_mean(arr.ravel(), 0.25, 0))
+    return _trim_mean(arr, 0.25, axis)
+
+
+def _trim_mean(a: np.ndarray, cut: float, axis: int) -> float | np.ndarray:
+    """``scipy.stats.trim_mean(a, cut, axis)``, computed as it does, so the same bits.
+
+    ``int(cut · m)`` values are cut from each end along ``axis`` (found with
+    `numpy.partition`, as scipy does) and the rest are averaged in their partitioned
+    order. Written here so that the report's pages need not import scipy.stats.
+    """
+    if a.size == 0:
+        return np.nan
+    m = a.shape[axis]
+    low = int(cut * m)
+    high = m - low
+    kept = np.partition(a, (low, high - 1), axis)
+    middle = [slice(None)] * kept.ndim
+    middle[axis] = slice(low, high)
+    return np.mean(kept[tuple(middle)], axis=axis)
 
 
 def probability_of_improvement(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray):
@@ -388,8 +406,8 @@ def proportion_interval(k: int, m: int, *, confidence: float = CONFIDENCE) -> In
         raise ValueError(f"k must be an integer in 0..{m}; got {k!r}")
     _check_confidence(confidence)
     alpha = 1 - confidence
-    low = 0.0 if k == 0 else float(_scipy_stats.beta.ppf(alpha / 2, k, m - k + 1))
-    high = 1.0 if k == m else float(_scipy_stats.beta.ppf(1 - alpha / 2, k + 1, m - k))
+    low = 0.0 if k == 0 else float(_special.betaincinv(k, m - k + 1, alpha / 2))
+    high = 1.0 if k == m else float(_special.betaincinv(k + 1, m - k, 1 - alpha / 2))
     return Interval(k / m, low, high, int(m), "clopper-pearson")
 
 
@@ -426,7 +444,7 @@ def difference_interval(
     if se2 == 0:
         return Interval(d, d, d, n, "exact")
     dof = se2**2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
-    half = float(_scipy_stats.t.ppf(0.5 + confidence / 2, dof)) * float(np.sqrt(se2))
+    half = float(_special.stdtrit(dof, 0.5 + confidence / 2)) * float(np.sqrt(se2))
     return Interval(d, d - half, d + half, n, "welch")
 
 

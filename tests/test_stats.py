@@ -126,3 +126,29 @@ def test_welch_difference_matches_scipy() -> None:
     assert (d.low, d.high) == pytest.approx((ref.low, ref.high))
     exact = stats.difference_interval([1.0, 1.0], [0.0, 0.0])
     assert exact.method == "exact" and (exact.low, exact.high) == (1.0, 1.0)
+
+
+def test_quantiles_and_iqm_are_scipy_stats_bit_for_bit() -> None:
+    # rl687.stats computes them with scipy.special and numpy (scipy.stats takes half a
+    # second to import in every page); the numbers must be scipy.stats' own
+    for dof in [*range(1, 60), 1000]:
+        for c in (0.5, 0.9, 0.95, 0.99):
+            assert stats.t_quantile(dof, c) == sps.t.ppf(0.5 + c / 2, dof)
+    alpha = 1 - stats.CONFIDENCE
+    for m in range(1, 60):
+        for k in range(m + 1):
+            got = stats.proportion_interval(k, m)
+            low = 0.0 if k == 0 else sps.beta.ppf(alpha / 2, k, m - k + 1)
+            high = 1.0 if k == m else sps.beta.ppf(1 - alpha / 2, k + 1, m - k)
+            assert (got.low, got.high) == (low, high)
+    rng = np.random.default_rng(3)
+    for m in range(1, 40):
+        x = rng.normal(size=(m, 7)) * 10.0 ** rng.integers(-3, 4)
+        assert stats.iqm(x) == sps.trim_mean(x.ravel(), 0.25)
+        for axis in (0, 1):
+            assert np.array_equal(stats.iqm(x, axis=axis), sps.trim_mean(x, 0.25, axis=axis))
+    x, y = rng.normal(size=9), rng.normal(size=4) * 3
+    d = stats.difference_interval(x, y)
+    va, vb = np.var(x, ddof=1) / 9, np.var(y, ddof=1) / 4
+    dof = (va + vb) ** 2 / (va**2 / 8 + vb**2 / 3)
+    assert d.high - d.estimate == sps.t.ppf(0.975, dof) * np.sqrt(va + vb)
