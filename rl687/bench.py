@@ -445,13 +445,15 @@ def many_lanes(lanes: int = 1000, episodes: int = 1, repeats: int = 2) -> dict:
     }
 
 
-def report_workload(workers: int) -> dict:
+def report_workload(workers: int, more_runs: int | None = None) -> dict:
     """Workload (d): every experiment of the report, cold, with ``workers`` processes.
 
     Runs ``rl687 report --no-build`` into a fresh results cache and a scratch copy
     of the generated notebooks; returns the wall time, the environment steps the
     experiments took (summed over the cache it filled) and the peak memory of the
-    whole process tree.
+    whole process tree. With ``more_runs``, the audit's second judgement rests on
+    that many runs (``--set more_runs=...``) instead of ``report.yml``'s: at the
+    study's runs (`study.runs`), every page rests on the study's runs alone.
     """
     import subprocess
     import sys
@@ -473,6 +475,8 @@ def report_workload(workers: int) -> dict:
             **{CHUNK_LOG_ENV: str(log)},
         )
         cmd = [sys.executable, "-m", "rl687", "report", "--no-build", "--workers", str(workers)]
+        if more_runs is not None:
+            cmd += ["--set", f"more_runs={more_runs}"]
         start = time.perf_counter()
         proc = subprocess.Popen(
             cmd, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
@@ -507,6 +511,7 @@ def report_workload(workers: int) -> dict:
             groups[key] = groups.get(key, 0) + chunk["steps"]
     return {
         "workers": workers,
+        "more_runs": more_runs,
         "seconds": elapsed,
         "steps": steps,
         "us_per_step": elapsed / max(steps, 1) * 1e6,
@@ -519,7 +524,12 @@ def report_workload(workers: int) -> dict:
 
 
 def report_bound(
-    groups: list[dict], cores: int, lanes: int = 10, episodes: int = 30, least: float = 0.001
+    groups: list[dict],
+    cores: int,
+    lanes: int = 10,
+    episodes: int = 30,
+    least: float = 0.001,
+    rates: dict | None = None,
 ) -> dict:
     """A lower bound of workload (d): the floor and learning of every step it took, over ``cores``.
 
@@ -533,23 +543,21 @@ def report_bound(
     without a learning kernel here (Sarsa(λ)): both keep the bound a bound.
     Returns the CPU-seconds and the seconds on ``cores`` cores, with no time
     for anything else (the notebooks' own work, their start, their figures),
-    the steps left out, and each group's figures.
+    the steps left out, and each group's figures. A group already in ``rates``
+    (its floor and learning, by algorithm, environment, features and order) is
+    not timed again, and a group timed is added to it.
     """
+    rates = {} if rates is None else rates
     rows, total, left_out = [], 0.0, 0
     everything = sum(g["steps"] for g in groups)
     for g in groups:
         if g["steps"] < least * everything:
             left_out += g["steps"]
             continue
-        try:
-            setting = dict(study.page(g["algo"], g["env_id"])["setting"])
-        except ConfigError:
-            setting = {}
-        setting.update(order=g["order"], features=g["features"], episodes=episodes)
-        config = rl687.make_config(g["algo"], env_id=g["env_id"], **setting)
-        w = Workload("sample", [(config, run) for run in range(lanes)], 1, 1)
-        warm_up(w)
-        _, floor, learning, _ = least_timings(w, 2, learns=config.algo in ("sarsa", "actor-critic"))
+        key = (g["algo"], g["env_id"], g["features"], g["order"])
+        if key not in rates:
+            rates[key] = _group_rates(g, lanes, episodes)
+        floor, learning = rates[key]
         seconds = g["steps"] * (floor + learning) / 1e6
         total += seconds
         rows.append({**g, "floor_us": floor, "learning_us": learning, "seconds": seconds})
@@ -562,9 +570,64 @@ def report_bound(
     }
 
 
+def _group_rates(group: dict, lanes: int, episodes: int) -> tuple[float, float]:
+    """µs per step of a batch group's floor and learning, timed on a sample of it."""
+    try:
+        setting = dict(study.page(group["algo"], group["env_id"])["setting"])
+    except ConfigError:
+        setting = {}
+    setting.update(order=group["order"], features=group["features"], episodes=episodes)
+    config = rl687.make_config(group["algo"], env_id=group["env_id"], **setting)
+    w = Workload("sample", [(config, run) for run in range(lanes)], 1, 1)
+    warm_up(w)
+    _, floor, learning, _ = least_timings(w, 2, learns=config.algo in ("sarsa", "actor-critic"))
+    return floor, learning
+
+
 def default_cores() -> int:
     """The cores this process may run on."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+def report_table(cores: int) -> dict:
+    """Time (d) and print its table: the report's experiments cold, and their bound.
+
+    (d) proper is the report at the study's runs (`study.runs`, the audit's second
+    judgement included), on 1 worker and on ``cores``; then the report as
+    ``report.yml`` builds it, whose audit adds more runs of every setting, on
+    ``cores``. Each is set against its bound (`report_bound`).
+    """
+    few = study.runs()
+    print(
+        "(d) the report's experiments, cold (rl687 report --no-build, empty cache); "
+        f"first at the study's {few} runs, then as report.yml builds it"
+    )
+    print(
+        f"{'runs':>14} {'workers':>8} {'seconds':>8} {'steps':>10} {'µs/step':>8} {'peak GiB':>9}"
+    )
+    runs, rates = [], {}
+    for workers, more_runs in [*((w, few) for w in sorted({1, cores})), (cores, None)]:
+        r = report_workload(workers, more_runs)
+        r["bound"] = report_bound(r["groups"], cores, rates=rates)
+        runs.append(r)
+        label = f"the study's {few}" if more_runs is not None else "report.yml's"
+        print(
+            f"{label:>14} {r['workers']:8d} {r['seconds']:8.1f} {r['steps']:10d} "
+            f"{r['us_per_step']:8.2f} {r['peak_rss_gib']:9.2f}"
+        )
+    if cores > 1:
+        speedup = runs[0]["seconds"] / runs[1]["seconds"]
+        print(f"{cores} workers against 1, at {few} runs: {speedup:.2f}x")
+    for r in runs[-2:]:
+        bound = r["bound"]
+        print(
+            f"bound of the {r['steps']:,} steps on {cores} workers: their floor and learning, "
+            f"batch group by group, take {bound['cpu_seconds']:.1f} CPU-s, "
+            f"{bound['seconds']:.1f} s on {cores} cores with nothing else; "
+            f"(d) took {r['seconds'] / bound['seconds']:.2f}x "
+            f"({bound['steps_left_out']:,} steps of groups too small to time left out)"
+        )
+    return {"report": runs}
 
 
 def main(
@@ -572,8 +635,8 @@ def main(
 ) -> int:
     """Print the table of measurements (and write it as JSON if asked).
 
-    With ``report``, also time workload (d), the whole report cold, with one
-    worker and with all cores, and its bound (`report_bound`). With ``cold``,
+    With ``report``, also time workload (d), the report's experiments cold, and
+    their bound (`report_table`). With ``cold``,
     first the seconds from a fresh process to a first result, from an empty
     compile cache and warm (`rl687.coldstart`).
     """
@@ -616,28 +679,7 @@ def main(
     if cold_rows is not None:
         result["cold"] = cold_rows
     if report:
-        print("(d) the report's experiments, cold (rl687 report --no-build, empty cache)")
-        print(f"{'workers':>8} {'seconds':>8} {'steps':>10} {'µs/step':>8} {'peak GiB':>9}")
-        runs = []
-        for workers in sorted({1, cores}):
-            r = report_workload(workers)
-            runs.append(r)
-            print(
-                f"{r['workers']:8d} {r['seconds']:8.1f} {r['steps']:10d} "
-                f"{r['us_per_step']:8.2f} {r['peak_rss_gib']:9.2f}"
-            )
-        if len(runs) == 2:
-            print(f"{cores} workers against 1: {runs[0]['seconds'] / runs[1]['seconds']:.2f}x")
-        result["report"] = runs
-        last = runs[-1]
-        bound = report_bound(last["groups"], cores)
-        print(
-            f"(d)'s bound: the floor and learning of its {last['steps']:,} steps, batch group "
-            f"by group, take {bound['cpu_seconds']:.1f} CPU-s, {bound['seconds']:.1f} s on "
-            f"{cores} cores with nothing else; (d) took {last['seconds'] / bound['seconds']:.2f}x "
-            f"({bound['steps_left_out']:,} steps of groups too small to time left out)"
-        )
-        result["report_bound"] = bound
+        result.update(report_table(cores))
     if json_path:
         with open(json_path, "w") as f:
             json.dump(result, f, indent=2)

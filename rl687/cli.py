@@ -366,8 +366,9 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     bench.add_argument(
         "--report",
         action="store_true",
-        help="also time (d): the report's experiments, cold, on 1 and on all cores, "
-        "against the floor and learning of the steps they took",
+        help="also time (d): the report's experiments, cold, at the study's runs on 1 and on "
+        "all cores, then as report.yml builds them, against the floor and learning of the "
+        "steps they took",
     )
     report = sub.add_parser(
         "report",

@@ -476,6 +476,10 @@ def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict,
                 kernel_name="python3",
                 cwd=cwd,
                 progress_bar=False,
+                # every cell has run and its outputs are in hand: stop the kernel now. A
+                # graceful stop waits for the kernel to exit by itself, and ipykernel at
+                # times does not until jupyter_client's SIGTERM, 2.5 s later
+                shutdown_kernel="immediate",
             )
         except PapermillExecutionError as err:
             return failed(f"{err.ename}: {err.evalue}")

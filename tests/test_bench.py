@@ -58,3 +58,18 @@ def test_the_report_bound_is_each_groups_steps_times_its_floor_and_learning():
     want = sum(g["steps"] * (g["floor_us"] + g["learning_us"]) / 1e6 for g in bound["groups"])
     assert bound["cpu_seconds"] == pytest.approx(want)
     assert bound["seconds"] == pytest.approx(want / 2)
+
+
+def test_the_report_bound_times_a_group_once_across_calls():
+    group = dict(algo="sarsa", env_id="CartPole-v1", features="fourier", order=1, steps=4_000)
+    rates = {("sarsa", "CartPole-v1", "fourier", 1): (0.25, 0.5)}  # as if timed before
+    bound = bench.report_bound([group], cores=2, rates=rates)
+    assert bound["cpu_seconds"] == 4_000 * 0.75 / 1e6  # the rates given, not a new timing
+    other = dict(group, order=2, steps=1_000)
+    bound = bench.report_bound([group, other], cores=2, lanes=2, episodes=3, rates=rates)
+    assert set(rates) == {
+        ("sarsa", "CartPole-v1", "fourier", 1),
+        ("sarsa", "CartPole-v1", "fourier", 2),
+    }
+    floor, learning = rates["sarsa", "CartPole-v1", "fourier", 2]
+    assert bound["cpu_seconds"] == pytest.approx((3_000 + 1_000 * (floor + learning)) / 1e6)
