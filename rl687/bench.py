@@ -85,9 +85,15 @@ def _sarsa_cartpole(episodes: int, **params):
 
 
 def workloads(quick: bool = False) -> list[Workload]:
-    """The fixed workloads: (a) SARSA CartPole, (b) actor-critic Acrobot, (c) SARSA GridWorld."""
-    ep = 20 if quick else None
-    sarsa = _sarsa_cartpole(ep or 200)
+    """The fixed workloads: (a) SARSA CartPole, (b) actor-critic Acrobot, (c) SARSA GridWorld.
+
+    Their lanes run 200, 10 and 300 episodes; ``quick``, at most 20.
+    """
+
+    def episodes(full: int) -> int:
+        return min(full, 20) if quick else full
+
+    sarsa = _sarsa_cartpole(episodes(200))
     a = [
         (sarsa.replace(alpha=alpha), run)
         for alpha in (0.0001, 0.0005, 0.001, 0.002)
@@ -101,7 +107,7 @@ def workloads(quick: bool = False) -> list[Workload]:
         alpha_theta=0.001,
         sigma=1.0,
         gamma=1.0,
-        episodes=ep or 10,
+        episodes=episodes(10),
     )
     b = [(ac, run) for run in range(10)]
     grid = rl687.make_config(
@@ -114,13 +120,15 @@ def workloads(quick: bool = False) -> list[Workload]:
         epsilon_decay=0.1,
         decay_every=50,
         gamma=0.9,
-        episodes=ep or 300,
+        episodes=episodes(300),
     )
     c = [(grid, run) for run in range(20)]
     return [
-        Workload("(a) SARSA · CartPole-v1, order 2, n 8, 20 lanes", a, 2, ep or 200),
-        Workload("(b) actor-critic · Acrobot-v1, order 3 (4096 features), 10 lanes", b, 1, ep or 3),
-        Workload("(c) SARSA · GridWorld, order 1, n 8, 20 lanes", c, 2, ep or 300),
+        Workload("(a) SARSA · CartPole-v1, order 2, n 8, 20 lanes", a, 2, episodes(200)),
+        Workload(
+            "(b) actor-critic · Acrobot-v1, order 3 (4096 features), 10 lanes", b, 1, episodes(3)
+        ),
+        Workload("(c) SARSA · GridWorld, order 1, n 8, 20 lanes", c, 2, episodes(300)),
     ]
 
 

@@ -73,3 +73,14 @@ def test_the_report_bound_times_a_group_once_across_calls():
     }
     floor, learning = rates["sarsa", "CartPole-v1", "fourier", 2]
     assert bound["cpu_seconds"] == pytest.approx((3_000 + 1_000 * (floor + learning)) / 1e6)
+
+
+def test_the_quick_workloads_are_the_full_ones_cut_to_at_most_20_episodes():
+    full, quick = bench.workloads(), bench.workloads(quick=True)
+    assert [w.name for w in quick] == [w.name for w in full]
+    for f, q in zip(full, quick, strict=True):
+        assert len(q.lanes) == len(f.lanes)
+        for (fc, fr), (qc, qr) in zip(f.lanes, q.lanes, strict=True):
+            assert qr == fr and qc.episodes == min(fc.episodes, 20)
+            assert qc.replace(episodes=fc.episodes) == fc
+        assert q.reference_episodes == min(f.reference_episodes, 20)
