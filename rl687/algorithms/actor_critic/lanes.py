@@ -29,7 +29,7 @@ from rl687.formulas import (
     softmax_action,
     td_error,
 )
-from rl687.jit import compiled
+from rl687.jit import borrowed, compiled
 
 
 class ActorCriticAgent(NamedTuple):
@@ -125,6 +125,8 @@ def step(g, lanes, agent, R, terminated, truncated):
     (`add_scaled_dots`). Returns the bits of what needs Python (an ended
     episode, a diverged lane, used-up uniforms).
     """
+    # held for the whole call, no view escaping: views of them need no reference counts
+    lanes, agent, R, terminated, truncated = borrowed((lanes, agent, R, terminated, truncated))
     phi, phi_next = next_features(agent, g - 1), next_features(agent, g)
     alpha_w, alpha_theta, gamma, w, theta = (
         agent.alpha_w, agent.alpha_theta, agent.gamma, agent.w, agent.theta,
