@@ -644,9 +644,9 @@ def main(
     """Print the table of measurements (and write it as JSON if asked).
 
     With ``report``, also time workload (d), the report's experiments cold, and
-    their bound (`report_table`). With ``cold``,
-    first the seconds from a fresh process to a first result, from an empty
-    compile cache and warm (`rl687.coldstart`).
+    their bound (`report_table`). With ``cold``, first the seconds from a fresh
+    process to a first result, from an empty compile cache and warm
+    (`rl687.coldstart`).
     """
     gym.logger.min_level = 40
     cores = default_cores()
