@@ -47,7 +47,7 @@ from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
 from rl687.config import env_spaces
 from rl687.engine import run_lanes
-from rl687.engine.lanes import make_env_and_features, observe, reset_lane
+from rl687.engine.lanes import make_env_and_features, observe, reset_lane, worth_dropping
 from rl687.envs.batched import step_native
 from rl687.errors import ConfigError
 from rl687.experiment import CHUNK_LOG_ENV
@@ -198,7 +198,7 @@ def _floor_run(env, feat, actions, k, lengths, episode, left, acting, phi, steps
                 else:
                     acting[i] = False
                     dead += 1
-        if refill or dead == L or (dead > 0 and dead >= L // 4):
+        if refill or dead == L or worth_dropping(dead, L):
             return k
 
 
@@ -241,7 +241,7 @@ def replay(w: Workload, episode_lengths: list[np.ndarray]) -> tuple[float, int]:
         k = _floor_run(env_args, feat, actions, k, lengths, episode, left, acting, phi, steps)
         env.refill()
         dead = len(acting) - int(np.count_nonzero(acting))
-        if dead and dead >= len(acting) // 4:  # as `LaneBatch.compact` drops the engine's
+        if worth_dropping(dead, len(acting)):  # as `LaneBatch.compact` drops the engine's
             keep = np.flatnonzero(acting)
             env.compact(keep)
             env_args = env.kernel_args()
@@ -340,6 +340,18 @@ def least_timings(w: Workload, repeats: int, learns: bool = True) -> tuple[float
     return engine, floor, learning, steps
 
 
+def _against_floor(engine: float, floor: float, learning: float) -> dict:
+    """The ratio columns of a workload: engine / floor, the bound and engine / bound.
+
+    The bound is (floor + learning) / floor, as low as engine / floor can go.
+    """
+    return {
+        "engine_over_floor": engine / floor,
+        "bound": (floor + learning) / floor,
+        "engine_over_bound": engine / (floor + learning),
+    }
+
+
 def measure(quick: bool = False, repeats: int = 3) -> list[dict]:
     """Run every workload; return one row of measurements per workload.
 
@@ -360,9 +372,7 @@ def measure(quick: bool = False, repeats: int = 3) -> list[dict]:
                 "floor_us": floor,
                 "learning_us": learning,
                 "speedup": reference / engine,
-                "engine_over_floor": engine / floor,
-                "bound": (floor + learning) / floor,
-                "engine_over_bound": engine / (floor + learning),
+                **_against_floor(engine, floor, learning),
             }
         )
     return rows
@@ -445,7 +455,7 @@ def many_lanes(lanes: int = 1000, episodes: int = 1, repeats: int = 2) -> dict:
         "engine_us": engine,
         "floor_us": floor,
         "learning_us": learning,
-        "engine_over_bound": engine / (floor + learning),
+        **_against_floor(engine, floor, learning),
         "bytes_per_step": membound.bytes_per_step(n_features, n_actions),
         "bandwidth_gb_s": rate / 1e9,
         "memory_bound_us": memory,
@@ -638,6 +648,19 @@ def report_table(cores: int) -> dict:
     return {"report": runs}
 
 
+def _print_row(r: dict) -> None:
+    """One line of the workloads table; a workload with no reference timing shows ``-``."""
+    timed = "reference_us" in r
+    reference = f"{r['reference_us']:10.1f}" if timed else f"{'-':>10}"
+    speedup = f"{r['speedup']:7.1f}x" if timed else f"{'':8}"
+    print(
+        f"{r['workload']:66} {r['steps']:8d} {reference} "
+        f"{r['engine_us']:8.3f} {r['floor_us']:8.3f} {r['learning_us']:8.3f} "
+        f"{speedup} {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x "
+        f"{r['engine_over_bound']:8.2f}x"
+    )
+
+
 def main(
     quick: bool = False, json_path: str | None = None, report: bool = False, cold: bool = False
 ) -> int:
@@ -664,19 +687,9 @@ def main(
         f"{'learning':>8} {'ref/eng':>8} {'eng/floor':>9} {'bound':>6} {'eng/bound':>9}"
     )
     for r in rows:
-        print(
-            f"{r['workload']:66} {r['steps']:8d} {r['reference_us']:10.1f} "
-            f"{r['engine_us']:8.3f} {r['floor_us']:8.3f} {r['learning_us']:8.3f} "
-            f"{r['speedup']:7.1f}x {r['engine_over_floor']:8.2f}x {r['bound']:5.2f}x "
-            f"{r['engine_over_bound']:8.2f}x"
-        )
+        _print_row(r)
     e = many_lanes()
-    floor, learning = e["floor_us"], e["learning_us"]
-    print(
-        f"{e['workload']:66} {e['steps']:8d} {'-':>10} {e['engine_us']:8.3f} "
-        f"{floor:8.3f} {learning:8.3f} {'':8} {e['engine_us'] / floor:8.2f}x "
-        f"{(floor + learning) / floor:5.2f}x {e['engine_over_bound']:8.2f}x"
-    )
+    _print_row(e)
     print(
         f"    (e)'s learning against memory: {e['memory_bound_us']:.2f} µs to move "
         f"{e['bytes_per_step'] / 1e3:.0f} kB a step at {e['bandwidth_gb_s']:.1f} GB/s; "

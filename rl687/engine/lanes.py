@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba.extending import register_jitable
 
 from rl687.envs.batched import NativeBatch, make_batched, observe_native, reset_native
 from rl687.episodes import Episodes
@@ -93,6 +94,16 @@ def record_episode(i, lanes, length):
         return True
     lanes.active[i], lanes.done[i] = False, True
     return False
+
+
+@register_jitable
+def worth_dropping(dead, lanes):
+    """Whether a batch of ``lanes`` lanes drops its ``dead`` ones: some, and a quarter or more.
+
+    Fewer are not worth the copying; `LaneBatch.compact` and the floor of
+    `rl687.bench`, which drops its lanes as the engine does, both ask this.
+    """
+    return dead > 0 and dead >= lanes // 4
 
 
 @compiled(inline=True)
@@ -208,7 +219,7 @@ class LaneBatch:
         lanes stops. The caller drops the same positions from its own arrays.
         """
         dead = self.L - int(self.active.sum())
-        if dead == 0 or dead < self.L // 4 or not self.native:
+        if not (self.native and worth_dropping(dead, self.L)):
             return None
         keep = np.flatnonzero(self.active)
         self.env.compact(keep)
