@@ -91,24 +91,35 @@ def run_key(config, run: int, key: str | None = None) -> str:
 
 #: The environment variable naming a file that each chunk of lanes run appends one
 #: JSON line to, with its batch group, lanes, environment steps, seconds and
-#: CPU-seconds, so that one sees where the time of a long request went. Unset,
-#: nothing is written.
+#: CPU-seconds (its lanes run in the reference loops while the engine compiles get
+#: a line of their own), so that one sees where the time of a long request went.
+#: Unset, nothing is written.
 CHUNK_LOG_ENV = "RL687_CHUNK_LOG"
+
+
+def _log_chunk(lanes: list[tuple], steps: int, start: float, cpu: float) -> None:
+    """Append ``lanes``' line to the chunk log (`CHUNK_LOG_ENV`), if there is one.
+
+    ``start`` and ``cpu`` are `time.perf_counter` and `time.process_time` when
+    they began.
+    """
+    if not (lanes and (path := os.environ.get(CHUNK_LOG_ENV))):
+        return
+    c = lanes[0][0]
+    line = dict(
+        algo=c.algo, env_id=c.env_id, features=c.features, order=c.order, lanes=len(lanes),
+        steps=steps, seconds=round(time.perf_counter() - start, 4),
+        cpu_seconds=round(time.process_time() - cpu, 4),
+    )  # fmt: skip
+    with open(path, "a") as f:  # one short write: lines of other processes do not mix
+        f.write(json.dumps(line) + "\n")
 
 
 def _run_chunk(lanes: list[tuple]) -> tuple[list[Episodes], int]:
     warmup.ensure_compiled([lanes[0][0]])
     start, cpu = time.perf_counter(), time.process_time()
     batch = run_lanes(lanes)
-    if path := os.environ.get(CHUNK_LOG_ENV):
-        c = lanes[0][0]
-        line = dict(
-            algo=c.algo, env_id=c.env_id, features=c.features, order=c.order, lanes=len(lanes),
-            steps=batch.steps, seconds=round(time.perf_counter() - start, 4),
-            cpu_seconds=round(time.process_time() - cpu, 4),
-        )  # fmt: skip
-        with open(path, "a") as f:  # one short write: lines of other processes do not mix
-            f.write(json.dumps(line) + "\n")
+    _log_chunk(lanes, batch.steps, start, cpu)
     return batch.results, batch.steps
 
 
@@ -352,14 +363,17 @@ def _short(lane: tuple) -> bool:
 def _reference_chunk(lanes: list[tuple], compiling) -> tuple[list[Episodes], int]:
     """A chunk's results: its lanes in reference loops while ``compiling`` runs, then the engine."""
     results, steps = [], 0
+    start, cpu = time.perf_counter(), time.process_time()
     for j, lane in enumerate(lanes):
         if not compiling.running() or not _short(lane):
+            _log_chunk(lanes[:j], steps, start, cpu)
             compiling.wait()
             rest, n = _run_chunk(lanes[j:])
             return results + rest, steps + n
         episodes, n = tiers.reference_lane(lane)
         results.append(episodes)
         steps += n
+    _log_chunk(lanes, steps, start, cpu)
     return results, steps
 
 
