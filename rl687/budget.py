@@ -5,10 +5,10 @@ The estimate adds up what grows with the request:
 - the results kept until the end: per run, a record of every episode (return,
   length, divergence: 17 bytes) and the learned weights, and the rows of the
   DataFrame made of them;
-- in each worker, the batch of lanes it runs: per lane its draws ahead
-  (`rl687.engine.lanes.BLOCK` uniforms for the agent and as many for the
-  environment), its episode records, weights, features, and for n-step SARSA
-  the ring of the last n + 1 feature vectors.
+- in each worker, the batch of lanes it runs: per lane the numbers its
+  environment draws ahead and its generators' states (`AHEAD`), its episode
+  records, weights, features, and for n-step SARSA the ring of the last n + 1
+  feature vectors.
 
 It is an estimate (within a small factor), meant to refuse at once what could
 never fit, rather than to fail after hours or be killed by the system.
@@ -16,8 +16,11 @@ never fit, rather than to fail after hours or be killed by the system.
 
 from __future__ import annotations
 
-from rl687.engine.lanes import BLOCK
 from rl687.errors import ConfigError
+
+#: Numbers a lane holds for its random draws, at most: a block of 64 start states of
+#: up to 10 numbers (`rl687.rng.StartBuffer`), and two generators' states of 4 words.
+AHEAD = 64 * 10 + 2 * 4
 
 #: Bytes of one episode's record: return (8), length (8), diverged (1).
 RECORD = 17
@@ -45,7 +48,7 @@ def weight_count(config, n_features: int, n_actions: int) -> int:
 def lane_bytes(config, n_features: int, n_actions: int) -> tuple[int, int, int]:
     """Memory of one lane while a worker runs it: (n-step ring, episode records, the rest)."""
     ring = 8 * (config.n + 1) * n_features if config.algo == "sarsa" else 0
-    rest = 8 * (2 * BLOCK + 2 * weight_count(config, n_features, n_actions) + 2 * n_features)
+    rest = 8 * (AHEAD + 2 * weight_count(config, n_features, n_actions) + 2 * n_features)
     return ring, RECORD * config.episodes, rest
 
 

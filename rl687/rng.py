@@ -1,15 +1,20 @@
-"""Random numbers of a run: its seeds, and its uniforms and start states drawn ahead in blocks.
+"""Random numbers of a run: its seeds, its uniforms drawn in compiled code, its start states.
 
 Run r of a setting with base seed s draws from two generators, the agent's and
 the environment's, both spawned from ``SeedSequence(s, spawn_key=(r,))``
-(`lane_seeds`). The engine hands their numbers out from blocks drawn ahead
-(`UniformBuffer`, `StartBuffer`), in the order the generator gives them, so a
-lane sees exactly the numbers its reference loop would draw one at a time.
+(`lane_seeds`). The engine draws a lane's uniforms (its agent's, and the
+GridWorld's) in compiled code, from a copy of the generator's state
+(`pcg64_states`, `next_uniform`); CartPole's and Acrobot's start states come
+from blocks drawn ahead (`StartBuffer`). Either way a lane sees exactly the
+numbers, in the order, that its reference loop would draw one at a time.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 
 def lane_seeds(seed: int, run: int) -> tuple[int, int]:
@@ -22,56 +27,65 @@ def lane_seeds(seed: int, run: int) -> tuple[int, int]:
     return int(agent), int(env)
 
 
-class UniformBuffer:
-    """Per-lane blocks of U[0, 1) draws, consumed in order as the generator would give them.
+#: PCG64's multiplier, numpy's ``PCG_DEFAULT_MULTIPLIER_128``.
+PCG64_MULTIPLIER = (2549297995355413924 << 64) | 4865540595714422341
 
-    ``rng.random(k)`` returns the same numbers as k calls of ``rng.random()``, so
-    drawing a block ahead and handing it out ``draws_per_step`` at a time gives each
-    lane exactly its generator's sequence, with Python only when a block runs out.
+_WORD = (1 << 64) - 1
+
+
+def pcg64_states(rngs: list[np.random.Generator]) -> np.ndarray:
+    """The PCG64 states of ``rngs``, one row each, for `next_uniform`: (len, 4) uint64.
+
+    A row holds the 128-bit state and increment of numpy's PCG64, low word first,
+    read from the generator's public ``bit_generator.state``. The generators
+    themselves are left as they were.
     """
+    rows = np.empty((len(rngs), 4), dtype=np.uint64)
+    for row, rng in zip(rows, rngs, strict=True):
+        if not isinstance(rng.bit_generator, np.random.PCG64):
+            raise TypeError(f"rngs must draw from PCG64, not {type(rng.bit_generator).__name__}")
+        st = rng.bit_generator.state["state"]
+        row[:] = [st["state"] & _WORD, st["state"] >> 64, st["inc"] & _WORD, st["inc"] >> 64]
+    return rows
 
-    def __init__(self, rngs: list[np.random.Generator], block: int, draws_per_step: int) -> None:
-        self.rngs = rngs
-        self.k = draws_per_step
-        self.block = block - block % draws_per_step
-        self.buf = np.empty((len(rngs), self.block // self.k, self.k))
-        for r, row in zip(rngs, self.buf, strict=True):
-            r.random(out=row.reshape(-1))
-        self.pos = np.zeros(len(rngs), dtype=np.int64)
-        self._lanes = np.arange(len(rngs))
 
-    def take(self, mask: np.ndarray) -> np.ndarray:
-        """Return the next ``draws_per_step`` uniforms of every lane, advancing ``mask`` lanes."""
-        u = self.buf[self._lanes, self.pos]
-        self.pos += mask
-        full = self.pos == self.buf.shape[1]
-        if np.count_nonzero(full):
-            for i in np.flatnonzero(full):
-                self.rngs[i].random(out=self.buf[i].reshape(-1))
-                self.pos[i] = 0
-        return u
+@intrinsic
+def next_uniform(typingctx, states, i):
+    """The next U[0, 1) of stream i of ``states`` (`pcg64_states`): ``Generator.random()``'s.
 
-    def refill(self) -> None:
-        """Draw the next block for every lane whose block is used up (``pos`` at its end)."""
-        for i in np.flatnonzero(self.pos == self.buf.shape[1]):
-            self.rngs[i].random(out=self.buf[i].reshape(-1))
-            self.pos[i] = 0
+    numpy's PCG64 (O'Neill, 2014: PCG-XSL-RR 128/64) advances the 128-bit state
+    s ← s·M + inc mod 2¹²⁸ (M = `PCG64_MULTIPLIER`) and outputs
+    x = rotr₆₄(hi(s) ⊕ lo(s), s ≫ 122); the double is (x ≫ 11)·2⁻⁵³, as numpy's
+    ``next_double``. Row i of ``states`` (C-contiguous) is advanced in place.
+    Compiled into its caller: no call, where numpy's generator makes one per number.
+    """
+    if not (isinstance(states, types.Array) and states.dtype == types.uint64
+            and states.ndim == 2 and states.layout == "C"):  # fmt: skip
+        return None
+    sig = types.float64(states, types.intp)
 
-    def compact(self, keep: np.ndarray) -> None:
-        """Keep only the lanes ``keep`` (an index array, increasing), in that order.
+    def codegen(context, builder, signature, args):
+        arr = context.make_array(signature.args[0])(context, builder, args[0])
+        i128, i64 = ir.IntType(128), ir.IntType(64)
+        row = builder.bitcast(arr.data, i128.as_pointer())
+        index = builder.mul(context.cast(builder, args[1], signature.args[1], types.intp),
+                            ir.Constant(i64, 2))  # fmt: skip
+        state_ptr = builder.gep(row, [index])
+        inc_ptr = builder.gep(row, [builder.add(index, ir.Constant(i64, 1))])
+        s = builder.add(
+            builder.mul(builder.load(state_ptr, align=8), ir.Constant(i128, PCG64_MULTIPLIER)),
+            builder.load(inc_ptr, align=8),
+        )
+        builder.store(s, state_ptr, align=8)
+        hi = builder.trunc(builder.lshr(s, ir.Constant(i128, 64)), i64)
+        rot = builder.trunc(builder.lshr(s, ir.Constant(i128, 122)), i64)
+        x = builder.xor(hi, builder.trunc(s, i64))
+        left = builder.and_(builder.neg(rot), ir.Constant(i64, 63))
+        out = builder.or_(builder.lshr(x, rot), builder.shl(x, left))  # rotate right by rot
+        mantissa = builder.uitofp(builder.lshr(out, ir.Constant(i64, 11)), ir.DoubleType())
+        return builder.fmul(mantissa, ir.Constant(ir.DoubleType(), 2.0**-53))
 
-        In place: lane ``keep[j]`` moves to row j, and of its block only the
-        uniforms not used yet (from ``pos`` on) are copied; the rows become the
-        first ``len(keep)`` of the same array.
-        """
-        for j, i in enumerate(keep):
-            if i != j:
-                k = self.pos[i]
-                self.buf[j, k:] = self.buf[i, k:]
-                self.pos[j] = k
-        self.rngs = [self.rngs[i] for i in keep]
-        self.buf, self.pos = self.buf[: len(keep)], self.pos[: len(keep)].copy()
-        self._lanes = np.arange(len(keep))
+    return sig, codegen
 
 
 class StartBuffer:

@@ -3,9 +3,11 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from numba import njit
 
 import rl687  # noqa: F401
 from rl687.envs.batched import BatchedGymVector, make_batched
+from rl687.rng import lane_seeds, next_uniform, pcg64_states
 
 ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
 
@@ -84,25 +86,27 @@ def test_any_discrete_gym_env_runs_through_the_vector_api():
         assert r[1] == rr
 
 
-def test_uniform_buffer_keeps_each_lanes_stream_through_compaction():
-    """After dropping lanes, each kept lane goes on with its own generator's next numbers."""
-    from rl687.rng import UniformBuffer
+@njit
+def _draw(states, lanes, out):
+    """``out[j] = next_uniform(states, lanes[j])``, in order: lanes drawing in turn."""
+    for j in range(lanes.shape[0]):
+        out[j] = next_uniform(states, lanes[j])
 
-    seeds = [5, 6, 7, 8, 9]
-    u = UniformBuffer([np.random.default_rng(s) for s in seeds], block=8, draws_per_step=2)
-    expected = [np.random.default_rng(s).random(40).reshape(-1, 2) for s in seeds]
-    taken = [[] for _ in seeds]
-    lanes = list(range(len(seeds)))
-    for step in range(15):
-        mask = np.array([(step + i) % 3 != 0 for i in range(len(lanes))])
-        out = u.take(mask)
-        for j, lane in enumerate(lanes):
-            if mask[j]:
-                taken[lane].append(out[j])
-        if step in (4, 9):  # drop the first kept lane, then the middle one
-            keep = np.array([j for j in range(len(lanes)) if j != (0 if step == 4 else 1)])
-            u.compact(keep)
-            lanes = [lanes[j] for j in keep]
-    for lane, draws in enumerate(taken):
-        np.testing.assert_array_equal(np.array(draws), expected[lane][: len(draws)])
-    assert len(taken[4]) > 5  # a lane that moved twice kept drawing
+
+def test_compiled_uniforms_are_each_generators_own_in_order():
+    """Each lane draws its own generator's next ``random()``, however the lanes interleave."""
+    seeds = [0, 1, 2**63 + 5, *lane_seeds(687, 3), *lane_seeds(12345, 0)]
+    rngs = [np.random.default_rng(s) for s in seeds]
+    rngs[1].random(7)  # a generator that has drawn already goes on from where it is
+    states = pcg64_states(rngs)
+    lanes = np.random.default_rng(9).integers(len(seeds), size=20_000)
+    out = np.empty(len(lanes))
+    _draw(states, lanes, out)
+    for i, rng in enumerate(rngs):
+        np.testing.assert_array_equal(out[lanes == i], rng.random(np.count_nonzero(lanes == i)))
+    np.testing.assert_array_equal(states, pcg64_states(rngs))  # and ends where the generator does
+
+
+def test_compiled_uniforms_need_numpys_pcg64():
+    with pytest.raises(TypeError, match="rngs must draw from PCG64, not MT19937"):
+        pcg64_states([np.random.Generator(np.random.MT19937(0))])

@@ -18,9 +18,8 @@ import rl687
 from rl687.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.algorithms.sarsa.reference import sarsa_reference
 from rl687.engine import driver, run_lanes
-from rl687.engine import lanes as engine_lanes
 from rl687.engine.driver import LaneAlgorithm, compact_agent
-from rl687.engine.lanes import FINISHED, take_uniforms
+from rl687.engine.lanes import FINISHED, uniform
 from rl687.jit import compiled
 from rl687.rng import lane_seeds
 
@@ -46,17 +45,15 @@ def _build(b):
 
 @compiled(inline=True)
 def _choose(i, lanes, agent):
-    u, status = take_uniforms(lanes, i)
     n_actions = agent.count.shape[1]
-    a = min(int(u[0] * n_actions), n_actions - 1)
+    a = min(int(uniform(lanes, i) * n_actions), n_actions - 1)
     lanes.action[i] = a
     agent.count[i, a] += 1.0
-    return status
 
 
 def _start_lane(i, g, lanes, agent):
     agent.t[i], lanes.acting[i] = 0, True
-    return _choose(i, lanes, agent)
+    _choose(i, lanes, agent)
 
 
 def _step(g, lanes, agent, reward, terminated, truncated):
@@ -71,13 +68,12 @@ def _step(g, lanes, agent, reward, terminated, truncated):
             lanes.finished[i] = True
             status |= FINISHED
         else:
-            status |= _choose(i, lanes, agent)
+            _choose(i, lanes, agent)
     return status
 
 
 RANDOM = LaneAlgorithm(
     agent=RandomAgent,
-    draws_per_decision=1,
     build=_build,
     step=_step,
     start_lane=_start_lane,
@@ -118,8 +114,7 @@ def uncached_driver(monkeypatch):
 
 
 @pytest.mark.parametrize("env_id", ["CartPole-v1", "rl687/GridWorld687-v0"])
-def test_a_third_algorithm_runs_on_the_driver(env_id, uncached_driver, monkeypatch):
-    monkeypatch.setattr(engine_lanes, "BLOCK", 7)  # uniforms run out often, at starts too
+def test_a_third_algorithm_runs_on_the_driver(env_id, uncached_driver):
     c = rl687.make_config("sarsa", env_id=env_id, order=1, episodes=6)
     # lanes with few episodes finish first and are compacted away
     pairs = [(c.replace(episodes=e), run) for run, e in enumerate((2, 9, 2, 12, 3, 70))]
@@ -144,10 +139,8 @@ def test_a_third_algorithm_runs_on_the_driver(env_id, uncached_driver, monkeypat
         ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=1)),
     ],
 )
-def test_compaction_and_refills_keep_every_lanes_numbers(algo, params, monkeypatch):
-    # few uniforms per block: the compiled loop returns for more often, and some
-    # lanes run out exactly as an episode starts (left for Python to start)
-    monkeypatch.setattr(engine_lanes, "BLOCK", 10)
+def test_compaction_and_refills_keep_every_lanes_numbers(algo, params):
+    # the lane of 70 episodes draws a second block of start states (64 a block)
     c = rl687.make_config(algo, env_id="CartPole-v1", **params)
     pairs = [(c.replace(episodes=e), run) for run, e in enumerate((3, 15, 2, 20, 4, 6, 70))]
     batch = run_lanes(pairs)
@@ -198,7 +191,7 @@ def test_an_agent_is_declared_by_name():
         RINGS = ("S",)
 
     hooks = dict(
-        draws_per_decision=1, build=_build, step=_step, start_lane=_start_lane,
+        build=_build, step=_step, start_lane=_start_lane,
         next_features=lambda agent, g: agent.w, episode_length=lambda agent, i: 0,
     )  # fmt: skip
     with pytest.raises(TypeError, match="WEIGHTS must name"):

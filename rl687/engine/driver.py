@@ -4,14 +4,14 @@ An algorithm brings its own arithmetic; the driver does the rest. It starts
 every lane's first episode, then runs iterations, each the batched
 environment's step, the features of each stepped lane's next state and the
 algorithm's step, until one needs Python: a lane has finished its episodes or
-diverged, or a block of random numbers is used up, or an episode is left for
-Python to start (the status bits of `rl687.engine.lanes`). Then it draws the
-numbers, records finished episodes, keeps the weights of lanes that are done
-or diverged, starts their next episodes, drops dead lanes (`LaneBatch.compact`),
-and goes on until no lane is active. For the natively batched environments
-the iterations, and the starts of new episodes, run in one compiled loop
-(`run_native`); any other environment is stepped from Python, one iteration at
-a time (`iterate`).
+diverged, or the environment's block of random numbers is used up (the status
+bits of `rl687.engine.lanes`). Then it draws the numbers, keeps the weights of
+lanes that are done or diverged, drops dead lanes (`LaneBatch.compact`), and
+goes on until no lane is active. The agent's random numbers need no Python:
+each lane draws its own in compiled code (`rl687.engine.lanes.uniform`). For
+the natively batched environments the iterations, and the starts of new
+episodes, run in one compiled loop (`run_native`); any other environment is
+stepped from Python, one iteration at a time (`iterate`).
 
 An algorithm plugs in as a `LaneAlgorithm`:
 
@@ -25,7 +25,8 @@ An algorithm plugs in as a `LaneAlgorithm`:
     the agent of a new `LaneBatch`, from its configs.
 ``step(g, lanes, agent, reward, terminated, truncated)``
     iteration g in every lane after its environment stepped (`Lanes` holds the
-    driver's arrays, A_t and the uniforms among them); returns status bits.
+    driver's arrays, A_t among them); returns status bits. Its random numbers
+    are lane i's ``uniform(lanes, i)`` (`rl687.engine.lanes.uniform`).
 ``start_lane(i, g, lanes, agent)``
     the start of lane i's next episode, φ(S_0) being in ``next_features(agent,
     g)[i]``: its first action in ``lanes.action[i]``, ``lanes.acting[i]`` set.
@@ -60,7 +61,6 @@ from rl687.engine.lanes import (
     ENV_REFILL,
     FINISHED,
     FOREVER,
-    START,
     LaneBatch,
     observe,
     record_episode,
@@ -78,7 +78,7 @@ def step(g, lanes, agent, reward, terminated, truncated):
 
 
 def start_lane(i, g, lanes, agent):
-    """Start lane i's next episode (φ(S_0) in place); status bits (REFILL)."""
+    """Start lane i's next episode (φ(S_0) in place)."""
     raise NotImplementedError("compiled code only: the overload of the lanes' agent")
 
 
@@ -138,7 +138,7 @@ def _implement(algorithm: LaneAlgorithm) -> None:
 
         def impl(i, g, lanes, agent):
             lanes, agent = borrowed((lanes, agent))
-            return start_fn(i, g, lanes, agent)
+            start_fn(i, g, lanes, agent)
 
         return impl
 
@@ -164,7 +164,6 @@ class LaneAlgorithm:
     """
 
     agent: type
-    draws_per_decision: int
     build: Callable[[LaneBatch], tuple]
     step: Callable
     start_lane: Callable
@@ -222,11 +221,9 @@ def next_episodes(g, env, feat, lanes, agent):
     """In compiled code, what Python does when episodes finish: record each, start the next.
 
     A lane with no episodes left is marked ``done`` (and inactive) for Python to
-    collect its weights; so is a lane whose block of uniforms ran out in this
-    very iteration, for Python to start once it has drawn more. φ(S_0) of the
-    others goes to ``next_features(agent, g)``. Returns the status bits that
-    still need Python. Compiled into `run_native`, its one caller, where the
-    arrays are `borrowed`.
+    collect its weights; φ(S_0) of the others goes to ``next_features(agent,
+    g)``. Returns the status bits that still need Python. Compiled into
+    `run_native`, its one caller, where the arrays are `borrowed`.
     """
     phi = next_features(agent, g)
     status = 0
@@ -238,13 +235,9 @@ def next_episodes(g, env, feat, lanes, agent):
         if not record_episode(i, lanes, episode_length(agent, i)):
             status |= FINISHED
             continue
-        if lanes.upos[i] == lanes.u.shape[1]:  # no uniform left for A_0: Python starts this one
-            lanes.done[i] = True
-            status |= START
-            continue
         if reset_lane(env, feat, i, phi):
             status |= ENV_REFILL
-        status |= start_lane(i, g, lanes, agent)
+        start_lane(i, g, lanes, agent)
     return status
 
 
@@ -285,11 +278,9 @@ def iterate(g, lanes, agent, reward, terminated, truncated):
 
 @compiled
 def start_lanes(which, g, lanes, agent):
-    """`start_lane` for each lane of ``which``, whose φ(S_0) is in place; status bits."""
-    status = 0
+    """`start_lane` for each lane of ``which``, whose φ(S_0) is in place."""
     for i in which:
-        status |= start_lane(i, g, lanes, agent)
-    return status
+        start_lane(i, g, lanes, agent)
 
 
 # --- the loop in Python ---------------------------------------------------------------
@@ -300,12 +291,11 @@ def start_episodes(algorithm: LaneAlgorithm, b: LaneBatch, agent, which: np.ndar
     obs = b.env.reset_lanes(which)
     algorithm.features_at(agent, g)[which] = b.features(obs[which])
     start_lanes(which, g, b.lanes(), agent)
-    b.u.refill()
 
 
 def drive(algorithm: LaneAlgorithm, pairs: list[tuple]) -> LaneBatch:
     """Run every (config, run) lane of ``pairs`` on ``algorithm`` to its last episode."""
-    b = LaneBatch(pairs, algorithm.draws_per_decision)
+    b = LaneBatch(pairs)
     agent = algorithm.build(b)
     start_episodes(algorithm, b, agent, b.idx, 0)
     lanes, g = b.lanes(), 1
@@ -318,24 +308,23 @@ def drive(algorithm: LaneAlgorithm, pairs: list[tuple]) -> LaneBatch:
             b.features.batch(obs, algorithm.features_at(agent, g))
             status = iterate(g, lanes, agent, reward, terminated, truncated)
         b.service(status, weights(agent))
-        if status & (FINISHED | START):
-            if b.native:  # episodes were recorded (and most started) in compiled code
+        if status & FINISHED:
+            if b.native:  # episodes were recorded, and the next ones started, in compiled code
                 pos = np.flatnonzero(b.done)
                 b.done[pos] = False
-                going = pos[b.active[pos]]
             else:
                 pos = np.flatnonzero(b.finished)
                 b.finished[pos] = False
                 b.acting[pos] = False
                 going = b.record(pos, algorithm.lengths(agent, pos))
+                if len(going):
+                    start_episodes(algorithm, b, agent, going, g)
             b.keep_weights(pos[~b.active[pos]], weights(agent))
-            if len(going):
-                start_episodes(algorithm, b, agent, going, g)
             keep = b.compact()
             if keep is not None:
                 agent = compact_agent(agent, keep)
             lanes = b.lanes()
-        if status & (BAD | FINISHED | START):
+        if status & (BAD | FINISHED):
             running = bool(np.count_nonzero(b.active))
         g += 1
     b.steps += int(b.step_counter[0])

@@ -18,15 +18,12 @@ from rl687.envs.batched import NativeBatch, make_batched, observe_native, reset_
 from rl687.episodes import Episodes
 from rl687.features import features_into, make_features, step_sizes
 from rl687.jit import compiled
-from rl687.rng import UniformBuffer, lane_seeds
-
-#: Uniforms drawn ahead per lane for the agent's decisions.
-BLOCK = 16384
+from rl687.rng import lane_seeds, next_uniform, pcg64_states
 
 #: What a compiled iteration reports back, as bits of its return value: an
-#: episode finished, a lane diverged, a lane's block of the agent's uniforms ran
-#: out, or of the environment's, an episode is left for Python to start.
-FINISHED, BAD, REFILL, ENV_REFILL, START = 1, 2, 4, 8, 16
+#: episode finished (from `rl687.engine.driver.run_native`: a lane's last one),
+#: a lane diverged, a lane's block of the environment's random numbers ran out.
+FINISHED, BAD, ENV_REFILL = 1, 2, 4
 
 #: Iterations a compiled run may go on for: until something needs Python.
 FOREVER = 1 << 62
@@ -53,8 +50,7 @@ class Lanes(NamedTuple):
     finished: np.ndarray  # (L,) bool: the episode's last update is done; to record
     bad: np.ndarray  # (L,) bool: diverged in this iteration (`stop_diverged`)
     done: np.ndarray  # (L,) bool: for Python, recorded with none left, or left to start
-    u: np.ndarray  # (L, B, k) the agent's uniforms, k a decision (`UniformBuffer`)
-    upos: np.ndarray  # (L,) how many decisions of each lane's block are used
+    rng: np.ndarray  # (L, 4) uint64: the state of each lane's agent generator (`uniform`)
     episode: np.ndarray  # (L,) the current episode of each lane, from 0
     episodes: np.ndarray  # (L,) how many each lane runs
     ids: np.ndarray  # (L,) lane position -> row of ``returns``, ``lengths``
@@ -64,11 +60,12 @@ class Lanes(NamedTuple):
 
 
 @compiled(inline=True)
-def take_uniforms(lanes, i):
-    """Lane i's uniforms for its next decision (a row of k), and REFILL if its block is used up."""
-    k = lanes.upos[i]
-    lanes.upos[i] = k + 1
-    return lanes.u[i, k], REFILL if k + 1 == lanes.u.shape[1] else 0
+def uniform(lanes, i):
+    """The next U[0, 1) of lane i's agent generator, as its reference loop's ``rng.random()``.
+
+    Drawn in compiled code from the generator's state (`rl687.rng.next_uniform`).
+    """
+    return next_uniform(lanes.rng, i)
 
 
 @compiled(inline=True)
@@ -158,10 +155,10 @@ class LaneBatch:
     #: Its arrays indexed by lane position: what `compact` keeps the rows of.
     LANE_ARRAYS = (
         "gamma", "episodes", "episode", "active", "G0", "ids", "done",
-        "action", "acting", "finished", "bad",
+        "action", "acting", "finished", "bad", "rng",
     )  # fmt: skip
 
-    def __init__(self, lanes: list[tuple], draws_per_decision: int) -> None:
+    def __init__(self, lanes: list[tuple]) -> None:
         configs = [c for c, _ in lanes]
         if len({batch_key(c) for c in configs}) != 1:
             raise ValueError("all lanes of a batch must share batch_key")
@@ -171,9 +168,7 @@ class LaneBatch:
         self.env, self.features = make_env_and_features(lanes, [e for _, e in seeds])
         self.n_actions = self.env.n_actions
         self.F = self.features.n_features
-        self.u = UniformBuffer(
-            [np.random.default_rng(a) for a, _ in seeds], BLOCK, draws_per_decision
-        )
+        self.rng = pcg64_states([np.random.default_rng(a) for a, _ in seeds])
         self.gamma = np.array([c.gamma for c in configs])
         self.episodes = np.array([c.episodes for c in configs])
         # one row per lane; each lane's `Episodes` holds views of its row
@@ -206,7 +201,7 @@ class LaneBatch:
         """The batch's per-lane arrays for compiled code (the same arrays, not copies)."""
         return Lanes(
             self.action, self.acting, self.active, self.G0, self.finished, self.bad, self.done,
-            self.u.buf, self.u.pos, self.episode, self.episodes, self.ids, self._returns,
+            self.rng, self.episode, self.episodes, self.ids, self._returns,
             self._lengths, self.step_counter,
         )  # fmt: skip
 
@@ -223,7 +218,6 @@ class LaneBatch:
             return None
         keep = np.flatnonzero(self.active)
         self.env.compact(keep)
-        self.u.compact(keep)
         self.configs = [self.configs[i] for i in keep]
         for name in self.LANE_ARRAYS:
             setattr(self, name, getattr(self, name)[keep])
@@ -235,12 +229,10 @@ class LaneBatch:
     def service(self, status: int, weights: dict[str, np.ndarray]) -> None:
         """Do what a compiled run returned to Python for, but episode ends.
 
-        New blocks of uniforms (the agent's, the environment's) for the lanes that
-        used theirs up, and for diverged lanes (``bad``, cleared here) `diverge`
-        and their parameters ``weights`` kept.
+        New blocks of the environment's random numbers for the lanes that used
+        theirs up, and for diverged lanes (``bad``, cleared here) `diverge` and
+        their parameters ``weights`` kept.
         """
-        if status & REFILL:
-            self.u.refill()
         if status & ENV_REFILL:
             self.env.refill()
         if status & BAD:

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rl687.engine.driver import LaneAlgorithm
-from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, take_uniforms
+from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, uniform
 from rl687.formulas import (
     actor_step,
     actor_update,
@@ -86,10 +86,8 @@ def episode_length(agent, i):
 
 @compiled(inline=True)
 def choose(i, h, lanes, agent):
-    """A ~ π(·|S, θ) in lane i from its preferences h (`softmax_action`); REFILL if used up."""
-    u, status = take_uniforms(lanes, i)
-    lanes.action[i] = softmax_action(h, agent.sigma[i], u[0], agent.pi[i])
-    return status
+    """A ~ π(·|S, θ) in lane i from its preferences h (`softmax_action`)."""
+    lanes.action[i] = softmax_action(h, agent.sigma[i], uniform(lanes, i), agent.pi[i])
 
 
 @compiled(inline=True)
@@ -98,13 +96,13 @@ def act(i, lanes, agent, phi):
     h = agent.work[0, : agent.theta.shape[1]]
     agent.v[i] = dot(agent.w[i], phi[i])
     q_values(agent.theta[i], phi[i], h)
-    return choose(i, h, lanes, agent)
+    choose(i, h, lanes, agent)
 
 
 def start_lane(i, g, lanes, agent):
     """Start lane i's next episode, φ(S_0) in place: I = 1, t = 0, v̂(S_0, w) and A_0."""
     agent.I[i], agent.t[i], lanes.acting[i] = 1.0, 0, True
-    return act(i, lanes, agent, next_features(agent, g))
+    act(i, lanes, agent, next_features(agent, g))
 
 
 def step(g, lanes, agent, R, terminated, truncated):
@@ -167,13 +165,12 @@ def step(g, lanes, agent, R, terminated, truncated):
                 continue
             v[i] = dot(wi, phi_next[i])  # the values at S' (`act`)
             h_next = q_values(theta[i], phi_next[i], h)
-        status |= choose(i, h_next, lanes, agent)  # A' ~ π(·|S', θ)
+        choose(i, h_next, lanes, agent)  # A' ~ π(·|S', θ)
     return status
 
 
 ACTOR_CRITIC = LaneAlgorithm(
     agent=ActorCriticAgent,
-    draws_per_decision=1,
     build=build,
     step=step,
     start_lane=start_lane,

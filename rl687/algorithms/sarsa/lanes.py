@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rl687.engine.driver import LaneAlgorithm
-from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, take_uniforms
+from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, uniform
 from rl687.formulas import (
     diverged,
     dot,
@@ -95,15 +95,12 @@ def episode_length(agent, i):
 
 @compiled(inline=True)
 def choose(i, lanes, agent, phi, s):
-    """A ε-greedy in lane i's state φ (`epsilon_greedy_action`), stored as A and q̂ in slot s.
-
-    Returns the status bits of its uniforms (REFILL if used up).
-    """
+    """A ε-greedy in lane i's state φ (`epsilon_greedy_action`), stored as A and q̂ in slot s."""
     q = q_values(agent.w[i], phi, agent.q)
-    u, status = take_uniforms(lanes, i)
-    a = epsilon_greedy_action(q, u[0], u[1], agent.eps[i])
+    u0 = uniform(lanes, i)
+    u1 = uniform(lanes, i)
+    a = epsilon_greedy_action(q, u0, u1, agent.eps[i])
     agent.A[i, s], agent.Q[i, s], lanes.action[i] = a, q[a], a
-    return status
 
 
 def start_lane(i, g, lanes, agent):
@@ -113,9 +110,8 @@ def start_lane(i, g, lanes, agent):
         lanes.episode[i], agent.epsilon[i], agent.epsilon_decay[i], agent.decay_every[i],
         agent.epsilon_min[i],
     )  # fmt: skip
-    status = choose(i, lanes, agent, agent.S[s, i], s)
+    choose(i, lanes, agent, agent.S[s, i], s)
     agent.t[i], agent.T[i], lanes.acting[i] = 0, NEVER, True
-    return status
 
 
 def step(g, lanes, agent, reward, terminated, truncated):
@@ -147,7 +143,7 @@ def step(g, lanes, agent, reward, terminated, truncated):
             if terminated[i] or truncated[i]:
                 T[i], terminal_T[i] = t[i] + 1, terminated[i]
             if not terminated[i]:
-                status |= choose(i, lanes, agent, S[s_next, i], s_next)
+                choose(i, lanes, agent, S[s_next, i], s_next)
         ni = n[i]
         if t[i] >= ni - 1:
             s_tau = s_next - ni if s_next >= ni else s_next - ni + n1  # (g + 1 − n) mod (N + 1)
@@ -175,7 +171,6 @@ def step(g, lanes, agent, reward, terminated, truncated):
 
 SARSA = LaneAlgorithm(
     agent=SarsaAgent,
-    draws_per_decision=2,
     build=build,
     step=step,
     start_lane=start_lane,

@@ -15,7 +15,7 @@ import numpy as np
 
 from rl687.algorithms.sarsa_lambda.traces import accumulate_trace, traced_update
 from rl687.engine.driver import LaneAlgorithm
-from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, take_uniforms
+from rl687.engine.lanes import FINISHED, LaneBatch, stop_diverged, uniform
 from rl687.formulas import diverged, dot, epsilon_at, epsilon_greedy_action, q_values, td_error
 from rl687.jit import compiled
 
@@ -73,11 +73,12 @@ def episode_length(agent, i):
 
 @compiled(inline=True)
 def choose(i, lanes, agent, phi):
-    """A ε-greedy in lane i's state φ; (A, q̂(S, A, w), the status bits of its uniforms)."""
+    """A ε-greedy in lane i's state φ, and q̂(S, A, w)."""
     q = q_values(agent.w[i], phi, agent.q)
-    u, status = take_uniforms(lanes, i)
-    a = epsilon_greedy_action(q, u[0], u[1], agent.eps[i])
-    return a, q[a], status
+    u0 = uniform(lanes, i)
+    u1 = uniform(lanes, i)
+    a = epsilon_greedy_action(q, u0, u1, agent.eps[i])
+    return a, q[a]
 
 
 def start_lane(i, g, lanes, agent):
@@ -87,9 +88,8 @@ def start_lane(i, g, lanes, agent):
         agent.epsilon_min[i],
     )  # fmt: skip
     agent.z[i] = 0.0
-    lanes.action[i], _, status = choose(i, lanes, agent, agent.S[(g + 1) % 2, i])
+    lanes.action[i], _ = choose(i, lanes, agent, agent.S[(g + 1) % 2, i])
     agent.t[i], lanes.acting[i] = 0, True
-    return status
 
 
 def step(g, lanes, agent, reward, terminated, truncated):
@@ -115,8 +115,7 @@ def step(g, lanes, agent, reward, terminated, truncated):
         accumulate_trace(z[i], agent.decay[i], a, phi)
         q_next = 0.0
         if not terminated[i]:
-            lanes.action[i], q_next, refill = choose(i, lanes, agent, S[s_next, i])
-            status |= refill
+            lanes.action[i], q_next = choose(i, lanes, agent, S[s_next, i])
         delta = td_error(reward[i], agent.gamma[i], q_next, dot(w[i, a], phi))
         if diverged(delta):
             status |= stop_diverged(lanes, i)
@@ -131,7 +130,6 @@ def step(g, lanes, agent, reward, terminated, truncated):
 
 SARSA_LAMBDA = LaneAlgorithm(
     agent=SarsaLambdaAgent,
-    draws_per_decision=2,
     build=build,
     step=step,
     start_lane=start_lane,

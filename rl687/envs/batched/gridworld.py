@@ -1,9 +1,9 @@
 """The 687-GridWorld (`rl687.envs.gridworld`), batched: one uniform per lane and step.
 
 The next cell is the first s' with u < Σ_{x <= s'} P(x | s, a), the rule of
-`GridWorld687Env.step`; reward R(s'); terminated on the goal. The uniforms are
-drawn ahead in blocks from each lane's generator (`rl687.rng.UniformBuffer`),
-in the order the env would draw them one at a time.
+`GridWorld687Env.step`; reward R(s'); terminated on the goal. Each lane draws
+its uniforms in compiled code from a copy of its generator's state
+(`rl687.rng.next_uniform`): the numbers the env would draw one at a time.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from rl687.envs.batched.base import Kernels, NativeBatch
 from rl687.envs.gridworld import GridWorld687Env
 from rl687.jit import borrowed, compiled
-from rl687.rng import UniformBuffer
+from rl687.rng import next_uniform, pcg64_states
 
 #: Fourier input bounds of the (row, column) coordinates of a cell.
 BOUNDS = ((0.0, 4.0), (0.0, 4.0))
@@ -30,8 +30,7 @@ class GridWorldArrays(NamedTuple):
     P_cumsum: np.ndarray  # (23, 4, 23) cumulative P(s' | s, a) over s'
     R: np.ndarray  # (23,) R(s'), the reward on entering s'
     terminal: np.ndarray  # (23,) bool
-    ubuf: np.ndarray  # (L, B, 1) each lane's uniforms
-    upos: np.ndarray  # (L,) and how many are used
+    rng: np.ndarray  # (L, 4) uint64: the state of each lane's generator (`pcg64_states`)
     reward: np.ndarray
     terminated: np.ndarray
     truncated: np.ndarray
@@ -44,25 +43,18 @@ def step(env, actions, mask):
     As the env (``argmax`` of ``cdf > u``), cell 0 if there is none. The cdf
     never decreases (a cumulative sum of probabilities), so the first cell with
     u < cdf(s') is the number of cells with cdf(s') <= u: counted without a
-    branch. Returns True when some lane's block of uniforms is used up. Its
-    arrays are `borrowed` for the call, so that a lane's row of the cdf is a
-    view at no cost.
+    branch. Returns False: no numbers are drawn ahead. Its arrays are
+    `borrowed` for the call, so that a lane's row of the cdf is a view at no cost.
     """
     env, actions, mask = borrowed((env, actions, mask))
-    s, P_cumsum, R, terminal, ubuf, upos = (
-        env.cells, env.P_cumsum, env.R, env.terminal, env.ubuf, env.upos,
-    )  # fmt: skip
+    s, P_cumsum, R, terminal = env.cells, env.P_cumsum, env.R, env.terminal
     elapsed, max_steps = env.elapsed, env.max_steps
     reward, terminated, truncated = env.reward, env.terminated, env.truncated
     n_cells = P_cumsum.shape[2]
-    refill = False
     for i in range(s.shape[0]):
         if not mask[i]:
             continue
-        k = upos[i]
-        u = ubuf[i, k, 0]
-        upos[i] = k + 1
-        refill |= k + 1 == ubuf.shape[1]
+        u = next_uniform(env.rng, i)
         cdf = P_cumsum[s[i], actions[i]]
         below = 0
         for x in range(n_cells):
@@ -72,7 +64,7 @@ def step(env, actions, mask):
         reward[i], terminated[i] = R[nxt], terminal[nxt]
         elapsed[i] += 1
         truncated[i] = elapsed[i] >= max_steps
-    return refill
+    return False
 
 
 @compiled(inline=True)
@@ -96,18 +88,16 @@ class BatchedGridWorld(NativeBatch):
     Arrays = GridWorldArrays
     kernels = Kernels(step, reset, observations)
     bounds = BOUNDS
-    _LANE_ARRAYS = ("s",)
+    _LANE_ARRAYS = ("s", "rng")
 
-    def __init__(
-        self, rngs: list[np.random.Generator], max_episode_steps: int = 500, block: int = 8192
-    ) -> None:
+    def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
         super().__init__(rngs, max_episode_steps)
         self.P_cumsum = self.single_env.P_cumsum
         self.R = self.single_env.R
         self.terminal = self.single_env.terminal
         self.start = 0
         self.s = np.zeros(self.n_lanes, dtype=np.int64)
-        self._u = UniformBuffer(rngs, block, draws_per_step=1)
+        self.rng = pcg64_states(rngs)
 
     @property
     def observations(self) -> np.ndarray:
@@ -122,18 +112,11 @@ class BatchedGridWorld(NativeBatch):
         return self.s
 
     def refill(self) -> None:
-        """Draw new blocks of uniforms for the lanes that have used theirs up."""
-        self._u.refill()
+        """Nothing: the lanes draw their uniforms in compiled code, none ahead."""
 
     def kernel_args(self) -> GridWorldArrays:
         """The batch's arrays for the compiled loops."""
-        u = self._u
         return GridWorldArrays(
             self.s, self.elapsed, self.max_episode_steps, self.P_cumsum, self.R, self.terminal,
-            u.buf, u.pos, self.reward, self.terminated, self.truncated,
+            self.rng, self.reward, self.terminated, self.truncated,
         )  # fmt: skip
-
-    def compact(self, keep: np.ndarray) -> None:
-        """Keep only the lanes ``keep`` (an index array), in that order."""
-        super().compact(keep)
-        self._u.compact(keep)
