@@ -121,7 +121,7 @@ def step(g, lanes, agent, R, terminated, truncated):
     update and the values at S' it is followed by (v̂(S', w) for the next step,
     and the preferences θ_a·φ(S')) are one pass over the weights
     (`add_scaled_dots`). Returns the bits of what needs Python (an ended
-    episode, a diverged lane, used-up uniforms).
+    episode, a diverged lane).
     """
     # held for the whole call, no view escaping: views of them need no reference counts
     lanes, agent, R, terminated, truncated = borrowed((lanes, agent, R, terminated, truncated))

@@ -125,8 +125,7 @@ def step(g, lanes, agent, reward, terminated, truncated):
         w_{A_τ} ← w_{A_τ} + α [G − q̂(S_τ, A_τ, w)] φ(S_τ),      (`semi_gradient_update`)
 
     refused (the lane `diverged`) when |G − q̂| exceeds the divergence threshold.
-    Returns a bit set of what needs Python: a finished episode, a diverged lane,
-    a lane's uniforms used up.
+    Returns a bit set of what needs Python: a finished episode, a diverged lane.
     """
     n, w, S, A, R, Q, t, T = agent.n, agent.w, agent.S, agent.A, agent.R, agent.Q, agent.t, agent.T
     terminal_T, active, acting = agent.terminal_T, lanes.active, lanes.acting
@@ -136,24 +135,25 @@ def step(g, lanes, agent, reward, terminated, truncated):
     for i in range(n.shape[0]):
         if not active[i]:
             continue
+        ti, Ti, ni = t[i], T[i], n[i]  # read once: a store to any array could be one of them
         if acting[i]:
             lanes.steps[0] += 1
             R[i, s_next] = reward[i]
             lanes.G0[i] += reward[i]
             if terminated[i] or truncated[i]:
-                T[i], terminal_T[i] = t[i] + 1, terminated[i]
+                Ti = ti + 1
+                T[i], terminal_T[i] = Ti, terminated[i]
             if not terminated[i]:
                 choose(i, lanes, agent, S[s_next, i], s_next)
-        ni = n[i]
-        if t[i] >= ni - 1:
+        if ti >= ni - 1:
             s_tau = s_next - ni if s_next >= ni else s_next - ni + n1  # (g + 1 − n) mod (N + 1)
-            m = max(min(T[i] - t[i] + ni - 1, ni), 0)
-            bootstrap = t[i] + 1 < T[i] or not terminal_T[i]
+            m = max(min(Ti - ti + ni - 1, ni), 0)
+            bootstrap = ti + 1 < Ti or not terminal_T[i]
             q_boot = 0.0
             if bootstrap:
                 b = s_tau + m if s_tau + m < n1 else s_tau + m - n1  # (τ + m) mod (N + 1)
                 # after T, w has changed since A_T was chosen: q̂ is computed afresh
-                q_boot = dot(w[i, A[i, b]], S[b, i]) if t[i] >= T[i] else Q[i, b]
+                q_boot = dot(w[i, A[i, b]], S[b, i]) if ti >= Ti else Q[i, b]
             G = n_step_return(R[i], s_tau, m, agent.gamma_powers[i], bootstrap, q_boot)
             w_a, phi = w[i, A[i, s_tau]], S[s_tau, i]
             delta = G - dot(w_a, phi)
@@ -161,11 +161,11 @@ def step(g, lanes, agent, reward, terminated, truncated):
                 status |= stop_diverged(lanes, i)
                 continue
             semi_gradient_update(w_a, delta, agent.alpha[i], phi)
-            if t[i] + 2 - ni == T[i]:  # τ = T − 1 was the last update
+            if ti + 2 - ni == Ti:  # τ = T − 1 was the last update
                 lanes.finished[i] = True
                 status |= FINISHED
-        t[i] += 1
-        acting[i] = t[i] < T[i]
+        t[i] = ti + 1
+        acting[i] = ti + 1 < Ti
     return status
 
 

@@ -101,7 +101,7 @@ def step(g, lanes, agent, reward, terminated, truncated):
 
     A′ ε-greedy in S′ unless S′ is terminal; refused (the lane `diverged`) when |δ|
     exceeds the divergence threshold. Returns a bit set of what needs Python: a
-    finished episode, a diverged lane, a lane's uniforms used up.
+    finished episode, a diverged lane.
     """
     w, z, S = agent.w, agent.z, agent.S
     s, s_next = g % 2, (g + 1) % 2
