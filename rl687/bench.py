@@ -213,6 +213,10 @@ def time_floor(w: Workload, episode_lengths: list[np.ndarray]) -> float:
     return seconds / max(steps, 1) * 1e6
 
 
+#: Rows of the floor's fixed random policy, one per iteration, repeated (`replay`).
+POLICY_ROWS = 256
+
+
 def replay(w: Workload, episode_lengths: list[np.ndarray]) -> tuple[float, int]:
     """The floor's run: seconds, and the environment steps taken (the engine's, replayed).
 
@@ -230,7 +234,10 @@ def replay(w: Workload, episode_lengths: list[np.ndarray]) -> tuple[float, int]:
     left = lengths[:, 0].copy()
     acting = left > 0
     n_actions = int(env_spaces(w.lanes[0][0].env_id)[1].n)
-    actions = np.random.default_rng(0).integers(n_actions, size=(4096, L))  # the fixed policy
+    # the fixed policy: POLICY_ROWS rows of actions, repeated; small enough that
+    # reading a row per iteration, and copying the table when lanes are dropped,
+    # cost next to nothing even for many lanes
+    actions = np.random.default_rng(0).integers(n_actions, size=(POLICY_ROWS, L))
     steps, k = np.zeros(1, dtype=np.int64), 0
     start = time.perf_counter()
     env, features = make_env_and_features(w.lanes)
