@@ -480,6 +480,11 @@ def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict,
                 # graceful stop waits for the kernel to exit by itself, and ipykernel at
                 # times does not until jupyter_client's SIGTERM, 2.5 s later
                 shutdown_kernel="immediate",
+                # the kernel process's own log, errors only: ipykernel 7 warns at every
+                # start that its local TCP sockets are not encrypted (as every papermill
+                # and nbval kernel's are not), once per notebook. A cell's warnings are
+                # its outputs, and are kept
+                extra_arguments=["--IPKernelApp.log_level=ERROR"],
             )
         except PapermillExecutionError as err:
             return failed(f"{err.ename}: {err.evalue}")

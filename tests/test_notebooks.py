@@ -288,3 +288,21 @@ def test_a_failed_execution_keeps_the_good_notebook(tmp_path: Path) -> None:
     assert not ok and "gamma" in message
     assert good.read_text(encoding="utf-8") == "good"
     assert failed_path(good).is_file()
+
+
+def test_an_execution_keeps_the_cells_warnings_and_not_the_kernels_log(
+    tmp_path: Path, capfd
+) -> None:
+    import nbformat
+
+    from rl687.report import _execute
+
+    notebook = tmp_path / "warns.ipynb"
+    cell = "import warnings\nwarnings.warn('a warning of the cell')\nprint('done')"
+    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(cell)]), notebook)
+    out = tmp_path / "out.ipynb"
+    name, ok, _, message = _execute("warns", str(notebook), str(out), {}, {}, str(tmp_path))
+    assert ok, message
+    outputs = "".join(o.get("text", "") for o in nbformat.read(out, as_version=4).cells[0].outputs)
+    assert "a warning of the cell" in outputs and "done" in outputs
+    assert "IPKernelApp" not in capfd.readouterr().err  # ipykernel's notice at every start
