@@ -68,8 +68,7 @@ def next_uniform(typingctx, states, i):
         arr = context.make_array(signature.args[0])(context, builder, args[0])
         i128, i64 = ir.IntType(128), ir.IntType(64)
         row = builder.bitcast(arr.data, i128.as_pointer())
-        index = builder.mul(context.cast(builder, args[1], signature.args[1], types.intp),
-                            ir.Constant(i64, 2))  # fmt: skip
+        index = builder.mul(args[1], ir.Constant(i64, 2))  # i is an intp, as the signature says
         state_ptr = builder.gep(row, [index])
         inc_ptr = builder.gep(row, [builder.add(index, ir.Constant(i64, 1))])
         s = builder.add(

@@ -49,7 +49,7 @@ class Lanes(NamedTuple):
     G0: np.ndarray  # (L,) the undiscounted return of the current episode so far
     finished: np.ndarray  # (L,) bool: the episode's last update is done; to record
     bad: np.ndarray  # (L,) bool: diverged in this iteration (`stop_diverged`)
-    done: np.ndarray  # (L,) bool: for Python, recorded with none left, or left to start
+    done: np.ndarray  # (L,) bool: for Python, its last episode recorded in compiled code
     rng: np.ndarray  # (L, 4) uint64: the state of each lane's agent generator (`uniform`)
     episode: np.ndarray  # (L,) the current episode of each lane, from 0
     episodes: np.ndarray  # (L,) how many each lane runs
