@@ -59,8 +59,8 @@ sphinx:
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
     - sphinx.ext.viewcode
-    # the report-pdf directive, and the PDF copied into the site (rl687/pdf.py)
-    - rl687.pdf
+    # the report-pdf directive, and the PDF copied into the site (rl687/report/pdf.py)
+    - rl687.report.pdf
   config:
     # Markdown outputs of the notebooks are MyST: tables, figures (glue:figure), roles
     nb_render_markdown_format: myst
@@ -101,7 +101,7 @@ sphinx:
       - sphinx.ext.autodoc
       - sphinx.ext.napoleon
       - sphinx.ext.viewcode
-      - rl687.pdf
+      - rl687.report.pdf
     # The light/dark switch starts from the reader's system setting; without a
     # default the theme's script logs an "invalid theme mode" error on first visit.
     html_context:

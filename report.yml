@@ -5,7 +5,7 @@
 #   notebook    the source notebook, stored without outputs
 #   parameters  values for the notebook's `parameters` cell (the rest keep its defaults; an
 #               algorithm page's parameters left at None take the study's value for its
-#               env_id, from rl687/study.yml, where the study's settings are written once)
+#               env_id, from rl687/study/cmpsci687/study.yml, where the study's settings are written once)
 #   after       executions to finish first (optional): the comparison reuses their
 #               cached runs instead of computing the same ones at the same time
 #

@@ -16,12 +16,12 @@ __version__ = "0.1.0"
 
 #: Where each public name lives: ``rl687.<name>`` is ``<module>.<name>``.
 _EXPORTS = {
-    "run": "rl687.experiment",
-    "sweep": "rl687.experiment",
-    "learned": "rl687.experiment",
-    "make_config": "rl687.algorithms",
-    "SarsaConfig": "rl687.algorithms.sarsa.config",
-    "ActorCriticConfig": "rl687.algorithms.actor_critic.config",
+    "run": "rl687.running.experiment",
+    "sweep": "rl687.running.experiment",
+    "learned": "rl687.running.experiment",
+    "make_config": "rl687.learning.algorithms",
+    "SarsaConfig": "rl687.learning.algorithms.sarsa.config",
+    "ActorCriticConfig": "rl687.learning.algorithms.actor_critic.config",
     "ConfigError": "rl687.errors",
     "GRIDWORLD_ID": "rl687.envs",
 }

@@ -2,6 +2,6 @@
 
 import sys
 
-from rl687.cli import main
+from rl687.cli.commands import main
 
 sys.exit(main())

@@ -4,8 +4,8 @@ A learning run's numbers are decided by its algorithm's folder, the engine, the
 environments, the features, the book's formulas, the random streams, the
 configuration's checks, and how the loops are compiled (numba's options and the
 vector intrinsics). Those files are `RESULT_CODE`. Their `digest` names the
-compiled-code cache (`rl687.jit`) and enters every results-cache key
-(`rl687.experiment`); so editing a kernel compiles afresh and recomputes, and
+compiled-code cache (`rl687.numerics.jit`) and enters every results-cache key
+(`rl687.running.experiment`); so editing a kernel compiles afresh and recomputes, and
 editing a plot, the command line or the report does neither.
 
 This module imports nothing of the package, so that either cache can ask it.
@@ -17,30 +17,16 @@ import functools
 import hashlib
 from pathlib import Path
 
-#: Files and folders of the package, relative to it, whose code decides a result.
-RESULT_CODE = (
-    "algorithms",
-    "engine",
-    "envs",
-    "config.py",
-    "episodes.py",
-    "features.py",
-    "formulas.py",
-    "jit.py",
-    "rng.py",
-    "simd.py",
-)
+#: The folders of the package whose code decides a result: the layers from the
+#: compiled numerics up to the algorithms.
+RESULT_CODE = ("numerics", "envs", "learning")
 
 _PACKAGE = Path(__file__).parent
 
 
 def result_files() -> list[Path]:
     """Every Python file of `RESULT_CODE`, in a fixed order."""
-    files = []
-    for name in RESULT_CODE:
-        path = _PACKAGE / name
-        files += sorted(path.rglob("*.py")) if path.is_dir() else [path]
-    return files
+    return [f for folder in RESULT_CODE for f in sorted((_PACKAGE / folder).rglob("*.py"))]
 
 
 @functools.cache

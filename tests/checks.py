@@ -6,7 +6,7 @@ import numpy as np
 
 
 def assert_same_run(a, b) -> None:
-    """``a`` and ``b`` (`rl687.episodes.Episodes`) have the same returns, lengths,
+    """``a`` and ``b`` (`rl687.learning.episodes.Episodes`) have the same returns, lengths,
     divergences and learned parameters, bit for bit."""
     np.testing.assert_array_equal(a.returns, b.returns)
     np.testing.assert_array_equal(a.lengths, b.lengths)

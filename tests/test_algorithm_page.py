@@ -1,4 +1,4 @@
-"""rl687.algorithm_page and the page helpers: what an algorithm's page runs and shows."""
+"""rl687.report.pages.algorithm and the page helpers: what an algorithm's page runs and shows."""
 
 from __future__ import annotations
 
@@ -12,12 +12,12 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from rl687 import pages  # noqa: E402
-from rl687.algorithm_page import SECTIONS, AlgorithmPage, greedy_returns  # noqa: E402
-from rl687.algorithms import make_config  # noqa: E402
 from rl687.errors import ConfigError  # noqa: E402
-from rl687.features import make_features  # noqa: E402
-from rl687.report import notebook_parameters  # noqa: E402
+from rl687.learning.algorithms import make_config  # noqa: E402
+from rl687.learning.features import make_features  # noqa: E402
+from rl687.report.build import notebook_parameters  # noqa: E402
+from rl687.report.pages import common as pages  # noqa: E402
+from rl687.report.pages.algorithm import SECTIONS, AlgorithmPage, greedy_returns  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = {"sarsa": "sarsa.ipynb", "actor-critic": "actor_critic.ipynb"}

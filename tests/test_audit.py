@@ -8,8 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rl687 import audit, stats, study
+from rl687.analysis import stats
 from rl687.errors import ConfigError
+from rl687.study import audit
+from rl687.study import settings as study
 
 
 def _frame(returns: np.ndarray) -> pd.DataFrame:

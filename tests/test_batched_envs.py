@@ -7,7 +7,7 @@ from numba import njit
 
 import rl687  # noqa: F401
 from rl687.envs.batched import BatchedGymVector, make_batched
-from rl687.rng import lane_seeds, next_uniform, pcg64_states
+from rl687.numerics.rng import lane_seeds, next_uniform, pcg64_states
 
 ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
 

@@ -14,9 +14,9 @@ import pandas as pd
 import pytest
 
 import rl687
-from rl687 import cache
-from rl687.cache import CacheWarning
-from rl687.experiment import compute, expected_entry, run_key
+from rl687.running import cache
+from rl687.running.cache import CacheWarning
+from rl687.running.experiment import compute, expected_entry, run_key
 
 SETTING = dict(env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=6, runs=3)
 
@@ -112,8 +112,8 @@ WRITER = textwrap.dedent(
     import sys
     from pathlib import Path
     import numpy as np
-    from rl687 import cache
-    from rl687.episodes import Episodes
+    from rl687.running import cache
+    from rl687.learning.episodes import Episodes
     run = Episodes(np.arange(50.0), np.arange(50), np.zeros(50, bool), {"w": np.ones((2, 16))})
     for _ in range(int(sys.argv[2])):
         assert cache.save(Path(sys.argv[1]), "k" * 24, run)
@@ -212,7 +212,7 @@ def test_a_run_that_cannot_be_cached_is_still_returned(cache_path):
     assert any("could not be written" in m for m in messages), messages
     assert all(r is not None for r in runs)
     pd.testing.assert_frame_equal(
-        rl687.experiment.to_frame(config, runs),
+        rl687.running.experiment.to_frame(config, runs),
         rl687.run("sarsa", workers=1, cache=False, **SETTING),
     )
 

@@ -17,11 +17,12 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import rl687
-from rl687 import cache, cli
-from rl687.algorithms import ALGORITHMS, Algorithm
-from rl687.cli import REQUIRED, config_flags, main
-from rl687.output import parquet_engine
-from rl687.report import parse_overrides
+from rl687.cli import commands as cli
+from rl687.cli.commands import REQUIRED, config_flags, main
+from rl687.cli.output import parquet_engine
+from rl687.learning.algorithms import ALGORITHMS, Algorithm
+from rl687.report.build import parse_overrides
+from rl687.running import cache
 
 RUN = ["run", "--algo", "sarsa", "--env", "CartPole-v1"]
 
@@ -358,7 +359,7 @@ FAKE_CONFIG = """
 
     from dataclasses import dataclass, field
 
-    from rl687.config import CommonConfig, int_at_least, positive_float
+    from rl687.learning.config import CommonConfig, int_at_least, positive_float
 
 
     @dataclass(frozen=True)

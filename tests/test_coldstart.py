@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import rl687
-from rl687 import coldstart, membound
+from rl687.bench import coldstart, membound
 
 PYCACHE = Path(rl687.__file__).parent / "__pycache__"
 

@@ -1,4 +1,4 @@
-"""rl687.stats over a results table: curves, divergence, running sums, sensitivity."""
+"""rl687.analysis.stats over a results table: curves, divergence, running sums, sensitivity."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats as sps
 
-from rl687 import stats
+from rl687.analysis import stats
 
 
 def _frame(returns: np.ndarray, env_id: str = "CartPole-v1", **columns) -> pd.DataFrame:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rl687.dp import (
+from rl687.analysis.dp import (
     optimal_actions,
     policy_evaluation,
     policy_iteration,

@@ -15,13 +15,13 @@ from checks import assert_same_run
 from numba.core.caching import NullCache
 
 import rl687
-from rl687.algorithms.actor_critic.reference import actor_critic_reference
-from rl687.algorithms.sarsa.reference import sarsa_reference
-from rl687.engine import driver, run_lanes
-from rl687.engine.driver import LaneAlgorithm, compact_agent
-from rl687.engine.lanes import FINISHED, uniform
-from rl687.jit import compiled
-from rl687.rng import lane_seeds
+from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
+from rl687.learning.algorithms.sarsa.reference import sarsa_reference
+from rl687.learning.engine import driver, run_lanes
+from rl687.learning.engine.driver import LaneAlgorithm, compact_agent
+from rl687.learning.engine.lanes import FINISHED, uniform
+from rl687.numerics.jit import compiled
+from rl687.numerics.rng import lane_seeds
 
 REFERENCE = {"sarsa": sarsa_reference, "actor-critic": actor_critic_reference}
 

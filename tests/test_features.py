@@ -5,7 +5,12 @@ import numpy as np
 import pytest
 
 import rl687
-from rl687.features import CARTPOLE_BOUNDS, PHASOR_MIN_FEATURES, FourierBasis, make_features
+from rl687.learning.features import (
+    CARTPOLE_BOUNDS,
+    PHASOR_MIN_FEATURES,
+    FourierBasis,
+    make_features,
+)
 
 
 @pytest.mark.parametrize("order,d", [(0, 3), (1, 2), (2, 4), (3, 6), (10, 4), (4, 6), (5, 1)])
@@ -75,7 +80,7 @@ def test_features_into_computes_the_rows_of_its_mask_in_compiled_code_and_leaves
     import gymnasium as gym
     from numba import njit
 
-    from rl687.features import TabularFeatures, features_into
+    from rl687.learning.features import TabularFeatures, features_into
 
     @njit
     def into(feat, observations, out, which):

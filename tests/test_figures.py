@@ -1,4 +1,4 @@
-"""rl687.figures: what each figure draws, read back from its axes."""
+"""rl687.report.figures: what each figure draws, read back from its axes."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from rl687 import figures  # noqa: E402
 from rl687.envs.gridworld import CELLS  # noqa: E402
+from rl687.report import figures  # noqa: E402
 
 
 def _frame(returns: np.ndarray, env_id: str = "CartPole-v1", **columns) -> pd.DataFrame:

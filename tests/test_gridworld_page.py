@@ -1,4 +1,4 @@
-"""rl687.gridworld_page: the GridWorld's model, its solution and the tables of its values."""
+"""rl687.report.pages.gridworld: the GridWorld's model, its solution and its value tables."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from rl687 import gridworld_page as page  # noqa: E402
 from rl687.envs.gridworld import CELLS  # noqa: E402
 from rl687.errors import ConfigError  # noqa: E402
+from rl687.report.pages import gridworld as page  # noqa: E402
 
 
 def test_parameters_are_checked_by_name() -> None:

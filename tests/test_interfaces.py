@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 import rl687
-from rl687.cli import main
-from rl687.experiment import cache_dir, config_key, run_key
+from rl687.cli.commands import main
+from rl687.running.experiment import cache_dir, config_key, run_key
 
 BAD = [
     (dict(algo="q-learning"), "algo must be one of"),
@@ -233,7 +233,7 @@ def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
 
 
 def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
-    import rl687.experiment as experiment
+    import rl687.running.experiment as experiment
 
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
     grid = rl687.make_config(

@@ -6,7 +6,7 @@ import os
 import subprocess
 import sys
 
-CODE = "import rl687, rl687.jit as j; print(j.CACHE_DIR); print(j.JIT['cache'])"
+CODE = "import rl687, rl687.numerics.jit as j; print(j.CACHE_DIR); print(j.JIT['cache'])"
 
 
 def _cache_dir_with(env):

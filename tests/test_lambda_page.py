@@ -1,4 +1,4 @@
-"""rl687.lambda_page: the Sarsa(λ) page's checks, tables, findings and λ = 0 check."""
+"""rl687.report.pages.sarsa_lambda: the Sarsa(λ) page's checks, tables, findings and λ = 0 check."""
 
 from __future__ import annotations
 
@@ -14,9 +14,10 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 from scipy import stats as scipy_stats  # noqa: E402
 
-from rl687 import lambda_page  # noqa: E402
 from rl687.errors import ConfigError  # noqa: E402
-from rl687.lambda_page import (  # noqa: E402
+from rl687.report.build import notebook_parameters  # noqa: E402
+from rl687.report.pages import sarsa_lambda as lambda_page  # noqa: E402
+from rl687.report.pages.sarsa_lambda import (  # noqa: E402
     PARAMETERS,
     LambdaPage,
     findings,
@@ -27,8 +28,7 @@ from rl687.lambda_page import (  # noqa: E402
     sarsa_name,
     versus_sarsa,
 )
-from rl687.report import notebook_parameters  # noqa: E402
-from rl687.tables import summarize  # noqa: E402
+from rl687.report.tables import summarize  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OFF = {"cache": False, "workers": 1}

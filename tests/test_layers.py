@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import rl687
-from rl687.features import FourierBasis, TabularFeatures, make_features, step_sizes
+from rl687.learning.features import FourierBasis, TabularFeatures, make_features, step_sizes
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent  # the console scripts beside the interpreter (.venv/bin)
@@ -53,11 +53,11 @@ def test_the_gridworld_loads_neither_numba_nor_pandas(code):
 )
 def test_the_help_loads_nothing_heavy(argv):
     code = (
-        "import contextlib, io, rl687.cli\n"
-        "rl687.cli.build_parser()\n"
+        "import contextlib, io, rl687.cli.commands\n"
+        "rl687.cli.commands.build_parser()\n"
         "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()), "
         "contextlib.redirect_stderr(io.StringIO()):\n"
-        f"    rl687.cli.main({argv!r})"
+        f"    rl687.cli.commands.main({argv!r})"
     )
     loaded = _loaded_after(code)
     assert "rl687" in loaded
@@ -102,15 +102,21 @@ def test_the_import_contracts_are_kept():
 
 def test_configurations_and_errors_never_import_the_package_root():
     graph = grimp.build_graph("rl687")
-    lower = ["rl687.errors", "rl687.config", "rl687.algorithms", "rl687.features", "rl687.envs"]
+    lower = [
+        "rl687.errors",
+        "rl687.learning.config",
+        "rl687.learning.algorithms",
+        "rl687.learning.features",
+        "rl687.envs",
+    ]
     for module in lower:
         for m in {module, *graph.find_descendants(module)}:
             assert not graph.direct_import_exists(importer=m, imported="rl687"), m
     # and the configurations import nothing of the package but the checks and the errors
     for algo in ("sarsa", "actor_critic"):
-        config = f"rl687.algorithms.{algo}.config"
-        assert graph.find_modules_directly_imported_by(config) <= {"rl687.config"}
-    assert graph.find_modules_directly_imported_by("rl687.config") <= {
+        config = f"rl687.learning.algorithms.{algo}.config"
+        assert graph.find_modules_directly_imported_by(config) <= {"rl687.learning.config"}
+    assert graph.find_modules_directly_imported_by("rl687.learning.config") <= {
         "rl687.errors",
         "rl687.envs",
     }

@@ -1,4 +1,4 @@
-"""rl687.measures on synthetic runs whose answers are known."""
+"""rl687.analysis.measures on synthetic runs whose answers are known."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rl687 import measures
+from rl687.analysis import measures
 
 
 def _cartpole_like() -> np.ndarray:

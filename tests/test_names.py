@@ -1,10 +1,10 @@
-"""rl687.names: how a setting, a value and an interval are written."""
+"""rl687.report.names: how a setting, a value and an interval are written."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from rl687 import names
+from rl687.report import names
 
 
 def test_setting_name_writes_symbols_and_short_values() -> None:

@@ -22,13 +22,13 @@ import pytest
 import yaml
 
 from rl687.errors import ConfigError
-from rl687.pages import engine_options
-from rl687.report import (
+from rl687.report.build import (
     apply_overrides,
     load_report,
     notebook_parameters,
     parse_overrides,
 )
+from rl687.report.pages.common import engine_options
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -273,7 +273,7 @@ def test_a_bad_override_stops_before_any_notebook_runs(executed_notebooks: Path)
 
 
 def test_a_failed_execution_keeps_the_good_notebook(tmp_path: Path) -> None:
-    from rl687.report import _execute, failed_path
+    from rl687.report.build import _execute, failed_path
 
     good = tmp_path / "page.ipynb"
     good.write_text("good", encoding="utf-8")
@@ -295,7 +295,7 @@ def test_an_execution_keeps_the_cells_warnings_and_not_the_kernels_log(
 ) -> None:
     import nbformat
 
-    from rl687.report import _execute
+    from rl687.report.build import _execute
 
     notebook = tmp_path / "warns.ipynb"
     cell = "import warnings\nwarnings.warn('a warning of the cell')\nprint('done')"

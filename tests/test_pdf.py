@@ -2,7 +2,7 @@
 at print resolution, the audit's table whole, numbered pages; and the site links it.
 
 The PDF is printed once per session from the built site's notebooks
-(`rl687.pdf.build_pdf`: the single-page build, then chromium).
+(`rl687.report.pdf.build_pdf`: the single-page build, then chromium).
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from PIL import Image
 from pypdf import PdfReader
 from pypdf.generic import ContentStream
 
-from rl687 import cli
-from rl687.pdf import CHROMIUM, PDF_NAME, PdfError, build_pdf, print_to_pdf
+from rl687.cli import commands as cli
+from rl687.report.pdf import CHROMIUM, PDF_NAME, PdfError, build_pdf, print_to_pdf
 
 if TYPE_CHECKING:
     from conftest import BuiltSite

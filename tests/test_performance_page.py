@@ -1,4 +1,4 @@
-"""rl687.performance_page: the page's checks and what it reads of the report's timing."""
+"""rl687.report.pages.performance: the page's checks and what it reads of the report's timing."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from rl687 import performance_page as page
 from rl687.errors import ConfigError
+from rl687.report.pages import performance as page
 
 GOOD = {"quick": True, "lane_counts": [1, 4], "orders": [1], "scaling_episodes": 1, "repeats": 2}
 

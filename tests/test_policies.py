@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rl687.experiment import split_batches
-from rl687.formulas import (
+from rl687.numerics.formulas import (
     DIVERGENCE_THRESHOLD,
     actor_step,
     actor_update,
@@ -25,7 +24,8 @@ from rl687.formulas import (
     softmax_action,
     td_error,
 )
-from rl687.jit import borrowed, compiled
+from rl687.numerics.jit import borrowed, compiled
+from rl687.running.experiment import split_batches
 
 
 def _dot_in_order(a, b):

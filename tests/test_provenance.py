@@ -33,7 +33,15 @@ def package_copy(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "name", ["figures.py", "tables.py", "cli.py", "report.py", "pages.py", "audit.py"]
+    "name",
+    [
+        "report/figures.py",
+        "report/tables.py",
+        "cli/main.py",
+        "report/build.py",
+        "report/pages/common.py",
+        "study/audit.py",
+    ],
 )
 def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):
     before = _digest_of(package_copy)
@@ -43,7 +51,14 @@ def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):
 
 
 @pytest.mark.parametrize(
-    "name", ["formulas.py", "jit.py", "simd.py", "features.py", "engine/lanes.py"]
+    "name",
+    [
+        "numerics/formulas.py",
+        "numerics/jit.py",
+        "numerics/simd.py",
+        "learning/features.py",
+        "learning/engine/lanes.py",
+    ],
 )
 def test_editing_what_decides_results_changes_the_digest(package_copy, name):
     before = _digest_of(package_copy)
@@ -55,11 +70,15 @@ def test_editing_what_decides_results_changes_the_digest(package_copy, name):
 def test_every_algorithm_folder_decides_results():
     files = {f.relative_to(PACKAGE).as_posix() for f in provenance.result_files()}
     for algo in ("sarsa", "actor_critic"):
-        assert {f"algorithms/{algo}/lanes.py", f"algorithms/{algo}/reference.py"} <= files
+        assert {
+            f"learning/algorithms/{algo}/lanes.py",
+            f"learning/algorithms/{algo}/reference.py",
+        } <= files
 
 
 def test_the_compiled_code_cache_and_the_results_cache_share_the_digest():
-    from rl687 import experiment, jit
+    from rl687.numerics import jit
+    from rl687.running import experiment
 
     assert provenance.digest() in Path(jit.CACHE_DIR).name
     assert experiment.code_digest() == provenance.digest()

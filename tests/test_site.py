@@ -10,7 +10,7 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
-from rl687.pdf import CHROMIUM, CHROMIUM_ARGS
+from rl687.report.pdf import CHROMIUM, CHROMIUM_ARGS
 
 if TYPE_CHECKING:
     from conftest import BuiltSite
@@ -338,7 +338,7 @@ def test_algorithm_page_captions_give_the_runs(built_site: BuiltSite) -> None:
 
 
 def test_the_audit_is_one_table_with_a_row_per_claim(built_site: BuiltSite) -> None:
-    from rl687.audit import VERDICTS, load_claims
+    from rl687.study.audit import VERDICTS, load_claims
 
     html_file = built_site.html_file("book/_generated/audit")
     page = _page(html_file)

@@ -1,4 +1,4 @@
-"""rl687.stats against known answers: analytic cases and scipy on the same data."""
+"""rl687.analysis.stats against known answers: analytic cases and scipy on the same data."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from rl687 import stats
+from rl687.analysis import stats
 
 
 def test_t_interval_matches_the_formula_and_scipy() -> None:
@@ -129,7 +129,7 @@ def test_welch_difference_matches_scipy() -> None:
 
 
 def test_quantiles_and_iqm_are_scipy_stats_bit_for_bit() -> None:
-    # rl687.stats computes them with scipy.special and numpy (scipy.stats takes half a
+    # rl687.analysis.stats computes them with scipy.special and numpy (scipy.stats takes half a
     # second to import in every page); the numbers must be scipy.stats' own
     for dof in [*range(1, 60), 1000]:
         for c in (0.5, 0.9, 0.95, 0.99):

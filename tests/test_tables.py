@@ -1,4 +1,4 @@
-"""rl687.tables: the numbers of a summary from hand-made runs, and their text."""
+"""rl687.report.tables: the numbers of a summary from hand-made runs, and their text."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats as sps
 
-from rl687 import tables
+from rl687.report import tables
 
 
 def _frame(returns: np.ndarray, env_id: str = "CartPole-v1", **columns) -> pd.DataFrame:

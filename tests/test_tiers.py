@@ -3,8 +3,8 @@
 import pytest
 from checks import assert_same_run
 
-from rl687 import experiment, tiers, warmup
-from rl687.algorithms import make_config
+from rl687.learning.algorithms import make_config
+from rl687.running import experiment, tiers, warmup
 
 SETTINGS = [
     ("sarsa", "CartPole-v1", {"order": 1, "n": 4}),
@@ -15,7 +15,7 @@ SETTINGS = [
 
 
 class Compiling:
-    """A stand-in for `rl687.warmup.BackgroundCompile` that is done after ``checks`` checks."""
+    """A stand-in for `rl687.running.warmup.BackgroundCompile`, done after ``checks`` checks."""
 
     started: list = []
 

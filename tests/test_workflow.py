@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from rl687 import jit
+from rl687.numerics import jit
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -177,7 +177,7 @@ def test_workflow_caches_results_under_a_hash_of_the_code(workflow: dict) -> Non
     paths = caches[0]["with"]["path"].split()
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert ".rl687-cache" in paths and "`.rl687-cache/`" in readme
-    # the compiled loops: rl687.jit keeps them in the package when it is writable
+    # the compiled loops: rl687.numerics.jit keeps them in the package when it is writable
     compiled = Path(jit.CACHE_DIR)
     if os.access(ROOT / "rl687", os.W_OK):
         relative = compiled.relative_to(ROOT).as_posix()

@@ -2,7 +2,7 @@
 
 The environment keeps its exact model (``P``, ``R``, ``terminal``) as a dense transition
 table, in the manner of gymnasium's FrozenLake, so the same table both drives sampling
-and feeds exact dynamic programming (:mod:`rl687.dp`).
+and feeds exact dynamic programming (:mod:`rl687.analysis.dp`).
 """
 
 import functools

@@ -19,7 +19,7 @@ from gymnasium.envs.classic_control.acrobot import AcrobotEnv
 from rl687.envs.batched.base import Kernels
 from rl687.envs.batched.squares import square_as_pow
 from rl687.envs.batched.started import StartedBatch, reset_from_start
-from rl687.jit import compiled
+from rl687.numerics.jit import compiled
 
 # Constants, as gymnasium's class defines them.
 DT = 0.2

@@ -42,7 +42,7 @@ import numpy as np
 from numba.core.errors import TypingError
 from numba.extending import overload
 
-from rl687.jit import INNER, JIT
+from rl687.numerics.jit import INNER, JIT
 
 
 class BatchedEnv(abc.ABC):
@@ -232,7 +232,7 @@ def observe_native(env):
 # In compiled code each of the three is the environment's own function, chosen by
 # the type of ``env``. The overloads are compiled as functions of their own, not
 # inlined: with ``inline="always"``, the writes of an inlined reset to arrays
-# the loop had `rl687.jit.borrowed` were lost (numba 0.68).
+# the loop had `rl687.numerics.jit.borrowed` were lost (numba 0.68).
 
 
 @overload(step_native, jit_options={**JIT, **INNER})

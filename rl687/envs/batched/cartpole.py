@@ -17,7 +17,7 @@ from gymnasium.envs.classic_control.cartpole import CartPoleEnv
 
 from rl687.envs.batched.base import Kernels
 from rl687.envs.batched.started import StartedBatch, reset_from_start
-from rl687.jit import compiled
+from rl687.numerics.jit import compiled
 
 #: Fourier input bounds the study used for (x, ẋ, θ, θ̇): the velocities are unbounded.
 BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))

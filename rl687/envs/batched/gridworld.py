@@ -3,7 +3,7 @@
 The next cell is the first s' with u < Σ_{x <= s'} P(x | s, a), the rule of
 `GridWorld687Env.step`; reward R(s'); terminated on the goal. Each lane draws
 its uniforms in compiled code from a copy of its generator's state
-(`rl687.rng.next_uniform`): the numbers the env would draw one at a time.
+(`rl687.numerics.rng.next_uniform`): the numbers the env would draw one at a time.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import numpy as np
 
 from rl687.envs.batched.base import Kernels, NativeBatch
 from rl687.envs.gridworld import GridWorld687Env
-from rl687.jit import borrowed, compiled
-from rl687.rng import next_uniform, pcg64_states
+from rl687.numerics.jit import borrowed, compiled
+from rl687.numerics.rng import next_uniform, pcg64_states
 
 #: Fourier input bounds of the (row, column) coordinates of a cell.
 BOUNDS = ((0.0, 4.0), (0.0, 4.0))

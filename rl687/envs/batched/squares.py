@@ -22,7 +22,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from rl687.jit import compiled
+from rl687.numerics.jit import compiled
 
 #: The largest error of the C library's pow, in ULP, 0.54 for glibc's and musl's
 #: (both are Arm's optimized routines, whose worst case is 0.54 ULP).

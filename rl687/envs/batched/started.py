@@ -1,7 +1,7 @@
 """What CartPole and Acrobot share: a float64 state, float32 observations, start states drawn ahead.
 
 Both draw from a lane's generator only its start states, so these are drawn
-ahead in blocks (`rl687.rng.StartBuffer`), each followed by its first
+ahead in blocks (`rl687.numerics.rng.StartBuffer`), each followed by its first
 observation; starting an episode copies the next one into the lane, in Python
 (`StartedBatch.reset_lanes`) or in the compiled loops (`reset_from_start`).
 """
@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from rl687.envs.batched.base import NativeBatch
-from rl687.jit import compiled
-from rl687.rng import StartBuffer
+from rl687.numerics.jit import compiled
+from rl687.numerics.rng import StartBuffer
 
 
 class StartedBatch(NativeBatch):

@@ -1,0 +1,1 @@
+"""Analysis: statistics over runs, measures of a learning curve, dynamic programming."""

@@ -1,0 +1,1 @@
+"""The command line: ``rl687 run``, ``sweep``, ``report``, ``bench``, ``cache``."""

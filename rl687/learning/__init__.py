@@ -1,0 +1,1 @@
+"""Learning: configurations, features, episodes, the lane engine and the algorithms."""

@@ -1,0 +1,39 @@
+"""The configuration of n-step SARSA: its step size, n and ε schedule."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from rl687.learning.config import CommonConfig, int_at_least, positive_float, unit_interval
+
+
+@dataclass(frozen=True)
+class SarsaConfig(CommonConfig):
+    """Episodic semi-gradient n-step SARSA (Sutton & Barto, 2018, §10.2).
+
+    ε follows the study's schedule: ε_e = max(epsilon_min, epsilon −
+    epsilon_decay · ⌊e / decay_every⌋) in episode e (counted from 0).
+    """
+
+    alpha: float = 0.001
+    """Step size α > 0."""
+    n: int = 8
+    """Number of steps n >= 1 in the n-step return."""
+    epsilon: float = 0.9
+    """Initial exploration probability ε in [0, 1]."""
+    epsilon_decay: float = 0.0
+    """Amount subtracted from ε every ``decay_every`` episodes, in [0, 1]."""
+    decay_every: int = 50
+    """Episodes between two decrements of ε."""
+    epsilon_min: float = 0.0
+    """Floor of ε, in [0, 1]."""
+    algo: str = field(default="sarsa", init=False)
+
+    def __post_init__(self) -> None:
+        self._validate_common()
+        positive_float("alpha", self.alpha)
+        int_at_least("n", self.n, 1)
+        unit_interval("epsilon", self.epsilon)
+        unit_interval("epsilon_decay", self.epsilon_decay)
+        int_at_least("decay_every", self.decay_every, 1)
+        unit_interval("epsilon_min", self.epsilon_min)

@@ -1,0 +1,1 @@
+"""Compiled numerics: numba's options, vector intrinsics, the book's formulas, random streams."""

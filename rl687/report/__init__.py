@@ -1,0 +1,1 @@
+"""The report: its build, its PDF, its pages, figures, tables and names."""

@@ -1,0 +1,1 @@
+"""The report's pages: what each notebook of the book calls."""

@@ -1,0 +1,208 @@
+"""The GridWorld page of the report: its exact model, solved by dynamic programming.
+
+One function per part of the page: `show_model` (the map and the outcomes of one
+action), `solve` (value iteration, checked by policy iteration; Sutton & Barto
+§4.4 and §4.3), `show_values` (a figure and a table of state values), `water_notes`
+(what π* does around the water) and `random_policy` (the value of the uniformly
+random policy, by policy evaluation, §4.1).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import gymnasium as gym
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from rl687.analysis import dp
+from rl687.envs import GRIDWORLD_ID
+from rl687.envs.gridworld import (
+    ACTION_NAMES,
+    CELLS,
+    GOAL_CELL,
+    MOVES,
+    N_COLS,
+    N_ROWS,
+    OBSTACLES,
+    START,
+    WATER_CELL,
+    format_policy,
+)
+from rl687.errors import ConfigError
+from rl687.report.figures import plot_gridworld_values
+from rl687.report.pages import common as pages
+
+__all__ = [
+    "Model",
+    "as_grid",
+    "check_parameters",
+    "random_policy",
+    "show_model",
+    "show_values",
+    "solve",
+    "water_notes",
+]
+
+
+class Model(NamedTuple):
+    """The GridWorld's model: transition probabilities, rewards and terminal states."""
+
+    P: np.ndarray  #: ``(states, actions, next states)``
+    R: np.ndarray  #: the reward of entering each state
+    terminal: np.ndarray  #: bool, per state
+
+
+def check_parameters(gamma, tol) -> None:
+    """Check the page's parameters: γ in [0, 1) (value iteration needs γ < 1), tol > 0.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+    ok = isinstance(gamma, int | float) and not isinstance(gamma, bool) and 0 <= gamma < 1
+    if not ok:
+        raise ConfigError(f"gamma must be a number in [0, 1) for value iteration; got {gamma!r}")
+    ok = isinstance(tol, int | float) and not isinstance(tol, bool) and tol > 0
+    if not ok:
+        raise ConfigError(f"tol must be a number > 0; got {tol!r}")
+
+
+def as_grid(values, fmt: str = "{:.4f}") -> pd.DataFrame:
+    """A 5 x 5 table of per-state values, with the obstacles and the goal named."""
+    grid = [["" for _ in range(N_COLS)] for _ in range(N_ROWS)]
+    for i, (r, c) in enumerate(CELLS):
+        grid[r][c] = "goal" if (r, c) == GOAL_CELL else fmt.format(values[i])
+    for r, c in OBSTACLES:
+        grid[r][c] = "obstacle"
+    return pd.DataFrame(
+        grid, index=[f"row {r}" for r in range(N_ROWS)], columns=[f"col {c}" for c in range(N_COLS)]
+    )
+
+
+def show_model() -> Model:
+    """Print the map and the model's shape, and show the outcomes of moving right at the start.
+
+    Returns
+    -------
+    Model
+    """
+    env = gym.make(GRIDWORLD_ID, render_mode="ansi").unwrapped
+    env.reset(seed=0)
+    print(env.render())
+    P, R, terminal = env.P, env.R, env.terminal
+    print(
+        f"P: {P.shape[0]} states x {P.shape[1]} actions x {P.shape[2]} next states; "
+        f"every P[s, a] sums to 1: {bool(np.allclose(P.sum(axis=2), 1))}"
+    )
+    s, a = START, ACTION_NAMES.index("AR")
+    outcomes = pd.DataFrame(
+        {
+            "next cell": [str(CELLS[t]) for t in np.flatnonzero(P[s, a])],
+            "probability": [f"{p:.2f}" for p in P[s, a][P[s, a] > 0]],
+            "reward": [f"{R[t]:g}" for t in np.flatnonzero(P[s, a])],
+        }
+    )
+    print(f"From the start {CELLS[s]}, attempting to move right (AR):")
+    pages.show(outcomes)
+    return Model(P, R, terminal)
+
+
+def solve(model: Model, gamma: float, tol: float):
+    """Solve the model by value iteration and check the answer by policy iteration.
+
+    Prints the sweeps taken, v*(start), whether policy iteration's values agree to
+    within 1e-9 and its policy is optimal in every state, the states where actions
+    tie, and π*.
+
+    Returns
+    -------
+    rl687.analysis.dp.DPSolution
+        Value iteration's values ``v``, action values ``q`` and policy ``pi``.
+    """
+    P, R, terminal = model
+    vi = dp.value_iteration(P, R, gamma, terminal, tol=tol)
+    pi_check = dp.policy_iteration(P, R, gamma, terminal)
+    best = dp.optimal_actions(vi.q, terminal=terminal)
+    ties = [CELLS[s] for s in np.flatnonzero(best.sum(axis=1) > 1)]
+    print(f"value iteration: {vi.iterations} sweeps to a change below {tol:g}")
+    print(f"v*(start) = {vi.v[START]:.4f}")
+    gap = np.max(np.abs(vi.v - pi_check.v))
+    print(
+        f"policy iteration: {pi_check.iterations} improvement steps; "
+        f"values agree to within 1e-9: {bool(gap < 1e-9)}"
+    )
+    same = bool(np.all(best[np.flatnonzero(~terminal), pi_check.pi[~terminal]]))
+    print(f"its policy takes an optimal action in every state: {same}")
+    print(f"states with more than one optimal action: {ties if ties else 'none'}")
+    print()
+    print("π* (↑ AU, ↓ AD, ← AL, → AR):")
+    print(format_policy(vi.pi))
+    return vi
+
+
+def show_values(v, pi, *, label: str, name: str, caption: str, alt: str) -> None:
+    """Show state values (and a policy's arrows) as a captioned heatmap, then as a table.
+
+    Parameters
+    ----------
+    v : ndarray(float, ndim=1)
+        A value per state.
+    pi : ndarray(int, ndim=1) or None
+        An action per state, or None for no arrows.
+    label : str
+        What the colours show.
+    name : str
+        The figure's label, e.g. ``fig-gridworld-optimal``.
+    caption, alt : str
+        Its caption and alt text (`rl687.report.pages.common.figure`).
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 5.4))
+    plot_gridworld_values(v, pi, ax=ax, label=label)
+    pages.figure(fig, name, caption, alt)
+    pages.show(as_grid(v), index=True)
+
+
+def water_notes(vi) -> None:
+    """Say in Markdown what π* does in each cell next to the water, and in it."""
+    from IPython.display import Markdown, display
+
+    lines = []
+    for s, (r, c) in enumerate(CELLS):
+        dr, dc = MOVES[int(vi.pi[s])] if s != CELLS.index(GOAL_CELL) else (0, 0)
+        if abs(r - WATER_CELL[0]) + abs(c - WATER_CELL[1]) == 1:
+            into = (r + dr, c + dc) == WATER_CELL
+            lines.append(
+                f"- from {(r, c)}, next to the water, π* takes {ACTION_NAMES[vi.pi[s]]}"
+                f"{', straight into it' if into else ', away from or past it'}"
+                f" (v* = {vi.v[s]:.2f})"
+            )
+    s = CELLS.index(WATER_CELL)
+    lines.append(
+        f"- in the water {WATER_CELL} itself it takes {ACTION_NAMES[vi.pi[s]]} (v* = {vi.v[s]:.2f})"
+    )
+    display(Markdown("\n".join(lines)))
+
+
+def random_policy(model: Model, vi, gamma: float) -> None:
+    r"""The values of the uniformly random policy, :math:`\pi(a \mid s) = 1/4`, set beside v*."""
+    P, R, terminal = model
+    uniform = np.full((len(CELLS), len(ACTION_NAMES)), 1 / len(ACTION_NAMES))
+    v_random = dp.policy_evaluation(P, R, gamma, terminal, uniform)
+    print(f"v_random(start) = {v_random[START]:.4f} against v*(start) = {vi.v[START]:.4f}")
+    show_values(
+        v_random,
+        None,
+        label="value of the random policy v(s)",
+        name="fig-gridworld-random",
+        caption=(
+            f"**Not in the study.** The state values of the uniformly random policy at "
+            f"γ = {gamma:g} (policy evaluation on the exact model), for comparison with v*."
+        ),
+        alt=(
+            "A 5 by 5 grid heatmap of the random policy's state values, lowest next to the "
+            "water; obstacles grey, the goal white."
+        ),
+    )

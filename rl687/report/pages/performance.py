@@ -1,0 +1,207 @@
+"""The performance page: `rl687.bench.workloads`'s measurements, as figures and tables.
+
+One function per part of the page: `check_parameters`, `workloads_table` (the
+fixed workloads), `lanes_figure` (cost per step against lanes stepped together,
+from repeated measurements with 95% t-intervals), `features_figure` (against the
+number of Fourier features) and `report_timing` (what ``rl687 report`` recorded).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from rl687.analysis import stats
+from rl687.bench import workloads as bench
+from rl687.errors import ConfigError
+from rl687.report.pages import common as pages
+
+__all__ = [
+    "TIMING_FILE",
+    "check_parameters",
+    "features_figure",
+    "lanes_figure",
+    "machine",
+    "report_timing",
+    "workloads_table",
+]
+
+#: Where ``rl687 report`` records its notebooks' times and environment steps.
+TIMING_FILE = Path("book/_generated/report_timing.json")
+
+#: The three costs of each measurement: column, legend and line style.
+_COSTS = [
+    ("reference_us", "reference loop", "k--"),
+    ("engine_us", "batched engine", "o-"),
+    ("floor_us", "floor", "s-"),
+]
+
+
+def _integers(name: str, values, low: int, high: int) -> None:
+    ok = (
+        isinstance(values, list)
+        and values
+        and all(isinstance(v, int) and not isinstance(v, bool) and low <= v <= high for v in values)
+    )
+    if not ok:
+        raise ConfigError(
+            f"{name} must be a non-empty list of integers in [{low}, {high}]; got {values!r}"
+        )
+
+
+def check_parameters(*, quick, lane_counts, orders, scaling_episodes, repeats) -> None:
+    """Check the page's parameters before anything is measured.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+    if not isinstance(quick, bool):
+        raise ConfigError(f"quick must be True or False; got {quick!r}")
+    _integers("lane_counts", lane_counts, 1, 4096)
+    _integers("orders", orders, 0, 4)
+    if not (isinstance(repeats, int) and not isinstance(repeats, bool) and repeats >= 2):
+        raise ConfigError(
+            f"repeats must be an integer >= 2 (an interval needs two); got {repeats!r}"
+        )
+    if not (isinstance(scaling_episodes, int) and scaling_episodes >= 1):
+        raise ConfigError(f"scaling_episodes must be an integer >= 1; got {scaling_episodes!r}")
+
+
+def machine() -> str:
+    """The versions that the timings depend on, and the cores the engine uses."""
+    import numba
+
+    import rl687
+
+    return (
+        f"rl687 {rl687.__version__}; numpy {np.__version__}; "
+        f"numba {numba.__version__}; {bench.default_cores()} cores"
+    )
+
+
+def workloads_table(quick: bool):
+    """The fixed workloads' µs a step and their ratios (`rl687.bench.workloads.measure`)."""
+    rows = pd.DataFrame(bench.measure(quick=quick))
+    rows["workload"] = rows["workload"].str.split().str[0]  # "(a)": the text above says what
+    table = rows.rename(
+        columns={
+            "reference_us": "ref. µs",
+            "engine_us": "engine µs",
+            "floor_us": "floor µs",
+            "learning_us": "learning µs",
+            "speedup": "ref. / engine",
+            "engine_over_floor": "engine / floor",
+            "bound": "bound",  # (floor + learning) / floor, as the text above says
+            "engine_over_bound": "engine / (floor + learning)",
+        }
+    )
+    micro = [c for c in table.columns if c.endswith("µs")]
+    ratios = [c for c in table.columns if c not in micro and c not in ("workload", "steps")]
+    return (
+        table.style.format("{:.3g}", subset=micro)
+        .format("{:.2f}", subset=ratios)
+        .set_table_styles([{"selector": "td, th", "props": "padding: 0.1em 0.2em"}])
+        .hide(axis="index")
+    )
+
+
+def lanes_figure(lane_counts: list[int], repeats: int) -> None:
+    """Cost per step against lanes, each point the mean of ``repeats`` measurements.
+
+    A log-log figure with 95% t-intervals (`rl687.analysis.stats.mean_interval`, clipped at
+    0), then the same numbers as a table.
+    """
+    trials = pd.concat(
+        [
+            pd.DataFrame(bench.scaling_with_lanes(tuple(lane_counts))).assign(repeat=k)
+            for k in range(repeats)
+        ]
+    )
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    summary = []
+    for col, label, style in _COSTS:
+        cis = [
+            stats.mean_interval(g[col].to_numpy(), bounds=(0, np.inf))
+            for _, g in trials.groupby("lanes")
+        ]
+        mean = np.array([c.estimate for c in cis])
+        err = np.array([[c.estimate - c.low for c in cis], [c.high - c.estimate for c in cis]])
+        ax.errorbar(lane_counts, mean, yerr=err, fmt=style, capsize=3, label=label)
+        summary.append(
+            pd.Series([f"{c.estimate:.2f} [{c.low:.2f}, {c.high:.2f}]" for c in cis], name=label)
+        )
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="lanes stepped together",
+        ylabel="µs per environment step",
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
+    fig.tight_layout()
+    pages.figure(
+        fig,
+        "fig-performance-lanes",
+        f"**Not in the study.** Cost of an environment step of SARSA on CartPole-v1 (order 2, "
+        f"n = 8) against the number of lanes stepped together: the mean of {repeats} repeated "
+        "measurements, with 95% t-intervals, for the plain reference loop, the batched engine "
+        "and the floor (the environment and features alone).",
+        "Log-log line chart of microseconds per environment step (y) against lanes stepped "
+        "together (x), three lines with error bars: reference loop, batched engine and floor.",
+    )
+    table = pd.concat(summary, axis=1)
+    table.insert(0, "lanes", lane_counts)
+    pages.show(table)
+
+
+def features_figure(orders: list[int], episodes: int):
+    """Cost per step against the number of features (actor-critic on Acrobot-v1, by order).
+
+    A log-log figure, one measurement per order; returns the numbers as a styled table
+    with engine / floor.
+    """
+    feats = pd.DataFrame(bench.scaling_with_features(tuple(orders), episodes=episodes))
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for col, label, style in _COSTS:
+        ax.plot(feats["features"], feats[col], style, label=label)
+    ax.set(
+        xscale="log", yscale="log", xlabel="features (k + 1)^6", ylabel="µs per environment step"
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
+    fig.tight_layout()
+    pages.figure(
+        fig,
+        "fig-performance-features",
+        "**Not in the study.** Cost of an environment step of the actor-critic on Acrobot-v1 "
+        f"against the number of features, for Fourier orders {', '.join(map(str, orders))}: "
+        "reference loop, batched engine and floor, one measurement each.",
+        "Log-log line chart of microseconds per environment step (y) against the number of "
+        "features (x), three lines: reference loop, batched engine and floor.",
+    )
+    ratio = {"engine / floor": feats.engine_us / feats.floor_us}
+    return feats.assign(**ratio).style.format(precision=2).hide(axis="index")
+
+
+def report_timing(path: Path = TIMING_FILE) -> None:
+    """Show how long each notebook of the last ``rl687 report`` took, and the steps computed."""
+    if not path.exists():
+        print("no timing recorded yet: run `rl687 report`")
+        return
+    timing = json.loads(path.read_text())
+    seconds = pd.DataFrame(
+        {
+            "notebook": list(timing["notebook seconds"]),
+            "seconds": list(timing["notebook seconds"].values()),
+        }
+    )
+    pages.show(seconds)
+    print(
+        f"All notebooks: {timing['total seconds']:.0f} s of wall time; "
+        f"{timing['environment steps computed']:,} environment steps computed "
+        "(the rest were read from the results cache)."
+    )

@@ -1,0 +1,1 @@
+"""Running experiments: the public API, results cache, pools, Dask, budgets, progress, warm-up."""

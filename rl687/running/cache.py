@@ -1,0 +1,206 @@
+"""The results cache: one ``.npz`` file per run (one lane: a setting and a seed).
+
+Where it is: ``$RL687_CACHE_DIR`` if set, otherwise ``.rl687-cache`` in the
+working directory (`cache_dir`).
+
+An entry holds the arrays of one run's `Episodes`, the key it was written for
+and a SHA-256 checksum of those arrays. It is written to a temporary file with a
+unique name in the same directory and moved into place with ``os.replace``, so a
+reader sees either the whole entry or none, and two processes writing the same
+entry leave one valid entry. Entries are read with ``allow_pickle=False``: nothing
+is unpickled. An entry that cannot be parsed, holds arrays of the wrong name,
+type or shape, was written for another key, or fails its checksum is reported
+once with a `CacheWarning` naming the file, and the run is computed again (its
+new entry replaces the bad one).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rl687.errors import ConfigError
+from rl687.learning.episodes import Episodes
+
+#: The environment variable that moves the cache.
+CACHE_ENV = "RL687_CACHE_DIR"
+
+#: Suffix of the temporary files of writes in progress (removed by `clear`).
+TMP_SUFFIX = ".npz.tmp"
+
+
+class CacheWarning(UserWarning):
+    """A cache entry that cannot be used, or a write that failed; the message names the file."""
+
+
+def cache_dir() -> Path:
+    """The results cache directory: ``$RL687_CACHE_DIR`` or ``./.rl687-cache``."""
+    return Path(os.environ.get(CACHE_ENV) or ".rl687-cache")
+
+
+def check_writable(directory: Path) -> None:
+    """Make sure entries can be written to ``directory``, before any work is done.
+
+    Raises
+    ------
+    ConfigError
+        If the directory cannot be created or written to; the message says how
+        to choose another (``RL687_CACHE_DIR``) or run without the cache.
+    """
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=directory, suffix=TMP_SUFFIX)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise ConfigError(
+            f"the results cache {str(directory)!r} must be a writable directory "
+            f"({err.strerror or err}); set {CACHE_ENV} to a writable directory, or run "
+            f"without the cache (--no-cache, cache=False)"
+        ) from None
+
+
+def checksum(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 of the names, dtypes, shapes and bytes of ``arrays``, in name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _arrays(run: Episodes) -> dict[str, np.ndarray]:
+    arrays = {"returns": run.returns, "lengths": run.lengths, "diverged": run.diverged}
+    arrays.update({f"weights_{k}": v for k, v in run.weights.items()})
+    return arrays
+
+
+def save(directory: Path, key: str, run: Episodes) -> bool:
+    """Write the entry of ``run`` under ``key``, atomically; return True if it was written.
+
+    A failed write (a full disk, a directory made read-only meanwhile) leaves no
+    file behind and is reported as a `CacheWarning`: the result itself is not lost,
+    only not kept.
+    """
+    arrays = _arrays(run)
+    path = directory / f"{key}.npz"
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f"{key}.", suffix=TMP_SUFFIX)
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, key=np.array(key), checksum=np.array(checksum(arrays)), **arrays)
+        os.replace(tmp, path)
+        return True
+    except OSError as err:
+        _discard(tmp)
+        _report(path, f"could not be written ({err.strerror or err}); the run is not cached")
+        return False
+    except BaseException:  # an interrupt: no temporary file is left behind
+        _discard(tmp)
+        raise
+
+
+def _discard(tmp: str | None) -> None:
+    if tmp is not None and os.path.exists(tmp):
+        os.unlink(tmp)
+
+
+@dataclass(frozen=True)
+class Expected:
+    """What a valid entry of a run holds: its episodes and the shapes of its weights."""
+
+    episodes: int
+    weights: dict[str, tuple[int, ...]]
+
+
+def load(directory: Path, key: str, expected: Expected) -> Episodes | None:
+    """The run stored under ``key``, or None if there is no valid entry.
+
+    A missing entry is simply None; an entry that is present but unusable is
+    also reported (`CacheWarning`, once per file and reason).
+    """
+    path = directory / f"{key}.npz"
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            stored = {name: z[name] for name in z.files}
+    except FileNotFoundError:
+        return None
+    except Exception as err:  # a damaged file can fail in zipfile, zlib, numpy's format...
+        _report(path, f"cannot be read ({type(err).__name__}: {err}); its run is computed again")
+        return None
+    problem = _check(stored, key, expected)
+    if problem:
+        _report(path, f"{problem}; its run is computed again")
+        return None
+    return Episodes(
+        stored["returns"],
+        stored["lengths"],
+        stored["diverged"],
+        {k[len("weights_") :]: v for k, v in stored.items() if k.startswith("weights_")},
+    )
+
+
+def _check(stored: dict[str, np.ndarray], key: str, expected: Expected) -> str | None:
+    """Why ``stored`` is not a valid entry for ``key`` and ``expected``, or None."""
+    written_for, digest = stored.pop("key", None), stored.pop("checksum", None)
+    if written_for is None or digest is None:
+        return "records no key or checksum (written by an older rl687?)"
+    if written_for.shape != () or str(written_for) != key:
+        return f"was written for another key ({str(written_for)[:40]!r})"
+    want = {
+        "returns": ("f8", (expected.episodes,)),
+        "lengths": ("i8", (expected.episodes,)),
+        "diverged": ("b1", (expected.episodes,)),
+    }
+    want.update({f"weights_{k}": ("f8", s) for k, s in expected.weights.items()})
+    if set(stored) != set(want):
+        return f"holds arrays {sorted(stored)}, not {sorted(want)}"
+    for name, (dtype, shape) in want.items():
+        a = stored[name]
+        if a.dtype != np.dtype(dtype) or a.shape != shape:
+            return f"has {name} of {a.dtype}{list(a.shape)}, not {np.dtype(dtype)}{list(shape)}"
+    if str(digest) != checksum(stored):
+        return "fails its checksum"
+    return None
+
+
+_reported: set[tuple[str, str]] = set()
+
+
+def _report(path: Path, problem: str) -> None:
+    if (str(path), problem) in _reported:
+        return
+    _reported.add((str(path), problem))
+    warnings.warn(CacheWarning(f"cache entry {str(path)!r} {problem}"), stacklevel=3)
+
+
+def entries(directory: Path) -> list[Path]:
+    """The entry files in ``directory`` (none if it does not exist)."""
+    return sorted(directory.glob("*.npz")) if directory.is_dir() else []
+
+
+def info(directory: Path) -> dict:
+    """The cache's location, number of entries and their total size in bytes."""
+    files = entries(directory)
+    return {
+        "location": str(directory.resolve()),
+        "entries": len(files),
+        "bytes": sum(f.stat().st_size for f in files),
+    }
+
+
+def clear(directory: Path) -> int:
+    """Remove every entry (and any temporary file left by a killed write); return how many."""
+    if not directory.is_dir():
+        return 0
+    files = entries(directory) + sorted(directory.glob(f"*{TMP_SUFFIX}"))
+    for f in files:
+        f.unlink(missing_ok=True)
+    return len(files)

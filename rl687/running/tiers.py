@@ -1,0 +1,61 @@
+"""Runs that begin before their engine is compiled: the reference loops, meanwhile.
+
+Compiling the batched engine for a new (algorithm, environment) takes numba
+6–9 s (``rl687 bench --cold``, on two cores); a short run needs far less than
+that in the single-run reference loops of `rl687.learning.algorithms`, which give the
+same numbers bit for bit (``tests/test_equivalence.py``). So a run whose engine
+is not yet on disk starts it compiling in a process of its own
+(`rl687.running.warmup.BackgroundCompile`) and runs its lanes, one by one, in the
+reference loops, until the engine is ready; the lanes left then go to the
+engine. Which loop ran a lane changes how long it
+took, never its numbers.
+
+A lane goes to a reference loop only if it is sure to be short: at most
+`REFERENCE_SECONDS` by `reference_seconds`, an upper bound from the number of
+episodes, the environment's time limit and the size of the weights. Longer
+lanes wait for the engine.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from rl687.learning.algorithms import get
+from rl687.learning.episodes import Episodes, StepCounter
+
+#: The most seconds a lane may take in a reference loop (`reference_seconds`) while the
+#: engine compiles. About what compiling takes, so that a lane started just before the
+#: engine is ready ends about when a lane waiting for the engine would have.
+REFERENCE_SECONDS = 8.0
+
+#: A reference loop's cost of an environment step in µs, before `PER_WEIGHT_US` per weight.
+#: Twice what ``rl687 bench`` measures (12–15 µs on this project's small workloads,
+#: 53 µs on actor-critic with 4 × 4096 weights), so that the bound holds on a slower machine.
+PER_STEP_US = 30.0
+
+#: A reference loop's cost of an environment step in µs for each weight (see `PER_STEP_US`).
+PER_WEIGHT_US = 0.005
+
+
+def reference_seconds(config, n_features: int, n_actions: int) -> float | None:
+    """An upper bound on the seconds a reference loop takes for one run of ``config``.
+
+    Every episode is counted at the environment's time limit; None when the
+    environment has none (no bound).
+    """
+    limit = gym.spec(config.env_id).max_episode_steps
+    if limit is None:
+        return None
+    weights = n_features * (n_actions + 1)
+    return config.episodes * limit * (PER_STEP_US + PER_WEIGHT_US * weights) * 1e-6
+
+
+def reference_lane(lane: tuple) -> tuple[Episodes, int]:
+    """Run one (config, run) lane in its algorithm's reference loop: its `Episodes` and steps."""
+    config, run = lane
+    env = StepCounter(gym.make(config.env_id))
+    try:
+        episodes = get(config.algo).reference(config, run, env=env)
+    finally:
+        env.close()
+    return episodes, env.steps

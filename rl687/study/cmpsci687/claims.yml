@@ -1,0 +1,471 @@
+# Every claim of the study that the audit judges, with how it is judged.
+#
+# A claim is judged on `parts`: learning runs of the study's settings, or facts of the
+# environments themselves, measured exactly. A claim with `found` instead is one where
+# the study's own text, pseudocode or captions disagree with each other: nothing
+# measured can settle it, and its verdict is "inconsistent".
+#
+# Fields of a claim:
+#   id        unique, lower case with hyphens
+#   section   the study's section (and figure, where the claim is a caption's)
+#   says      the study's words, quoted short or paraphrased faithfully
+#   page      the report page whose runs the claim uses (an execution of report.yml)
+#   figure    the curve of that page that shows them: <section>_<curve>, e.g. alpha_reward
+#   parts     what must be true for the claim to hold; each part is judged on its own and
+#             the claim holds when every part holds, is partly true when some hold and some
+#             do not, does not hold when one fails and none holds, and is undecided otherwise
+#   readings  where the sentence can be read more than one way: each reading gives the
+#             measure (and its arguments) for every part that does not name its own; the
+#             audit shows every reading and judges the one `judged` names (its index, from 0)
+#   why       why the claim is read (and judged) this way
+#
+# Fields of a part:
+#   fact      a name of rl687.study.audit.FACTS: a number read off an environment, exactly;
+#             or
+#   setting   a key of the audit's `settings` (the study's setting of one algorithm on one
+#             environment), changed by `change`
+#   sweep     a sweep of the page that `page` names (a key of the audit's `sweeps` for the
+#             setting), filtered by `where`; needed by the rules best / less / greater
+#   measure   a name of rl687.study.audit.MEASURES, with `args`; `k: null` means 10% of the episodes
+#   rule      one of
+#               {equals: x}            the (exact) value is x
+#               {between: [lo, hi]}    the interval lies inside [lo, hi]
+#               {at_least: x}          the interval lies at or above x
+#               {at_most: x}           the interval lies at or below x
+#               {best: value}          the value's setting is better than every other one of
+#                                      the sweep (each difference's interval excludes 0)
+#               {less: [values], than: [values]}, {greater: ...}
+#                                      each setting of the first list is below (above) each
+#                                      one of the second
+#             A rule holds when the interval supports it, does not hold when the interval
+#             contradicts it, and is undecided when the interval allows both.
+#   label     how the part is written in the table
+
+claims:
+  # -- the environments ------------------------------------------------------------------
+
+  - id: acrobot-state
+    section: "2.1 Acrobot"
+    says: "the state is s = (θ₁, θ₂, θ̇₁, θ̇₂)"
+    parts:
+      - {label: "numbers in the state"}
+    readings:
+      - {label: "the observation, which the agent sees and the features are built on", fact: acrobot_observation_size, rule: {equals: 4}}
+      - {label: "the simulator's internal state", fact: acrobot_internal_state_size, rule: {equals: 4}}
+    judged: 0
+    why: >-
+      The features are built on what the environment returns, and §4.2 itself counts
+      (k + 1)^6 features for order 3: six numbers (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂).
+
+  - id: acrobot-actions
+    section: "2.1 Acrobot"
+    says: "the actions are a ∈ {0, 1, 2}, a torque on the actuated joint"
+    parts:
+      - {fact: acrobot_actions, rule: {equals: 3}, label: "actions"}
+
+  - id: acrobot-rewards
+    section: "2.1 Acrobot"
+    says: "R_t = −1 on every step except the one into the terminal state, which pays 0"
+    parts:
+      - {fact: acrobot_step_reward, rule: {equals: -1}, label: "reward of a step that does not end the episode"}
+      - {fact: acrobot_terminal_reward, rule: {equals: 0}, label: "reward of the step into the goal"}
+
+  - id: acrobot-termination
+    section: "2.1 Acrobot"
+    says: "an episode ends when −cos θ₁ − cos(θ₁ + θ₂) > 1, or when it is longer than 500 steps"
+    parts:
+      - {fact: acrobot_goal_rule, rule: {equals: 1}, label: "ends exactly when −cos θ₁ − cos(θ₁ + θ₂) > 1"}
+      - {fact: acrobot_time_limit, rule: {equals: 500}, label: "time limit (steps)"}
+
+  - id: cartpole-rewards
+    section: "2.2 CartPole"
+    says: "R_t = −1 on every step except the one into the terminal state, which pays 0"
+    parts:
+      - {fact: cartpole_step_reward, rule: {equals: -1}, label: "reward of a step that does not end the episode"}
+      - {fact: cartpole_terminal_reward, rule: {equals: 0}, label: "reward of the step that ends it"}
+
+  - id: cartpole-termination
+    section: "2.2 CartPole"
+    says: "an episode ends when the pole is more than 12° from upright, the cart more than 2.4 from the centre, or after 500 steps"
+    parts:
+      - {fact: cartpole_angle_limit, rule: {equals: 12}, label: "pole angle limit (degrees)"}
+      - {fact: cartpole_position_limit, rule: {equals: 2.4}, label: "cart position limit"}
+      - {fact: cartpole_time_limit, rule: {equals: 500}, label: "time limit (steps)"}
+
+  - id: cartpole-ranges
+    section: "2.2 CartPole"
+    says: "x ∈ [−4.8, 4.8] and θ ∈ [−0.418, 0.418]; v ∈ [−4, 4] and θ̇ ∈ [−2.5, 2.5] (interpolated)"
+    parts:
+      - {fact: cartpole_x_bound, rule: {equals: 4.8}, label: "bound of x in the observation space"}
+      - {fact: cartpole_theta_bound, rule: {between: [0.418, 0.419]}, label: "bound of θ in the observation space"}
+      - {fact: cartpole_max_speed, rule: {at_most: 4}, label: "largest |v| seen on 1000 episodes of a uniformly random policy"}
+      - {fact: cartpole_max_angular_speed, rule: {at_most: 2.5}, label: "largest |θ̇| seen on the same episodes"}
+    why: >-
+      The observation space bounds x and θ; v and θ̇ are unbounded, so the study's
+      ranges for them are judged on what a random policy actually visits.
+
+  - id: acrobot-order3-cost
+    section: "4.2 Acrobot"
+    says: "order 3 takes a lot longer to run than order 1: it has 4^6 features"
+    parts:
+      - {fact: acrobot_order3_feature_ratio, rule: {at_least: 2}, label: "features per action, order 3 over order 1"}
+    why: >-
+      A learning step costs time in proportion to the features (the performance page
+      measures it); the audit counts them, which is exact and the same on every machine.
+
+  # -- the study's text against itself --------------------------------------------------
+
+  - id: actor-critic-delta
+    section: "4 actor-critic"
+    says: "δ = R + v̂(S, w) − γ v̂(S′, w)"
+    found: >-
+      The study's own pseudocode (its fig. 18, from Sutton & Barto §13.5) has
+      δ = R + γ v̂(S′, w) − v̂(S, w); the printed formula swaps the two values.
+      The pseudocode's form is the one implemented and run here.
+
+  - id: acrobot-order3-features
+    section: "4.2 Acrobot"
+    says: "order 3 has (k + 1)^n = 4^6 features"
+    found: >-
+      True of the six numbers Acrobot-v1 observes, not of the four-number state
+      that §2.1 describes.
+
+  - id: sarsa-acrobot-epsilon
+    section: "3.2 Acrobot"
+    says: "ε = 0.9 (item 1), ε = 0.1 (item 7 and the figures)"
+    found: "The figures' ε = 0.1 is used here."
+
+  - id: sarsa-gridworld-settings
+    section: "3.3 GridWorld"
+    says: "the best setting is n = 1 and 1000 episodes; the curves use n = 8, 500 episodes and a discount of 1, the text 0.9"
+    found: "The curves' n = 8 and 500 episodes are used here, with the MDP's γ = 0.9."
+
+  - id: ac-gridworld-alpha-list
+    section: "4.3 GridWorld"
+    says: "α^w tried in [.0001, .001, .01, .0]"
+    found: >-
+      A step size of 0 learns nothing; the list is read as {0.0001, 0.001, 0.01, 0.1},
+      each with α^θ = 0.001, and α^θ ∈ {0.001, 0.01, 0.8, 8} each with α^w = 0.001.
+
+  - id: sarsa-cartpole-alpha-list
+    section: "3.1 CartPole"
+    says: "α tried in [0.0001, 0.001, 0.01, 1], and α = 0.1 reported on"
+    found: "All five values are run here."
+
+  - id: ac-cartpole-best-alpha-text-vs-caption
+    section: "4.1 CartPole, fig. 21"
+    says: "α = .01 converges fastest (text); α = .001 shows optimal behaviour (caption of fig. 21)"
+    found: >-
+      The text and the caption name different best step sizes; each is judged on the
+      runs in its own row below.
+
+  # -- n-step SARSA on CartPole ------------------------------------------------------------
+
+  - id: sarsa-cartpole-order2-350
+    section: "3.1 CartPole"
+    says: "order 2 converges, reaching the optimal 500, at around 350 episodes"
+    page: sarsa_cartpole
+    figure: base_reward
+    parts:
+      - {setting: sarsa_cartpole, rule: {between: [300, 400]}, label: "order 2 (the base setting)"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged: the 10-episode mean stays at 495 or more from then on", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+      - {label: "settled: every later episode returns 500", measure: settled_episode, args: {target: 500}}
+    judged: 1
+    why: >-
+      "Converges ... at around 350" speaks of where the curve levels off at 500, not of
+      the first lucky episode; "around" is read as within 50 episodes.
+
+  - id: sarsa-cartpole-n1
+    section: "3.1 CartPole"
+    says: "n = 1 does not get a reward of more than 0"
+    page: sarsa_cartpole
+    figure: n_reward
+    parts:
+      - {setting: sarsa_cartpole, change: {n: 1}, label: "n = 1"}
+    readings:
+      - {label: "literally: no episode returns more than 0", measure: max_return, rule: {at_most: 0}}
+      - {label: "n = 1 does not learn: the last 10% of episodes are no better than the first 10%", measure: improvement, args: {k: null}, rule: {at_most: 0}}
+    judged: 1
+    why: >-
+      Every CartPole step pays +1, so no episode returns 0 or less: the literal reading
+      fails for any agent. The figure's point is that n = 1 learns nothing.
+
+  - id: sarsa-cartpole-n-good
+    section: "3.1 CartPole"
+    says: "n = 2, 4 and 8 give good results"
+    page: sarsa_cartpole
+    figure: n_reward
+    parts:
+      - {setting: sarsa_cartpole, change: {n: 2}, label: "n = 2"}
+      - {setting: sarsa_cartpole, change: {n: 4}, label: "n = 4"}
+      - {setting: sarsa_cartpole, change: {n: 8}, label: "n = 8"}
+    measure: final_mean
+    args: {k: null}
+    rule: {at_least: 450}
+    why: "Good is read as a mean return over the last 10% of episodes within 10% of the best possible 500."
+
+  - id: sarsa-cartpole-alpha-large
+    section: "3.1 CartPole"
+    says: "α = 1 and α = 0.1 do not get a reward of more than 0"
+    page: sarsa_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_cartpole, change: {alpha: 1.0}, label: "α = 1"}
+      - {setting: sarsa_cartpole, change: {alpha: 0.1}, label: "α = 0.1"}
+    measure: diverged
+    rule: {at_least: 0.5}
+    why: >-
+      CartPole pays +1 a step, so "no reward" can only mean that the runs yield nothing:
+      read as "most runs diverge" (the weights blow up and no episode completes).
+
+  - id: sarsa-cartpole-alpha-001-300
+    section: "3.1 CartPole"
+    says: "with α = 0.01 the return never gets above 300"
+    page: sarsa_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_cartpole, change: {alpha: 0.01}, label: "α = 0.01"}
+    readings:
+      - {label: "no single episode above 300", measure: max_return, rule: {at_most: 300}}
+      - {label: "the 10-episode mean never above 300", measure: max_smoothed_return, args: {window: 10}, rule: {at_most: 300}}
+    judged: 1
+    why: "The study's reward figures show curves, read as 10-episode means, not single episodes."
+
+  - id: sarsa-cartpole-alpha-best
+    section: "3.1 CartPole"
+    says: "α = 0.001 gives the best results"
+    page: sarsa_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_cartpole, sweep: alpha, rule: {best: 0.001}, label: "α sweep"}
+    readings:
+      - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
+      - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    judged: 0
+    why: "Best results over a whole run: the area under the reward curve. A diverged run ranks below every run that did not."
+
+  - id: sarsa-cartpole-orders
+    section: "3.1 CartPole"
+    says: "orders 3 and 4 reach the optimal 500 in fewer episodes; orders 1 and 2 in around 300 to 400"
+    page: sarsa_cartpole
+    figure: order_reward
+    parts:
+      - {setting: sarsa_cartpole, sweep: order, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
+      - {setting: sarsa_cartpole, change: {order: 1}, rule: {between: [300, 400]}, label: "order 1 in 300–400"}
+      - {setting: sarsa_cartpole, change: {order: 2}, rule: {between: [300, 400]}, label: "order 2 in 300–400"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    judged: 1
+    why: "As for order 2: reaching the optimal value is read as converging to it."
+
+  # -- n-step SARSA on Acrobot -------------------------------------------------------------
+
+  - id: sarsa-acrobot-n
+    section: "3.2 Acrobot"
+    says: "n = 1 and 2 get no reward of more than 0; n = 4 and 8 give good results"
+    page: sarsa_acrobot
+    figure: n_reward
+    parts:
+      - {setting: sarsa_acrobot, change: {n: 1}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "n = 1 does not learn"}
+      - {setting: sarsa_acrobot, change: {n: 2}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "n = 2 does not learn"}
+      - {setting: sarsa_acrobot, change: {n: 4}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "n = 4 good"}
+      - {setting: sarsa_acrobot, change: {n: 8}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "n = 8 good"}
+    why: >-
+      No Acrobot return is ever above 0 (−1 a step), so "no reward above 0" is read as
+      "does not learn". Good is read as within 10% of the return range (50) of the
+      study's near-optimal −100.
+
+  - id: sarsa-acrobot-alpha-large
+    section: "3.2 Acrobot"
+    says: "α = 1 and α = 0.1 do not get a reward of more than −500"
+    page: sarsa_acrobot
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_acrobot, change: {alpha: 1.0}, label: "α = 1"}
+      - {setting: sarsa_acrobot, change: {alpha: 0.1}, label: "α = 0.1"}
+    measure: goal_fraction
+    rule: {at_most: 0}
+    why: "A return above −500 means reaching the goal before the time limit; episodes after a divergence do not reach it."
+
+  - id: sarsa-acrobot-alpha
+    section: "3.2 Acrobot"
+    says: "α = 0.01 and 0.001 both give good curves, α = 0.001 the best"
+    page: sarsa_acrobot
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_acrobot, change: {alpha: 0.01}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.01 good"}
+      - {setting: sarsa_acrobot, change: {alpha: 0.001}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.001 good"}
+      - {setting: sarsa_acrobot, sweep: alpha, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+
+  - id: sarsa-acrobot-orders
+    section: "3.2 Acrobot"
+    says: "orders 3 and 4 come near the optimum (−100) in fewer episodes; orders 1 and 2 in around 200 to 300"
+    page: sarsa_acrobot
+    figure: order_reward
+    parts:
+      - {setting: sarsa_acrobot, sweep: order, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
+      - {setting: sarsa_acrobot, change: {order: 1}, rule: {between: [200, 300]}, label: "order 1 in 200–300"}
+      - {setting: sarsa_acrobot, change: {order: 2}, rule: {between: [200, 300]}, label: "order 2 in 200–300"}
+    readings:
+      - {label: "first episode with return −100 or better", measure: first_reaching, args: {target: -100}}
+      - {label: "converged near −100 (10-episode mean ≥ −150 from then on)", measure: converged_episode, args: {target: -100, window: 10, tolerance: 50}}
+    judged: 1
+
+  # -- n-step SARSA on the GridWorld -------------------------------------------------------
+
+  - id: sarsa-gridworld-n
+    section: "3.3 GridWorld"
+    says: "n = 1 and 2 yield no reward greater than 0; n = 4 and 8 good results"
+    page: sarsa_gridworld
+    figure: base_reward
+    parts:
+      - {setting: sarsa_gridworld, change: {n: 1}, measure: final_mean, args: {k: null}, rule: {at_most: 0}, label: "n = 1 at most 0"}
+      - {setting: sarsa_gridworld, change: {n: 2}, measure: final_mean, args: {k: null}, rule: {at_most: 0}, label: "n = 2 at most 0"}
+      - {setting: sarsa_gridworld, change: {n: 4}, measure: final_mean, args: {k: null}, rule: {at_least: 9}, label: "n = 4 good"}
+      - {setting: sarsa_gridworld, change: {n: 8}, measure: final_mean, args: {k: null}, rule: {at_least: 9}, label: "n = 8 good"}
+    why: >-
+      On the GridWorld a return above 0 means the goal was reached more than the water;
+      good is read as within 1 (10%) of the goal's +10.
+
+  - id: sarsa-gridworld-alpha
+    section: "3.3 GridWorld, figs. 14–17"
+    says: "with α = 0.01 there is no clear learning; α = 0.001 gives the best results"
+    page: sarsa_gridworld
+    figure: alpha_cumulative
+    parts:
+      - {setting: sarsa_gridworld, change: {alpha: 0.01}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "α = 0.01 does not learn"}
+      - {setting: sarsa_gridworld, sweep: alpha, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+
+  # -- one-step actor-critic on CartPole ----------------------------------------------------
+
+  - id: ac-cartpole-order1-300
+    section: "4.1 CartPole"
+    says: "order 1 converges, reaching 500 in approximately 300 episodes"
+    page: ac_cartpole
+    figure: base_reward
+    parts:
+      - {setting: ac_cartpole, rule: {between: [250, 350]}, label: "order 1 (the base setting)"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    judged: 1
+
+  - id: ac-cartpole-orders-fast
+    section: "4.1 CartPole"
+    says: "orders 3 and 5 converge much faster, at about 20 to 50 episodes"
+    page: ac_cartpole
+    figure: order_reward
+    parts:
+      - {setting: ac_cartpole, change: {order: 3}, rule: {between: [20, 50]}, label: "order 3"}
+      - {setting: ac_cartpole, change: {order: 5}, rule: {between: [20, 50]}, label: "order 5"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    judged: 1
+
+  - id: ac-cartpole-order-caption-22
+    section: "4.1 CartPole, fig. 22"
+    says: "for larger orders the reward shoots up quickly"
+    page: ac_cartpole
+    figure: order_reward
+    parts:
+      - {setting: ac_cartpole, sweep: order, measure: first_reaching, args: {target: 500}, rule: {less: [3, 5, 10], than: [1]}, label: "orders 3, 5, 10 reach 500 before order 1"}
+
+  - id: ac-cartpole-order-caption-23
+    section: "4.1 CartPole, fig. 23"
+    says: "with order 1 learning is the fastest; for higher orders it takes longer"
+    page: ac_cartpole
+    figure: order_learning
+    parts:
+      - {setting: ac_cartpole, sweep: order, measure: steps_to_reach, args: {target: 500}, rule: {less: [1], than: [3, 5, 10]}, label: "order 1 reaches 500 in fewer actions"}
+    why: >-
+      Fig. 23 is a learning curve (episodes against actions taken), so "fastest" is read
+      on its axis: the actions taken until the first episode of return 500.
+
+  - id: ac-cartpole-order10
+    section: "4.1 CartPole"
+    says: "higher orders, up to 10, capture the state's complexities, at a longer run time"
+    page: ac_cartpole
+    figure: order_reward
+    parts:
+      - {setting: ac_cartpole, change: {order: 10}, measure: diverged, rule: {at_most: 0.5}, label: "order 10 learns without diverging"}
+    why: "At the study's α = 0.01 the question is first whether order 10 (14,641 features) learns at all."
+
+  - id: ac-cartpole-alpha-text
+    section: "4.1 CartPole"
+    says: "α^w = α^θ = 0.01 gives the fastest convergence, with the least deviation at the end"
+    page: ac_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: ac_cartpole, sweep: alpha_pairs, measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}, rule: {best: [0.01, 0.01]}, label: "fastest to converge"}
+      - {setting: ac_cartpole, sweep: alpha_pairs, measure: final_spread, args: {k: null}, rule: {best: [0.01, 0.01]}, label: "least spread over the last 10%"}
+
+  - id: ac-cartpole-alpha-caption
+    section: "4.1 CartPole, fig. 21"
+    says: "for α = 0.001 the curve shows optimal behaviour; for larger α the behaviour is not definite"
+    page: ac_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: ac_cartpole, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "α = 0.001 best"}
+
+  # -- one-step actor-critic on Acrobot -----------------------------------------------------
+
+  - id: ac-acrobot-order1
+    section: "4.2 Acrobot"
+    says: "order 1 converges, with slight deviation, by 1000 episodes"
+    page: ac_acrobot
+    figure: base_reward
+    parts:
+      - {setting: ac_acrobot, measure: improvement, args: {k: null}, rule: {at_least: 1}, label: "learns: the last 10% of episodes beat the first 10% by at least 1"}
+      - {setting: ac_acrobot, measure: goal_fraction, rule: {at_least: 0.5}, label: "most episodes reach the goal"}
+
+  - id: ac-acrobot-alpha
+    section: "4.2 Acrobot"
+    says: "α^w = α^θ = 0.001 gives the fastest convergence, with the least deviation at the end"
+    page: ac_acrobot
+    figure: alpha_reward
+    parts:
+      - {setting: ac_acrobot, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "highest mean return"}
+
+  - id: ac-acrobot-alpha-caption
+    section: "4.2 Acrobot, fig. 26"
+    says: "with a very small α it takes longer to reach the optimum than with α = 0.001"
+    page: ac_acrobot
+    figure: alpha_reward
+    parts:
+      - {setting: ac_acrobot, sweep: alpha_pairs, measure: first_reaching, args: {target: -100}, rule: {greater: [[0.0001, 0.0001]], than: [[0.001, 0.001]]}, label: "α = 0.0001 later than 0.001"}
+
+  # -- one-step actor-critic on the GridWorld -----------------------------------------------
+
+  - id: ac-gridworld-converges
+    section: "4.3 GridWorld"
+    says: "α^w = α^θ = 0.001 converges with very little deviation by 1000 episodes"
+    page: ac_gridworld
+    figure: base_reward
+    parts:
+      - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 1}, label: "learns: the last 10% of episodes beat the first 10% by at least 1"}
+      - {setting: ac_gridworld, measure: final_spread, args: {k: null}, rule: {at_most: 1}, label: "little deviation (spread ≤ 1) over the last 10%"}
+      - {setting: ac_gridworld, measure: truncated_fraction, args: {cap: 500}, rule: {at_most: 0.01}, label: "no episode cut by the step cap"}
+    why: >-
+      "Converges with very little deviation" asks that the return learn and then stay
+      put: within a run, the spread of the last 100 returns is at most 1 (a tenth of the
+      goal's reward), and hardly an episode wanders until the step cap.
+
+  - id: ac-gridworld-alpha-w
+    section: "4.3 GridWorld"
+    says: "α^w = 0.001 gives the fastest convergence with the least deviation"
+    page: ac_gridworld
+    figure: alpha_reward
+    parts:
+      - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_theta: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^w (α^θ = 0.001)"}
+
+  - id: ac-gridworld-alpha-theta
+    section: "4.3 GridWorld"
+    says: "α^θ = 0.001 gives the fastest convergence with the least oscillation"
+    page: ac_gridworld
+    figure: alpha_reward
+    parts:
+      - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_w: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^θ (α^w = 0.001)"}
