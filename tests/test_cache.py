@@ -151,6 +151,14 @@ def test_two_identical_sweeps_at_once_both_succeed_with_the_same_result(tmp_path
     assert len(list((tmp_path / "cache").glob("*.npz"))) == 6
 
 
+def test_the_steps_recorded_are_the_episode_lengths_of_every_entry(cache_path):
+    assert cache.recorded_steps(cache_path) == 0  # no cache yet
+    _frame()
+    config = _config()
+    runs = [cache.load(cache_path, run_key(config, r), expected_entry(config)) for r in range(3)]
+    assert cache.recorded_steps(cache_path) == sum(int(run.lengths.sum()) for run in runs) > 0
+
+
 def test_cache_info_and_clear_follow_rl687_cache_dir(tmp_path):
     env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "elsewhere"))
     run = [sys.executable, "-m", "rl687", "run", "--algo", "sarsa", "--env", "CartPole-v1"]

@@ -516,9 +516,12 @@ def _dispatch(args, flags: list[Flag], stats: dict) -> int:
         warmup.compile_configs(study.configs())
         return 0
     if args.command == "bench":
-        from rl687.bench.workloads import main as bench_main
+        from rl687.bench.table import main as bench_main
 
-        return bench_main(quick=args.quick, json_path=args.json, report=args.report, cold=args.cold)
+        more = None
+        if args.report:
+            from rl687.report.cost import report_table as more
+        return bench_main(quick=args.quick, json_path=args.json, cold=args.cold, more=more)
     from rl687.report.build import main as report_main
 
     if args.scheduler:

@@ -186,6 +186,19 @@ def entries(directory: Path) -> list[Path]:
     return sorted(directory.glob("*.npz")) if directory.is_dir() else []
 
 
+def recorded_steps(directory: Path) -> int:
+    """The environment steps the entries in ``directory`` record: Σ of their episodes' lengths.
+
+    Each entry's ``lengths`` is read as it is (``allow_pickle=False``), without the
+    checks of `load`: what a finished run left in a cache it filled.
+    """
+    steps = 0
+    for f in entries(directory):
+        with np.load(f, allow_pickle=False) as z:
+            steps += int(z["lengths"].sum())
+    return steps
+
+
 def info(directory: Path) -> dict:
     """The cache's location, number of entries and their total size in bytes."""
     files = entries(directory)

@@ -1,4 +1,4 @@
-"""The performance page: `rl687.bench.workloads`'s measurements, as figures and tables.
+"""The performance page: `rl687.bench`'s measurements, as figures and tables.
 
 One function per part of the page: `check_parameters`, `workloads_table` (the
 fixed workloads), `lanes_figure` (cost per step against lanes stepped together,
@@ -16,7 +16,9 @@ import numpy as np
 import pandas as pd
 
 from rl687.analysis import stats
-from rl687.bench import workloads as bench
+from rl687.bench.scaling import scaling_with_features, scaling_with_lanes
+from rl687.bench.table import measure
+from rl687.bench.timing import default_cores
 from rl687.errors import ConfigError
 from rl687.report.pages import common as pages
 
@@ -81,13 +83,13 @@ def machine() -> str:
 
     return (
         f"rl687 {rl687.__version__}; numpy {np.__version__}; "
-        f"numba {numba.__version__}; {bench.default_cores()} cores"
+        f"numba {numba.__version__}; {default_cores()} cores"
     )
 
 
 def workloads_table(quick: bool):
-    """The fixed workloads' µs a step and their ratios (`rl687.bench.workloads.measure`)."""
-    rows = pd.DataFrame(bench.measure(quick=quick))
+    """The fixed workloads' µs a step and their ratios (`rl687.bench.table.measure`)."""
+    rows = pd.DataFrame(measure(quick=quick))
     rows["workload"] = rows["workload"].str.split().str[0]  # "(a)": the text above says what
     table = rows.rename(
         columns={
@@ -119,7 +121,7 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
     """
     trials = pd.concat(
         [
-            pd.DataFrame(bench.scaling_with_lanes(tuple(lane_counts))).assign(repeat=k)
+            pd.DataFrame(scaling_with_lanes(tuple(lane_counts))).assign(repeat=k)
             for k in range(repeats)
         ]
     )
@@ -165,7 +167,7 @@ def features_figure(orders: list[int], episodes: int):
     A log-log figure, one measurement per order; returns the numbers as a styled table
     with engine / floor.
     """
-    feats = pd.DataFrame(bench.scaling_with_features(tuple(orders), episodes=episodes))
+    feats = pd.DataFrame(scaling_with_features(tuple(orders), episodes=episodes))
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for col, label, style in _COSTS:
         ax.plot(feats["features"], feats[col], style, label=label)
