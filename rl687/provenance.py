@@ -5,7 +5,7 @@ environments, the features, the book's formulas, the random streams, the
 configuration's checks, and how the loops are compiled (numba's options and the
 vector intrinsics). Those files are `RESULT_CODE`. Their `digest` names the
 compiled-code cache (`rl687.numerics.jit`) and enters every results-cache key
-(`rl687.running.experiment`); so editing a kernel compiles afresh and recomputes, and
+(`rl687.running.keys`); so editing a kernel compiles afresh and recomputes, and
 editing a plot, the command line or the report does neither.
 
 This module imports nothing of the package, so that either cache can ask it.

@@ -27,7 +27,7 @@ def test_the_floor_takes_the_engines_steps_when_it_drops_the_lanes_done():
 
 
 def test_each_chunk_run_leaves_a_line_in_the_chunk_log(tmp_path, monkeypatch):
-    from rl687.running.experiment import CHUNK_LOG_ENV, compute
+    from rl687.running.compute import CHUNK_LOG_ENV, compute
 
     log = tmp_path / "chunks.jsonl"
     monkeypatch.setenv(CHUNK_LOG_ENV, str(log))

@@ -16,7 +16,9 @@ import pytest
 import rl687
 from rl687.running import cache
 from rl687.running.cache import CacheWarning
-from rl687.running.experiment import compute, expected_entry, run_key
+from rl687.running.compute import compute
+from rl687.running.experiment import to_frame
+from rl687.running.keys import expected_entry, run_key
 
 SETTING = dict(env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=6, runs=3)
 
@@ -212,7 +214,7 @@ def test_a_run_that_cannot_be_cached_is_still_returned(cache_path):
     assert any("could not be written" in m for m in messages), messages
     assert all(r is not None for r in runs)
     pd.testing.assert_frame_equal(
-        rl687.running.experiment.to_frame(config, runs),
+        to_frame(config, runs),
         rl687.run("sarsa", workers=1, cache=False, **SETTING),
     )
 

@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 
 import rl687
 from rl687.cli import commands as cli
-from rl687.cli.commands import REQUIRED, config_flags, main
+from rl687.cli.commands import main
+from rl687.cli.flags import REQUIRED, attach_dash_values, config_flags, help_text, params_of
 from rl687.cli.output import parquet_engine
 from rl687.learning.algorithms import ALGORITHMS, Algorithm
 from rl687.report.build import parse_overrides
@@ -298,7 +299,7 @@ def test_the_help_gives_each_field_its_docstring_and_default(capsys, command):
     text = _help(capsys, command)
     for flag in config_flags():
         assert flag.doc and flag.option in text
-        assert " ".join(cli.help_text(flag).split()) in text
+        assert " ".join(help_text(flag).split()) in text
         for algo, default in flag.defaults.items():
             if flag.name not in REQUIRED:
                 assert f"{default})" in text or f"{default};" in text, (flag.name, algo)
@@ -344,14 +345,14 @@ def test_values_that_start_with_a_dash_are_values(capsys, args, message):
 
 def test_a_dash_value_after_a_flag_is_joined_only_to_that_flag():
     options = {"--alpha", "--order"}
-    assert cli.attach_dash_values(["--alpha", "-inf", "--order", "2"], options) == [
+    assert attach_dash_values(["--alpha", "-inf", "--order", "2"], options) == [
         "--alpha=-inf",
         "--order",
         "2",
     ]
     kept = ["--alpha", "-h"], ["--alpha", "--order", "1"], ["--order", "-"], ["--seed", "-1"]
     for argv in kept:
-        assert cli.attach_dash_values(list(argv), options) == list(argv)
+        assert attach_dash_values(list(argv), options) == list(argv)
 
 
 FAKE_CONFIG = """
@@ -411,7 +412,7 @@ def test_a_registered_algorithm_gets_its_flags(fake_algorithm, capsys):
     args = cli.build_parser().parse_args(
         ["sweep", "--algo", "fake", "--env", "CartPole-v1", "--beta", "0.5,1", "--rounds", "4"]
     )
-    params = cli._params(args, config_flags(), many=True)
+    params = params_of(args, config_flags(), many=True)
     assert params == {"beta": [0.5, 1.0], "rounds": [4]}
     config = rl687.make_config("fake", env_id="CartPole-v1", beta=0.5, rounds=4)
     assert (config.algo, config.beta, config.rounds, config.order) == ("fake", 0.5, 4, 2)

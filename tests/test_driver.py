@@ -15,9 +15,10 @@ from checks import assert_same_run
 from numba.core.caching import NullCache
 
 import rl687
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
-from rl687.learning.engine import driver, run_lanes
+from rl687.learning.engine import driver
 from rl687.learning.engine.driver import LaneAlgorithm, compact_agent
 from rl687.learning.engine.lanes import FINISHED, uniform
 from rl687.numerics.jit import compiled

@@ -6,11 +6,11 @@ import pytest
 from checks import assert_same_run
 
 import rl687
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
 from rl687.learning.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
-from rl687.learning.engine import run_lanes
-from rl687.running.experiment import compute
+from rl687.running.compute import compute
 
 SETTINGS = {
     ("sarsa", "CartPole-v1"): [

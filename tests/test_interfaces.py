@@ -9,7 +9,8 @@ import pytest
 
 import rl687
 from rl687.cli.commands import main
-from rl687.running.experiment import cache_dir, config_key, run_key
+from rl687.running.cache import cache_dir
+from rl687.running.keys import config_key, run_key
 
 BAD = [
     (dict(algo="q-learning"), "algo must be one of"),
@@ -233,14 +234,14 @@ def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
 
 
 def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
-    import rl687.running.experiment as experiment
+    import rl687.running.compute as computing
 
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
     grid = rl687.make_config(
         "sarsa", env_id=rl687.GRIDWORLD_ID, alpha=0.1, n=2, gamma=0.9, episodes=3, runs=2
     )
     pole = rl687.make_config("sarsa", env_id="CartPole-v1", alpha=0.001, episodes=3, runs=2)
-    run_chunk, calls = experiment._run_chunk, []
+    run_chunk, calls = computing._run_chunk, []
 
     def fail_second(lanes):
         calls.append(lanes[0][0].env_id)
@@ -248,10 +249,10 @@ def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         return run_chunk(lanes)
 
-    monkeypatch.setattr(experiment, "_run_chunk", fail_second)
-    monkeypatch.setattr(experiment.warmup, "is_ready", lambda config: True)  # the engine's path
+    monkeypatch.setattr(computing, "_run_chunk", fail_second)
+    monkeypatch.setattr(computing.warmup, "is_ready", lambda config: True)  # the engine's path
     with pytest.raises(KeyboardInterrupt):
-        experiment.compute([grid, pole], workers=1)
+        computing.compute([grid, pole], workers=1)
     first = grid if calls[0] == grid.env_id else pole
     second = pole if first is grid else grid
     # each run is an entry of its own: the chunk that finished is kept, the one that failed not

@@ -116,7 +116,7 @@ import numpy as np
 import chain_env
 import rl687
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
-from rl687.learning.engine import run_lanes
+from rl687.learning.algorithms import run_lanes
 from rl687.envs.batched import make_batched, step_native
 
 params = dict(env_id="chain/Chain-v0", features="onehot", alpha=0.1, n=2, epsilon=0.3,

@@ -25,7 +25,7 @@ from rl687.numerics.formulas import (
     td_error,
 )
 from rl687.numerics.jit import borrowed, compiled
-from rl687.running.experiment import split_batches
+from rl687.running.compute import split_batches
 
 
 def _dot_in_order(a, b):

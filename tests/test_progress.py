@@ -5,7 +5,7 @@ from __future__ import annotations
 import io
 
 import rl687
-from rl687.running.experiment import compute
+from rl687.running.compute import compute
 from rl687.running.progress import Progress
 
 SETTING = dict(env_id="CartPole-v1", alpha=0.01, order=1, n=2, episodes=5, runs=3)

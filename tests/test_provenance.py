@@ -78,7 +78,7 @@ def test_every_algorithm_folder_decides_results():
 
 def test_the_compiled_code_cache_and_the_results_cache_share_the_digest():
     from rl687.numerics import jit
-    from rl687.running import experiment
+    from rl687.running import keys
 
     assert provenance.digest() in Path(jit.CACHE_DIR).name
-    assert experiment.code_digest() == provenance.digest()
+    assert keys.code_digest() == provenance.digest()

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import rl687
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
 from rl687.learning.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
-from rl687.learning.engine import run_lanes
 from rl687.study import settings as study
 
 

@@ -4,7 +4,9 @@ import pytest
 from checks import assert_same_run
 
 from rl687.learning.algorithms import make_config
-from rl687.running import experiment, tiers, warmup
+from rl687.running import tiers, warmup
+from rl687.running.compute import compute
+from rl687.running.keys import run_key
 
 SETTINGS = [
     ("sarsa", "CartPole-v1", {"order": 1, "n": 4}),
@@ -46,14 +48,14 @@ def test_lanes_run_while_the_engine_compiles_give_the_engines_numbers(
         make_config(algo, env_id=env_id, episodes=6, runs=3, seed=s, **params) for s in (0, 1)
     ]
     engine_stats, stats = {}, {}
-    want = experiment.compute(configs, workers=1, cache=False, stats=engine_stats)
+    want = compute(configs, workers=1, cache=False, stats=engine_stats)
     _cold(monkeypatch, checks)
     ran = []
     reference_lane = tiers.reference_lane
     monkeypatch.setattr(
         tiers, "reference_lane", lambda lane: ran.append(lane) or reference_lane(lane)
     )
-    got = experiment.compute(configs, workers=1, cache=False, stats=stats)
+    got = compute(configs, workers=1, cache=False, stats=stats)
     assert len(Compiling.started) == 1
     assert len(ran) == (6 if checks == 100 else 2)  # the others on the engine
     for runs_got, runs_want in zip(got, want, strict=True):
@@ -71,7 +73,7 @@ def test_a_lane_too_long_for_a_reference_loop_waits_for_the_engine(monkeypatch):
     monkeypatch.setattr(tiers, "REFERENCE_SECONDS", 0.0)
     ran = []
     monkeypatch.setattr(tiers, "reference_lane", lambda lane: ran.append(lane))
-    got = experiment.compute([config], workers=1, cache=False)
+    got = compute([config], workers=1, cache=False)
     assert ran == [] and len(got[0]) == 2
     assert not Compiling.started  # nothing short to run meanwhile: compiled here, as before
 
@@ -112,9 +114,9 @@ def test_runs_finished_in_reference_loops_are_kept_when_interrupted(tmp_path, mo
 
     monkeypatch.setattr(tiers, "reference_lane", interrupted_at_the_second_setting)
     with pytest.raises(KeyboardInterrupt):
-        experiment.compute([grid, pole], workers=1)
+        compute([grid, pole], workers=1)
     first = grid if envs[0] == grid.env_id else pole
     second = pole if first is grid else grid
     kept = {p.stem for p in tmp_path.glob("*.npz")}
-    assert kept == {experiment.run_key(first, r) for r in range(2)}
-    assert not kept & {experiment.run_key(second, r) for r in range(2)}
+    assert kept == {run_key(first, r) for r in range(2)}
+    assert not kept & {run_key(second, r) for r in range(2)}

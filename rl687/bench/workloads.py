@@ -44,16 +44,16 @@ import rl687
 from rl687.bench import coldstart, membound
 from rl687.envs.batched import step_native
 from rl687.errors import ConfigError
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
 from rl687.learning.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
 from rl687.learning.config import env_spaces
-from rl687.learning.engine import run_lanes
 from rl687.learning.engine.lanes import make_env_and_features, observe, reset_lane, worth_dropping
 from rl687.learning.features import make_features
 from rl687.numerics.formulas import add_scaled, add_scaled_dots, dot, q_values
 from rl687.numerics.jit import borrowed, compiled
-from rl687.running.experiment import CHUNK_LOG_ENV
+from rl687.running.compute import CHUNK_LOG_ENV
 from rl687.study import settings as study
 
 REFERENCE = {

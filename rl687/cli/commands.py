@@ -1,10 +1,7 @@
 """The ``rl687`` command: ``run``, ``sweep``, ``compile``, ``bench``, ``report`` and ``cache``.
 
 The flags of ``run`` and ``sweep`` are generated from the registered algorithms'
-configurations (`rl687.learning.algorithms.ALGORITHMS`): one flag a field, ``--kebab-case``
-of its name, typed by its annotation, its help the field's docstring and its
-default. A field several algorithms share is one flag. A new algorithm's fields
-are flags as soon as it is registered.
+configurations (`rl687.cli.flags`); the other commands' flags are written here.
 
 Bad input is refused before any work with a message that names the parameter
 and what is allowed, and exit status 2. Ctrl-C or SIGTERM stops with one line
@@ -16,45 +13,31 @@ numpy, pandas or numba: the configurations import them only to check a value.
 from __future__ import annotations
 
 import argparse
-import ast
-import dataclasses
-import functools
 import os
 import signal
 import sys
 import textwrap
 import time
-import types
-import typing
 import warnings
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from rl687 import __version__
+from rl687.cli.flags import (
+    Flag,
+    UsageError,
+    add_config_flags,
+    attach_dash_values,
+    config_flags,
+    params_of,
+    value_options,
+)
 from rl687.errors import ConfigError
-from rl687.learning import algorithms as registry
 
 if TYPE_CHECKING:
     import pandas as pd
 
 #: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
-
-#: Fields whose flag is not the kebab-case of their name.
-OPTION_NAMES = {"env_id": "--env"}
-
-#: Fields that must be given on the command line.
-REQUIRED = ("env_id",)
-
-#: Scalar field types, as the errors name them.
-TYPE_NAMES = {float: "a number", int: "an integer", str: "a string"}
-
-#: The kind of a field of (low, high) pairs, such as ``bounds``, given as ``LOW:HIGH,...``.
-PAIRS = "pairs"
-
-
-class UsageError(Exception):
-    """A command-line value that cannot be parsed."""
 
 
 class HelpFormatter(argparse.HelpFormatter):
@@ -69,236 +52,9 @@ class HelpFormatter(argparse.HelpFormatter):
         return "\n".join(indent + line for line in self._split_lines(text, width - len(indent)))
 
 
-@dataclass(frozen=True)
-class Flag:
-    """The command-line flag of one configuration field, across the algorithms that have it."""
-
-    name: str
-    """The field's name, and the flag's ``dest``."""
-    option: str
-    """The flag, ``--kebab-case`` of the name (`OPTION_NAMES` the exceptions)."""
-    kind: Any
-    """``float``, ``int``, ``str``, ``bool`` or `PAIRS` ((low, high) pairs)."""
-    doc: str
-    """The field's docstring."""
-    defaults: dict[str, Any]
-    """The field's default in each algorithm that has it, in registry order."""
-
-    @property
-    def takes_list(self) -> bool:
-        """Whether ``sweep`` takes a comma-separated list of values for it."""
-        return self.kind in TYPE_NAMES and self.name not in REQUIRED
-
-    @property
-    def metavar(self) -> str:
-        """The flag's value as the help shows it."""
-        return self.option.removeprefix("--").replace("-", "_").upper()
-
-
-@functools.cache
-def _module_tree(filename: str) -> ast.Module:
-    with open(filename, encoding="utf-8") as f:
-        return ast.parse(f.read(), filename)
-
-
-def field_docs(cls: type) -> dict[str, str]:
-    """The attribute docstrings of a dataclass' fields, its bases' included.
-
-    A field's docstring is the string literal on the line after it, as Sphinx
-    reads it; Python keeps none at run time, so they are read from the source
-    of each class in the method resolution order.
-    """
-    docs: dict[str, str] = {}
-    for klass in reversed(cls.__mro__):
-        filename = getattr(sys.modules.get(klass.__module__), "__file__", None)
-        if not dataclasses.is_dataclass(klass) or filename is None:
-            continue
-        for node in _module_tree(filename).body:
-            if isinstance(node, ast.ClassDef) and node.name == klass.__name__:
-                body = node.body
-                for field, after in zip(body, body[1:], strict=False):
-                    if (
-                        isinstance(field, ast.AnnAssign)
-                        and isinstance(field.target, ast.Name)
-                        and isinstance(after, ast.Expr)
-                        and isinstance(after.value, ast.Constant)
-                        and isinstance(after.value.value, str)
-                    ):
-                        docs[field.target.id] = " ".join(after.value.value.split())
-    return docs
-
-
-def _kind(cls: type, name: str, hint: Any) -> Any:
-    """The flag type of field ``name`` annotated ``hint`` (``X | None`` counts as X)."""
-    args = typing.get_args(hint)
-    if isinstance(hint, types.UnionType) or typing.get_origin(hint) is typing.Union:
-        rest = [a for a in args if a is not type(None)]
-        hint = rest[0] if len(rest) == 1 else hint
-    if hint in (bool, *TYPE_NAMES):
-        return hint
-    if hint == tuple[tuple[float, float], ...]:
-        return PAIRS
-    raise TypeError(f"{cls.__name__}.{name}: the command line has no flag type for {hint!r}")
-
-
-def config_flags() -> list[Flag]:
-    """One `Flag` per init field of every registered configuration, in order of appearance."""
-    found: dict[str, dict] = {}
-    for algo, entry in registry.ALGORITHMS.items():
-        cls = entry.config
-        hints = typing.get_type_hints(cls)
-        docs = field_docs(cls)
-        for f in dataclasses.fields(cls):
-            if not f.init:
-                continue
-            kind = _kind(cls, f.name, hints[f.name])
-            flag = found.setdefault(f.name, {"kind": kind, "docs": [], "defaults": {}})
-            if flag["kind"] != kind:
-                first, this = (getattr(k, "__name__", k) for k in (flag["kind"], kind))
-                raise TypeError(
-                    f"field {f.name} is {first} in {next(iter(flag['defaults']))} and {this} "
-                    f"in {algo}; one flag cannot parse both"
-                )
-            doc = docs.get(f.name, "")
-            if doc not in flag["docs"]:
-                flag["docs"].append(doc)
-            default = f.default
-            if default is dataclasses.MISSING and f.default_factory is not dataclasses.MISSING:
-                default = f.default_factory()
-            flag["defaults"][algo] = default
-    return [
-        Flag(
-            name=name,
-            option=OPTION_NAMES.get(name, "--" + name.replace("_", "-")),
-            kind=v["kind"],
-            doc=" / ".join(d for d in v["docs"] if d),
-            defaults=v["defaults"],
-        )
-        for name, v in found.items()
-    ]
-
-
-def _defaults_text(flag: Flag) -> str:
-    """``default: X`` if every algorithm has the field with one default; else per algorithm."""
-    if flag.name in REQUIRED:
-        return "required"
-    by_value: dict[str, list[str]] = {}
-    for algo, value in flag.defaults.items():
-        by_value.setdefault(str(value), []).append(algo)
-    if len(by_value) == 1 and len(flag.defaults) == len(registry.ALGORITHMS):
-        return f"default: {next(iter(by_value))}"
-    return "; ".join(f"{', '.join(algos)}: {value}" for value, algos in by_value.items())
-
-
-def help_text(flag: Flag) -> str:
-    """A flag's help: its field's docstring, then its defaults.
-
-    E.g. ``Step size α > 0. (sarsa: 0.001)``, or ``(default: 500)`` for a field every
-    algorithm has with one default.
-    """
-    doc = flag.doc.replace("``", "")
-    if flag.kind == PAIRS:
-        doc += " Given as LOW:HIGH pairs separated by commas, one per dimension."
-    return f"{doc} ({_defaults_text(flag)})".strip().replace("%", "%%")
-
-
-def _parse(flag: str, text: str, typ, many: bool):
-    parts = [p.strip() for p in text.split(",")] if many else [text.strip()]
-    if not many and "," in text:
-        raise UsageError(
-            f"{flag} takes one value in 'rl687 run' (use 'rl687 sweep' for "
-            f"comma-separated lists); got {text!r}"
-        )
-    values = []
-    for p in parts:
-        try:
-            values.append(typ(p))
-        except ValueError:
-            raise UsageError(
-                f"{flag} must be {TYPE_NAMES[typ]}"
-                f"{' or a comma-separated list of them' if many else ''}; "
-                f"got {text!r}"
-            ) from None
-    return values if many else values[0]
-
-
-def _parse_pairs(flag: str, text: str) -> tuple[tuple[float, float], ...]:
-    """``LOW:HIGH,LOW:HIGH,...`` as (low, high) pairs; the configuration checks their count."""
-    try:
-        pairs = [tuple(float(v) for v in pair.split(":")) for pair in text.split(",")]
-    except ValueError:
-        pairs = []
-    if not pairs or any(len(p) != 2 for p in pairs):
-        raise UsageError(
-            f"{flag} must be LOW:HIGH pairs separated by commas, one per dimension of the "
-            f"observation (e.g. -4.8:4.8,-4:4,-0.418:0.418,-2.5:2.5); got {text!r}"
-        )
-    return tuple(pairs)
-
-
-def _value_options(flags: list[Flag]) -> set[str]:
-    return {f.option for f in flags if f.kind is not bool}
-
-
-def attach_dash_values(argv: list[str], options: set[str]) -> list[str]:
-    """Write ``--alpha -1e-3`` as ``--alpha=-1e-3`` for each of ``options``.
-
-    argparse takes a word that starts with ``-`` as a value only when it is a plain
-    negative number (-1, -0.5); ``-inf``, ``-1e-3`` or ``-4.8:4.8,...`` it would read
-    as an unknown option. Joined to their flag they are values, which the
-    configuration then accepts or refuses with its own message.
-    """
-    out, i = [], 0
-    while i < len(argv):
-        word = argv[i]
-        value = argv[i + 1] if i + 1 < len(argv) else ""
-        if word in options and value[:1] == "-" and value[:2] != "--" and value not in ("-", "-h"):
-            out.append(f"{word}={value}")
-            i += 2
-        else:
-            out.append(word)
-            i += 1
-    return out
-
-
-def _group_title(algos: tuple[str, ...]) -> str:
-    if len(algos) == len(registry.ALGORITHMS):
-        return "every algorithm"
-    titles = " and ".join(registry.ALGORITHMS[a].title for a in algos)
-    return f"{titles} (--algo {', '.join(algos)})"
-
-
 def _add_run_flags(p: argparse.ArgumentParser, flags: list[Flag], many: bool) -> None:
     """The flags of ``run`` (one value each) or of ``sweep`` (lists where marked)."""
-    known = ", ".join(f"{name} ({a.title})" for name, a in registry.ALGORITHMS.items())
-    what = p.add_argument_group("algorithm and environment")
-    what.add_argument("--algo", required=True, help=f"one of: {known}")
-    groups = {}  # the algorithms that have a field -> the help's group of their flags
-    for flag in flags:
-        if flag.name in REQUIRED:
-            what.add_argument(
-                flag.option,
-                required=True,
-                dest=flag.name,
-                metavar=flag.metavar,
-                help=help_text(flag),
-            )
-            continue
-        algos = tuple(flag.defaults)
-        if algos not in groups:
-            groups[algos] = p.add_argument_group(_group_title(algos))
-        group = groups[algos]
-        if flag.kind is bool:
-            group.add_argument(
-                flag.option,
-                dest=flag.name,
-                action=argparse.BooleanOptionalAction,
-                default=None,
-                help=help_text(flag),
-            )
-        else:
-            metavar = f"{flag.metavar},..." if many and flag.takes_list else flag.metavar
-            group.add_argument(flag.option, dest=flag.name, metavar=metavar, help=help_text(flag))
+    add_config_flags(p, flags, many)
     out = p.add_argument_group("output and execution")
     out.add_argument(
         "--out",
@@ -400,22 +156,6 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def _params(args, flags: list[Flag], many: bool) -> dict:
-    """The configuration fields given on the command line, parsed (not yet checked)."""
-    params = {}
-    for flag in flags:
-        value = getattr(args, flag.name)
-        if value is None or flag.name in REQUIRED:
-            continue
-        if flag.kind is bool:
-            params[flag.name] = value
-        elif flag.kind == PAIRS:
-            params[flag.name] = _parse_pairs(flag.option, value)
-        else:
-            params[flag.name] = _parse(flag.option, value, flag.kind, many and flag.takes_list)
-    return params
-
-
 def summary(df: pd.DataFrame) -> pd.DataFrame:
     """One row per setting: mean return of the first and last 10% of episodes, divergence."""
     import pandas as pd
@@ -464,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
     flags = config_flags()
     parser = build_parser(flags)
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(attach_dash_values(argv, _value_options(flags)))
+    args = parser.parse_args(attach_dash_values(argv, value_options(flags)))
     previous = signal.signal(signal.SIGTERM, _interrupt)
     show = warnings.showwarning
     warnings.showwarning = _show_warning
@@ -558,11 +298,12 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
     import pandas as pd
 
     from rl687.cli.output import check_out, write_out
-    from rl687.running.experiment import compute, settings, to_frame
+    from rl687.running.compute import compute
+    from rl687.running.experiment import settings, to_frame
     from rl687.running.progress import Progress
 
     many = args.command == "sweep"
-    params = _params(args, flags, many)
+    params = params_of(args, flags, many)
     configs = settings(args.algo, args.env_id, **params)  # validates everything first
     if args.out:
         check_out(args.out)

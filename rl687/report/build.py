@@ -665,7 +665,7 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     ConfigError
         For a bad ``report.yml``, override or ``workers``, before any work.
     """
-    from rl687.running.experiment import default_workers
+    from rl687.running.compute import default_workers
 
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers must be an integer >= 1; got {workers!r}")

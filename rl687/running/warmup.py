@@ -28,7 +28,8 @@ import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from rl687.learning.engine import batch_key, run_lanes
+from rl687.learning.algorithms import run_lanes
+from rl687.learning.engine import batch_key
 from rl687.numerics import jit
 from rl687.running import pool
 

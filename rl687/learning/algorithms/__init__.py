@@ -12,7 +12,8 @@ An algorithm is one folder, ``rl687/learning/algorithms/<name>/``, with three mo
 
 and one line below. Nothing is imported until it is asked for, so listing the
 algorithms (the command line's help, say) loads neither numba nor gymnasium.
-`make_config` builds the configuration of an algorithm named here.
+`make_config` builds the configuration of an algorithm named here, and
+`run_lanes` runs a batch of its lanes on the engine.
 """
 
 from __future__ import annotations
@@ -20,9 +21,12 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rl687.errors import ConfigError
+
+if TYPE_CHECKING:
+    from rl687.learning.engine import LaneBatch
 
 
 @dataclass(frozen=True)
@@ -81,13 +85,42 @@ def get(name: str) -> Algorithm:
     return ALGORITHMS[name]
 
 
+def run_lanes(lanes: list[tuple]) -> LaneBatch:
+    """Run a batch of (config, run) lanes that share `~rl687.learning.engine.batch_key`.
+
+    The batch goes to the lanes of its algorithm (`Algorithm.lanes`), which run
+    on the engine's one lane driver; the returned `~rl687.learning.engine.LaneBatch`
+    holds each lane's `~rl687.learning.episodes.Episodes`, in the order given.
+    """
+    return get(lanes[0][0].algo).lanes(lanes)
+
+
 def make_config(algo: str, **params: Any):
     """Build and validate the configuration of ``algo`` from keyword parameters.
+
+    Parameters
+    ----------
+    algo : str
+        A name in `ALGORITHMS`: ``"sarsa"``, ``"actor-critic"``, ``"sarsa-lambda"``.
+    **params
+        Any init field of the algorithm's configuration; the others keep their
+        defaults.
 
     Raises
     ------
     ConfigError
         For an unknown algorithm, an unknown parameter, or a value not allowed.
+
+    Examples
+    --------
+    >>> from rl687.learning.algorithms import make_config
+    >>> config = make_config("sarsa", env_id="CartPole-v1", alpha=0.01, n=4)
+    >>> type(config).__name__, config.alpha, config.n, config.episodes
+    ('SarsaConfig', 0.01, 4, 500)
+    >>> make_config("sarsa", alpha=-1)
+    Traceback (most recent call last):
+        ...
+    rl687.errors.ConfigError: alpha must be a finite number > 0; got -1
     """
     cls = get(algo).config
     names = {f.name for f in dataclasses.fields(cls) if f.init}

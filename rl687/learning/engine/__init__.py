@@ -2,17 +2,10 @@
 
 `LaneBatch` and `Lanes` (`rl687.learning.engine.lanes`) hold what every algorithm keeps
 per lane; `LaneAlgorithm` (`rl687.learning.engine.driver`) is how an algorithm plugs
-into the one driver that runs them all.
+into the one driver that runs them all. A batch of lanes is run through the
+registry of algorithms, `rl687.learning.algorithms.run_lanes`, above this engine.
 """
 
 from rl687.learning.engine.lanes import LaneBatch, Lanes, batch_key
 
-
-def run_lanes(lanes: list[tuple]) -> LaneBatch:
-    """Run a batch of (config, run) lanes that share `batch_key`; return the batch."""
-    from rl687.learning.algorithms import get
-
-    return get(lanes[0][0].algo).lanes(lanes)
-
-
-__all__ = ["LaneBatch", "Lanes", "batch_key", "run_lanes"]
+__all__ = ["LaneBatch", "Lanes", "batch_key"]

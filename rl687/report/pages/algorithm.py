@@ -40,7 +40,8 @@ from rl687.report.names import env_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
-from rl687.running.experiment import compute, learned, run, sweep, to_frame
+from rl687.running.compute import compute
+from rl687.running.experiment import learned, run, sweep, to_frame
 
 __all__ = ["SECTIONS", "AlgorithmPage", "greedy_returns"]
 

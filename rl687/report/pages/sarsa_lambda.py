@@ -35,7 +35,8 @@ from rl687.learning.config import check
 from rl687.report.names import env_name
 from rl687.report.pages import common as pages
 from rl687.report.tables import format_table, summarize
-from rl687.running.experiment import compute, to_frame
+from rl687.running.compute import compute
+from rl687.running.experiment import to_frame
 from rl687.study import settings as study
 
 __all__ = [

@@ -1,0 +1,84 @@
+"""What a run is cached under, and what its entry must hold.
+
+A run's entry in the results cache (`rl687.running.cache`) is keyed by a hash of
+its setting's full configuration but ``runs``, the run's index, the library
+version and the digest of the code that decides results (`rl687.provenance`):
+editing that code, or asking for another setting, never reads a stale entry,
+and the first 5 runs of a 30-run request are those of the 5-run one. An entry is
+valid only if it holds the episodes and weights of the shapes `expected_entry`
+gives, from the setting's numbers of features and actions (`dims`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import json
+
+import gymnasium as gym
+
+from rl687 import __version__, provenance
+from rl687.learning.algorithms import make_config
+from rl687.learning.engine import batch_key
+from rl687.learning.features import make_features
+from rl687.running import cache as store
+
+
+def code_digest() -> str:
+    """`rl687.provenance.digest`: changed code that decides results never reads stale ones."""
+    return provenance.digest()
+
+
+def config_key(config) -> str:
+    """A hash of every field of ``config``, the library version and `code_digest`."""
+    fields = dataclasses.asdict(config)
+    text = json.dumps(
+        {"version": __version__, "code": code_digest(), **fields}, sort_keys=True, default=str
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def setting_key(config) -> str:
+    """A hash of every field of ``config`` but ``runs``, the library version and `code_digest`.
+
+    Run r of a setting uses the random stream of (seed, r) alone, so its result is
+    the same however many runs were asked for: the first 5 runs of a 30-run request
+    are the runs of the 5-run one, and are read from the cache, not computed again.
+    """
+    fields = {k: v for k, v in dataclasses.asdict(config).items() if k != "runs"}
+    text = json.dumps(
+        {"version": __version__, "code": code_digest(), **fields}, sort_keys=True, default=str
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def run_key(config, run: int, key: str | None = None) -> str:
+    """The cache key of run ``run`` of ``config``: its `setting_key` (or ``key``) and the run."""
+    key = setting_key(config) if key is None else key
+    return hashlib.sha256(f"{key}/run/{run}".encode()).hexdigest()[:24]
+
+
+@functools.cache
+def _dims_of(key: tuple) -> tuple[int, int]:
+    algo, env_id, features, order, bounds = key
+    env = gym.make(env_id)
+    try:
+        config = make_config(algo, env_id=env_id, features=features, order=order, bounds=bounds)
+        return make_features(config, env.observation_space).n_features, int(env.action_space.n)
+    finally:
+        env.close()
+
+
+def dims(config) -> tuple[int, int]:
+    """(number of features, number of actions) of ``config``'s lanes."""
+    return _dims_of(batch_key(config))
+
+
+def expected_entry(config) -> store.Expected:
+    """What a valid cache entry of a run of ``config`` holds."""
+    n_features, n_actions = dims(config)
+    weights = {"w": (n_actions, n_features)}
+    if config.algo == "actor-critic":
+        weights = {"w": (n_features,), "theta": (n_actions, n_features)}
+    return store.Expected(config.episodes, weights)
