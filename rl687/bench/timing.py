@@ -22,10 +22,10 @@ import numpy as np
 
 from rl687.bench import bound
 from rl687.bench.workloads import Workload
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
 from rl687.learning.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
-from rl687.learning.engine import run_lanes
 
 #: The reference loop of each algorithm, by name.
 REFERENCE = {

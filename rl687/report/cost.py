@@ -29,7 +29,7 @@ from rl687.bench.workloads import Workload
 from rl687.errors import ConfigError
 from rl687.report.build import find_root
 from rl687.running.cache import CACHE_ENV, recorded_steps
-from rl687.running.experiment import CHUNK_LOG_ENV
+from rl687.running.compute import CHUNK_LOG_ENV
 from rl687.study import settings as study
 
 
