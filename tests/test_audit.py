@@ -1,4 +1,7 @@
-"""The audit's claims file, its rules and its verdicts, on synthetic runs with known answers."""
+"""The audit's claims file, its rules and its verdicts, on synthetic runs with known answers.
+
+The claims are `rl687.study.claims`, the rules and verdicts `rl687.study.judging`.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +13,8 @@ import pytest
 
 from rl687.analysis import stats
 from rl687.errors import ConfigError
-from rl687.study import audit
+from rl687.study import claims as audit_claims
+from rl687.study import judging
 from rl687.study import settings as study
 
 
@@ -29,14 +33,14 @@ def _frame(returns: np.ndarray) -> pd.DataFrame:
 
 
 def test_the_claims_file_loads_and_names_only_what_the_report_runs() -> None:
-    claims = audit.load_claims()
+    claims = audit_claims.load_claims()
     assert len(claims) >= 30
     assert len({c.id for c in claims}) == len(claims)
-    audit.check_claims(claims, study.settings(), study.sweeps())
+    audit_claims.check_claims(claims, study.settings(), study.sweeps())
     for c in claims:
         assert c.textual or c.parts, c.id
         if c.page:
-            assert c.page in audit.SETTINGS, c.id
+            assert c.page in study.setting_keys(), c.id
     assert any(c.readings for c in claims), "some claim must show more than one reading"
 
 
@@ -53,9 +57,9 @@ claims:
 """,
         encoding="utf-8",
     )
-    claims = audit.load_claims(path)
+    claims = audit_claims.load_claims(path)
     with pytest.raises(ConfigError, match=r"best-alpha.*alpha = 0\.005.*not in the sweep"):
-        audit.check_claims(claims, study.settings(), study.sweeps())
+        audit_claims.check_claims(claims, study.settings(), study.sweeps())
     # and a pair is matched whole, never by one coordinate
     path.write_text(
         """
@@ -72,7 +76,7 @@ claims:
         encoding="utf-8",
     )
     with pytest.raises(ConfigError, match=r"0\.002"):
-        audit.check_claims(audit.load_claims(path), study.settings(), study.sweeps())
+        audit_claims.check_claims(audit_claims.load_claims(path), study.settings(), study.sweeps())
 
 
 @pytest.mark.parametrize(
@@ -100,37 +104,37 @@ def test_bad_claims_are_clear_errors(tmp_path: Path, text: str, message: str) ->
     path = tmp_path / "claims.yml"
     path.write_text("claims:\n" + text + "\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=message):
-        audit.load_claims(path)
+        audit_claims.load_claims(path)
 
 
 def test_scalar_rules_follow_the_interval() -> None:
     def i(lo, hi):
         return stats.Interval((lo + hi) / 2, lo, hi, 5, "t")
 
-    assert audit.scalar_verdict(i(320, 380), {"between": [300, 400]}) == "holds"
-    assert audit.scalar_verdict(i(180, 240), {"between": [300, 400]}) == "does not hold"
-    assert audit.scalar_verdict(i(340, 450), {"between": [300, 400]}) == "undecided"
-    assert audit.scalar_verdict(i(460, 500), {"at_least": 450}) == "holds"
-    assert audit.scalar_verdict(i(0.48, 1.0), {"at_least": 0.5}) == "undecided"
-    assert audit.scalar_verdict(i(0.88, 1.0), {"at_least": 0.5}) == "holds"
+    assert judging.scalar_verdict(i(320, 380), {"between": [300, 400]}) == "holds"
+    assert judging.scalar_verdict(i(180, 240), {"between": [300, 400]}) == "does not hold"
+    assert judging.scalar_verdict(i(340, 450), {"between": [300, 400]}) == "undecided"
+    assert judging.scalar_verdict(i(460, 500), {"at_least": 450}) == "holds"
+    assert judging.scalar_verdict(i(0.48, 1.0), {"at_least": 0.5}) == "undecided"
+    assert judging.scalar_verdict(i(0.88, 1.0), {"at_least": 0.5}) == "holds"
     exact = stats.Interval(1.0, 1.0, 1.0, 0, "exact")
-    assert audit.scalar_verdict(exact, {"equals": -1}) == "does not hold"
-    assert audit.scalar_verdict(exact, {"equals": 1}) == "holds"
+    assert judging.scalar_verdict(exact, {"equals": -1}) == "does not hold"
+    assert judging.scalar_verdict(exact, {"equals": 1}) == "holds"
 
 
 def test_compound_claims_split_into_partly() -> None:
-    assert audit.combine(["holds", "holds"]) == "holds"
-    assert audit.combine(["holds", "does not hold"]) == "partly"
-    assert audit.combine(["holds", "undecided"]) == "undecided"
-    assert audit.combine(["does not hold", "undecided"]) == "does not hold"
-    assert audit.combine(["undecided", "undecided"]) == "undecided"
+    assert judging.combine(["holds", "holds"]) == "holds"
+    assert judging.combine(["holds", "does not hold"]) == "partly"
+    assert judging.combine(["holds", "undecided"]) == "undecided"
+    assert judging.combine(["does not hold", "undecided"]) == "does not hold"
+    assert judging.combine(["undecided", "undecided"]) == "undecided"
 
 
-def _judge(part: audit.Part, data: dict, runs: int = 5) -> audit.Finding:
+def _judge(part: audit_claims.Part, data: dict, runs: int = 5) -> judging.Finding:
     def fetch(setting, change):
         return _frame(data[tuple(sorted(change.items()))])
 
-    return audit.judge_part(
+    return judging.judge_part(
         part, fetch, {"sarsa_cartpole": {"alpha": sorted(a for ((_, a),) in data)}}, runs
     )
 
@@ -141,7 +145,7 @@ def test_best_needs_every_rival_beaten_and_says_tied_when_it_cannot_tell() -> No
         (("alpha", 0.001),): 400 + rng.normal(0, 5, (5, 20)),
         (("alpha", 0.01),): 300 + rng.normal(0, 5, (5, 20)),
     }
-    part = audit.Part(
+    part = audit_claims.Part(
         "best", setting="sarsa_cartpole", sweep="alpha", measure="mean_return", rule={"best": 0.001}
     )
     assert _judge(part, clear).verdict == "holds"
@@ -172,7 +176,7 @@ def test_the_same_outcome_gets_the_same_verdict() -> None:
     data = {(("alpha", a),): np.full((30, 10), np.nan) for a in (0.1, 1.0)}
     verdicts = {
         _judge(
-            audit.Part(
+            audit_claims.Part(
                 f"alpha {a}",
                 setting="sarsa_cartpole",
                 change={"alpha": a},
@@ -196,8 +200,8 @@ def test_convergence_claim_judged_on_convergence_not_first_hit() -> None:
     def fetch(setting, change):
         return _frame(data[()])
 
-    claim = next(c for c in audit.load_claims() if c.id == "sarsa-cartpole-order2-350")
-    j = audit.judge(claim, fetch, {}, 5)
+    claim = next(c for c in audit_claims.load_claims() if c.id == "sarsa-cartpole-order2-350")
+    j = judging.judge(claim, fetch, {}, 5)
     by_label = {label: verdict for label, verdict, _ in j.readings}
     assert by_label["first episode with return 500"] == "does not hold"  # 212
     assert j.verdict == "holds"  # converged at 361: around 350

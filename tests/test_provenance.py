@@ -40,7 +40,8 @@ def package_copy(tmp_path):
         "cli/main.py",
         "report/build.py",
         "report/pages/common.py",
-        "study/audit.py",
+        "study/judging.py",
+        "report/pages/audit.py",
     ],
 )
 def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):

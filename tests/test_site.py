@@ -338,7 +338,8 @@ def test_algorithm_page_captions_give_the_runs(built_site: BuiltSite) -> None:
 
 
 def test_the_audit_is_one_table_with_a_row_per_claim(built_site: BuiltSite) -> None:
-    from rl687.study.audit import VERDICTS, load_claims
+    from rl687.study.claims import load_claims
+    from rl687.study.judging import VERDICTS
 
     html_file = built_site.html_file("book/_generated/audit")
     page = _page(html_file)

@@ -321,12 +321,12 @@ def _check_comparison(p: dict[str, Any]) -> None:
 
 
 def _check_audit(p: dict[str, Any]) -> None:
+    from rl687.report.pages.audit import check_budget
     from rl687.study import settings as study
-    from rl687.study.audit import check_budget
 
     runs = p.get("runs")
     check_budget(
-        runs=study.runs() if runs is None else runs,
+        runs=study.runs(p.get("study")) if runs is None else runs,
         more_runs=p.get("more_runs"),
         seed=p.get("seed"),
         episodes=p.get("episodes"),

@@ -13,11 +13,14 @@ import numpy as np
 __all__ = [
     "ALGO_NAMES",
     "PARAM_NAMES",
+    "SHORT_ALGO_NAMES",
     "env_name",
     "format_value",
     "mean_ci_text",
     "param_text",
     "setting_name",
+    "short_env_name",
+    "symbol",
 ]
 
 #: How a hyperparameter is written in legends and tables.
@@ -34,6 +37,9 @@ PARAM_NAMES = {
 
 #: How an algorithm is written in legends and tables.
 ALGO_NAMES = {"sarsa": "n-step SARSA", "actor-critic": "actor-critic"}
+
+#: How a link to a page's figure names its algorithm (the audit's table).
+SHORT_ALGO_NAMES = {"sarsa": "SARSA", "actor-critic": "actor-critic", "sarsa-lambda": "Sarsa(λ)"}
 
 
 def format_value(value) -> str:
@@ -56,6 +62,14 @@ def param_text(param: str) -> str:
     str
     """
     return PARAM_NAMES.get(param, param)
+
+
+def symbol(param: str) -> str:
+    """How a hyperparameter is written in running text, its index raised as in Sutton & Barto.
+
+    ``α^w`` for ``alpha_w``, ``α^θ`` for ``alpha_theta``, else as `param_text`.
+    """
+    return param_text(param).replace("_", "^")
 
 
 def setting_name(keys: Sequence[str], values: Sequence) -> str:
@@ -88,6 +102,13 @@ def env_name(env_id: str) -> str:
     from rl687.envs import GRIDWORLD_ID
 
     return "the 687-GridWorld" if env_id == GRIDWORLD_ID else env_id
+
+
+def short_env_name(env_id: str) -> str:
+    """How a link to a page's figure names an environment: ``CartPole``, ``GridWorld``."""
+    from rl687.envs import GRIDWORLD_ID
+
+    return "GridWorld" if env_id == GRIDWORLD_ID else env_id.split("-")[0]
 
 
 def mean_ci_text(m: float, lo: float, hi: float, digits: int) -> str:

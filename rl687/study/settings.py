@@ -1,4 +1,15 @@
-"""The study's settings, sweeps and figure numbers, read from ``study.yml``.
+"""A study's settings, sweeps, figure numbers and paragraphs, read from its folder.
+
+A study is a folder of data files (the CMPSCI 687 study's is ``cmpsci687/`` beside
+this module, the default of every function here):
+
+``study.yml``
+    for each algorithm on each environment: its key, its base setting, the sweeps
+    around it, its target, curves and figure numbers;
+``claims.yml``
+    the claims the audit judges (`rl687.study.claims`);
+``paragraphs.yml``
+    what the study reports of each section of an algorithm's page, in its words.
 
 The one place where the study's choices are written: the report's pages take the
 parameters they are not given from here (`page`), and the comparison and the audit
@@ -17,45 +28,45 @@ import yaml
 from rl687.errors import ConfigError
 
 __all__ = [
-    "SETTING_KEYS",
-    "STUDY_FILE",
+    "STUDY_DIR",
     "configs",
+    "folder_of",
     "page",
     "pages",
+    "paragraphs",
     "runs",
-    "settings",
     "setting_key",
+    "setting_keys",
+    "settings",
     "sweeps",
 ]
 
-#: The file of the study's settings.
-STUDY_FILE = Path(__file__).with_name("cmpsci687") / "study.yml"
+#: The folder of the CMPSCI 687 study, the default study.
+STUDY_DIR = Path(__file__).with_name("cmpsci687")
 
-#: The short name of each (algorithm, environment) the study ran.
-SETTING_KEYS: dict[str, tuple[str, str]] = {
-    "sarsa_cartpole": ("sarsa", "CartPole-v1"),
-    "sarsa_acrobot": ("sarsa", "Acrobot-v1"),
-    "sarsa_gridworld": ("sarsa", "rl687/GridWorld687-v0"),
-    "ac_cartpole": ("actor-critic", "CartPole-v1"),
-    "ac_acrobot": ("actor-critic", "Acrobot-v1"),
-    "ac_gridworld": ("actor-critic", "rl687/GridWorld687-v0"),
-    "sarsa_lambda_cartpole": ("sarsa-lambda", "CartPole-v1"),
-    "sarsa_lambda_acrobot": ("sarsa-lambda", "Acrobot-v1"),
-    "sarsa_lambda_gridworld": ("sarsa-lambda", "rl687/GridWorld687-v0"),
-}
+
+def folder_of(folder: Path | str | None) -> Path:
+    """The study folder ``folder``, or the CMPSCI 687 study's when it is None."""
+    return STUDY_DIR if folder is None else Path(folder)
 
 
 @cache
-def _load() -> dict:
-    return yaml.safe_load(STUDY_FILE.read_text(encoding="utf-8"))
+def _read(path: Path) -> Any:
+    if not path.is_file():
+        raise ConfigError(f"the study has no file {path}")
+    return yaml.safe_load(path.read_text(encoding="utf-8")) or {}
 
 
-def pages() -> list[tuple[str, str]]:
+def _load(folder: Path | str | None = None) -> dict:
+    return _read(folder_of(folder).resolve() / "study.yml")
+
+
+def pages(folder: Path | str | None = None) -> list[tuple[str, str]]:
     """Every (algorithm, environment id) the study ran."""
-    return [(algo, env) for algo, envs in _load().items() for env in envs]
+    return [(algo, env) for algo, envs in _load(folder).items() for env in envs]
 
 
-def page(algo: str, env_id: str) -> dict[str, Any]:
+def page(algo: str, env_id: str, folder: Path | str | None = None) -> dict[str, Any]:
     """The study's page of ``algo`` on ``env_id``: setting, runs, sweeps, target, curves, figures.
 
     Raises
@@ -63,9 +74,10 @@ def page(algo: str, env_id: str) -> dict[str, Any]:
     ConfigError
         If the study did not run ``algo`` on ``env_id``.
     """
-    envs = _load().get(algo)
+    data = _load(folder)
+    envs = data.get(algo)
     if envs is None:
-        raise ConfigError(f"algo must be one of {', '.join(_load())}; got {algo!r}")
+        raise ConfigError(f"algo must be one of {', '.join(data)}; got {algo!r}")
     if env_id not in envs:
         raise ConfigError(
             f"the study has no setting of {algo} on {env_id!r}; it ran {', '.join(envs)}: "
@@ -76,25 +88,44 @@ def page(algo: str, env_id: str) -> dict[str, Any]:
     return out
 
 
-def runs() -> int:
+def runs(folder: Path | str | None = None) -> int:
     """The study's independent runs per setting, the same for every setting (5)."""
-    counts = {page(a, e)["runs"] for a, e in pages()}
+    counts = {page(a, e, folder)["runs"] for a, e in pages(folder)}
     if len(counts) != 1:
         raise ConfigError(f"the study's settings must share one number of runs; got {counts}")
     return counts.pop()
 
 
-def setting_key(algo: str, env_id: str) -> str:
+def setting_keys(folder: Path | str | None = None) -> dict[str, tuple[str, str]]:
+    """The short name (``key``) of each (algorithm, environment) the study ran.
+
+    Raises
+    ------
+    ConfigError
+        If a setting has no key, or two share one.
+    """
+    out: dict[str, tuple[str, str]] = {}
+    for algo, env_id in pages(folder):
+        key = page(algo, env_id, folder).get("key")
+        if not isinstance(key, str) or not key:
+            raise ConfigError(f"study.yml: {algo} on {env_id} needs a key (a short name)")
+        if key in out:
+            raise ConfigError(f"study.yml: the key {key!r} is used twice")
+        out[key] = (algo, env_id)
+    return out
+
+
+def setting_key(algo: str, env_id: str, folder: Path | str | None = None) -> str:
     """The short name of a study setting, e.g. ``sarsa_cartpole``."""
-    return next(k for k, v in SETTING_KEYS.items() if v == (algo, env_id))
+    return next(k for k, v in setting_keys(folder).items() if v == (algo, env_id))
 
 
-def settings() -> dict[str, dict[str, Any]]:
+def settings(folder: Path | str | None = None) -> dict[str, dict[str, Any]]:
     """The study's base setting of every (algorithm, environment), by `setting_key`."""
-    return {setting_key(a, e): page(a, e)["setting"] for a, e in pages()}
+    return {k: page(a, e, folder)["setting"] for k, (a, e) in setting_keys(folder).items()}
 
 
-def configs(episodes: int = 1) -> list:
+def configs(episodes: int = 1, folder: Path | str | None = None) -> list:
     """The study's base setting of every (algorithm, environment) as a configuration.
 
     With ``episodes`` episodes (one by default: what compiling the engine for each needs).
@@ -102,8 +133,10 @@ def configs(episodes: int = 1) -> list:
     from rl687.learning.algorithms import make_config
 
     return [
-        make_config(algo, env_id=env_id, **{**page(algo, env_id)["setting"], "episodes": episodes})
-        for algo, env_id in pages()
+        make_config(
+            algo, env_id=env_id, **{**page(algo, env_id, folder)["setting"], "episodes": episodes}
+        )
+        for algo, env_id in pages(folder)
     ]
 
 
@@ -111,10 +144,22 @@ def configs(episodes: int = 1) -> list:
 _SWEEP_NAMES = {"alpha": "alphas", "n": "ns", "order": "orders", "alpha_pairs": "alpha_pairs"}
 
 
-def sweeps() -> dict[str, dict[str, list]]:
+def sweeps(folder: Path | str | None = None) -> dict[str, dict[str, list]]:
     """The study's sweeps of every setting, by `setting_key` then hyperparameter."""
     out = {}
-    for a, e in pages():
-        have = page(a, e)["sweeps"]
-        out[setting_key(a, e)] = {k: have[v] for k, v in _SWEEP_NAMES.items() if have.get(v)}
+    for key, (a, e) in setting_keys(folder).items():
+        have = page(a, e, folder).get("sweeps") or {}
+        out[key] = {k: have[v] for k, v in _SWEEP_NAMES.items() if have.get(v)}
     return out
+
+
+def paragraphs(algo: str, folder: Path | str | None = None) -> dict[str, dict[str, str]]:
+    """What the study reports of each section of ``algo``'s pages: environment -> section -> text.
+
+    Read from the study's ``paragraphs.yml``; a study without the file, or without
+    ``algo`` in it, reports nothing (an empty mapping).
+    """
+    path = folder_of(folder).resolve() / "paragraphs.yml"
+    if not path.is_file():
+        return {}
+    return copy.deepcopy(_read(path).get(algo) or {})

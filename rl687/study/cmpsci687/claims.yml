@@ -20,13 +20,13 @@
 #   why       why the claim is read (and judged) this way
 #
 # Fields of a part:
-#   fact      a name of rl687.study.audit.FACTS: a number read off an environment, exactly;
+#   fact      a name of rl687.study.facts.FACTS: a number read off an environment, exactly;
 #             or
 #   setting   a key of the audit's `settings` (the study's setting of one algorithm on one
 #             environment), changed by `change`
 #   sweep     a sweep of the page that `page` names (a key of the audit's `sweeps` for the
 #             setting), filtered by `where`; needed by the rules best / less / greater
-#   measure   a name of rl687.study.audit.MEASURES, with `args`; `k: null` means 10% of the episodes
+#   measure   a name of rl687.study.measuring.MEASURES, with `args`; `k: null` means 10% of the episodes
 #   rule      one of
 #               {equals: x}            the (exact) value is x
 #               {between: [lo, hi]}    the interval lies inside [lo, hi]

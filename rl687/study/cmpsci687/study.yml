@@ -3,6 +3,7 @@
 # pages, the comparison and the audit all read them from here; a notebook's parameter
 # left at None takes its value from here for the page's env_id.
 #
+#   key       the setting's short name, as the claims and the report's page names give it
 #   setting   the hyperparameters of the base setting (the fields of rl687.learning.config)
 #   runs      independent runs per setting (the study's 5)
 #   sweeps    values tried around the base setting, one hyperparameter at a time:
@@ -14,6 +15,7 @@
 
 sarsa:
   CartPole-v1:
+    key: sarsa_cartpole
     setting: {alpha: 0.001, n: 8, order: 2, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 1.0, episodes: 500}
     sweeps:
       # the text names 0.1 as well as the four values of its list
@@ -26,6 +28,7 @@ sarsa:
     curves: [reward, learning]
     figures: {base_reward: 2, base_learning: 3, alpha_reward: 4, alpha_learning: 5, n_reward: 6, n_learning: 7}
   Acrobot-v1:
+    key: sarsa_acrobot
     # ε = 0.1 as in the study's final list and figures (its first item says 0.9)
     setting: {alpha: 0.001, n: 8, order: 1, epsilon: 0.1, epsilon_decay: 0.0, decay_every: 50, gamma: 1.0, episodes: 1000}
     sweeps:
@@ -38,6 +41,7 @@ sarsa:
     curves: [reward, learning]
     figures: {base_reward: 8, base_learning: 9, alpha_reward: 10, alpha_learning: 11, n_reward: 12, n_learning: 13}
   rl687/GridWorld687-v0:
+    key: sarsa_gridworld
     setting: {alpha: 0.001, n: 8, order: 1, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 0.9, episodes: 500}
     sweeps:
       # figs. 14-15 are α = 0.001 (the base setting), figs. 16-17 α = 0.01
@@ -52,6 +56,7 @@ sarsa:
 
 actor-critic:
   CartPole-v1:
+    key: ac_cartpole
     setting: {alpha_w: 0.01, alpha_theta: 0.01, sigma: 1.0, order: 1, gamma: 1.0, episodes: 600}
     sweeps:
       alpha_pairs: [[0.001, 0.001], [0.01, 0.01], [0.8, 0.8], [8.0, 8.0]]
@@ -60,6 +65,7 @@ actor-critic:
     curves: [reward, learning]
     figures: {base_reward: 19, base_learning: 20, alpha_reward: 21, order_reward: 22, order_learning: 23}
   Acrobot-v1:
+    key: ac_acrobot
     setting: {alpha_w: 0.001, alpha_theta: 0.001, sigma: 1.0, order: 1, gamma: 1.0, episodes: 1000}
     sweeps:
       alpha_pairs: [[0.0001, 0.0001], [0.001, 0.001], [0.01, 0.01], [0.1, 0.1], [8.0, 8.0]]
@@ -69,6 +75,7 @@ actor-critic:
     curves: [reward, learning]
     figures: {base_reward: 24, base_learning: 25, alpha_reward: 26}
   rl687/GridWorld687-v0:
+    key: ac_gridworld
     setting: {alpha_w: 0.001, alpha_theta: 0.001, sigma: 1.0, order: 1, gamma: 0.9, episodes: 1000}
     sweeps:
       # The study's two lists are garbled ({.0001, .001, .01, .0} for α_w, {.001, .01, .8, 8}
@@ -84,16 +91,19 @@ actor-critic:
 # (tests/test_sarsa_lambda.py keeps the two the same). Its page sweeps λ over `lams`.
 sarsa-lambda:
   CartPole-v1:
+    key: sarsa_lambda_cartpole
     setting: {alpha: 0.001, lam: 0.9, order: 2, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 1.0, episodes: 500}
     sweeps:
       lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
     target: 500
   Acrobot-v1:
+    key: sarsa_lambda_acrobot
     setting: {alpha: 0.001, lam: 0.9, order: 1, epsilon: 0.1, epsilon_decay: 0.0, decay_every: 50, gamma: 1.0, episodes: 1000}
     sweeps:
       lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
     target: -100
   rl687/GridWorld687-v0:
+    key: sarsa_lambda_gridworld
     setting: {alpha: 0.001, lam: 0.9, order: 1, epsilon: 0.9, epsilon_decay: 0.1, decay_every: 50, gamma: 0.9, episodes: 500}
     sweeps:
       lams: [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]

@@ -1,0 +1,244 @@
+"""The audit's page: every claim of a study judged twice, rendered as MyST Markdown.
+
+`AuditPage` is what the audit notebook calls: made from the page's parameters, it
+checks them (`check_budget`), reads the study's claims, settings and sweeps
+(`rl687.study.claims`, `rl687.study.settings`), computes every setting the claims
+need once, at ``more_runs`` runs and in one batch, and judges each claim on the
+first ``runs`` of them and on all of them (`rl687.study.judging`). Its
+`AuditPage.verdicts` shows the verdict table, `AuditPage.details` each claim's
+readings and numbers. `table` and `details` render judgements made anywhere.
+
+Algorithm, environment and hyperparameter names come from `rl687.report.names`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rl687.errors import ConfigError
+from rl687.report import names
+from rl687.report.pages.common import engine_options, figure_label
+from rl687.study import settings as study_data
+from rl687.study.claims import Claim, check_claims, load_claims, needed
+from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
+
+__all__ = ["BADGES", "AuditPage", "badge", "check_budget", "details", "table"]
+
+#: How each verdict is shown (a sphinx-design badge).
+BADGES = {
+    "holds": "bdg-success",
+    "partly": "bdg-warning",
+    "undecided": "bdg-secondary",
+    "does not hold": "bdg-danger",
+    "inconsistent": "bdg-info",
+}
+
+
+def badge(verdict: str) -> str:
+    """A verdict as a coloured badge (MyST, sphinx-design)."""
+    return f"{{{BADGES[verdict]}}}`{verdict}`"
+
+
+def _figure_link(page: str, figure: str, folder: Path | str | None = None) -> str:
+    """A link to a page's figure, named by its page and the study's figure number."""
+    algo, env_id = study_data.setting_keys(folder)[page]
+    number = study_data.page(algo, env_id, folder)["figures"].get(figure)
+    name = names.SHORT_ALGO_NAMES[algo]
+    env = names.short_env_name(env_id)
+    which = f"study fig. {number}" if number is not None else "not in the study"
+    return f"{{ref}}`{name} · {env}, {which} <{figure_label(page, figure)}>`"
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def table(
+    claims: list[Claim],
+    few: dict[str, Judgement],
+    many: dict[str, Judgement],
+    runs: tuple[int, int],
+    folder: Path | str | None = None,
+) -> str:
+    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs."""
+    r1, r2 = runs
+    lines = [
+        f"| # | section | the study says | at {r1} runs | at {r2} runs | runs shown in |",
+        "|---:|:---|:---|:---|:---|:---|",
+    ]
+    for i, c in enumerate(claims, 1):
+        a, b = few[c.id].verdict, many[c.id].verdict
+        flag = " **changed**" if a != b else ""
+        where = _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
+        lines.append(
+            f"| [{i}](#audit-{c.id}) | {_cell(c.section)} | {_cell(c.says)} | {badge(a)} | "
+            f"{badge(b)}{flag} | {where} |"
+        )
+    return "\n".join(lines)
+
+
+def details(
+    claims: list[Claim],
+    few: dict[str, Judgement],
+    many: dict[str, Judgement],
+    runs: tuple[int, int],
+) -> str:
+    """Claim by claim: each reading, each part's numbers with intervals, at both run counts."""
+    out = []
+    for i, c in enumerate(claims, 1):
+        out.append(f"(audit-{c.id})=")
+        out.append(f"**{i}. {_cell(c.section)}:** *{_cell(c.says)}*\n")
+        if c.textual:
+            out.append(f"{badge('inconsistent')} {c.found}\n")
+            continue
+        measured = any(
+            p.setting is not None
+            for k in range(max(1, len(c.readings)))
+            for p in c.resolved(k if c.readings else None)
+        )
+        shown = zip(runs, (few[c.id], many[c.id]), strict=True) if measured else [(0, few[c.id])]
+        for runs_, j in shown:
+            head = f"{runs_} runs" if measured else "exact, on the environment (no runs)"
+            out.append(f"- **{head}:** {badge(j.verdict)}")
+            for k, (label, verdict, findings) in enumerate(j.readings):
+                indent = "  "
+                if label:
+                    judged = " (judged)" if k == j.judged else ""
+                    out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
+                    indent = "    "
+                for f in findings:
+                    out.append(f"{indent}- {badge(f.verdict)} {f.text}")
+        if c.why:
+            out.append(f"\n*Read as:* {c.why}")
+        out.append("")
+    return "\n".join(out)
+
+
+def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None:
+    """Check the audit page's parameters before any run starts.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+
+    def whole(value: Any, low: int) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool) and value >= low
+
+    if not whole(runs, 2):
+        raise ConfigError(
+            f"runs must be an integer >= 2 (an interval needs two runs); got {runs!r}"
+        )
+    if not whole(more_runs, runs):
+        raise ConfigError(f"more_runs must be an integer >= runs ({runs}); got {more_runs!r}")
+    if not whole(seed, 0):
+        raise ConfigError(f"seed must be an integer >= 0; got {seed!r}")
+    if episodes is not None and not whole(episodes, 1):
+        raise ConfigError(f"episodes must be None or an integer >= 1; got {episodes!r}")
+
+
+class AuditPage:
+    """The audit of a study's claims, judged at two numbers of runs, from the page's parameters.
+
+    Parameters
+    ----------
+    runs : int or None
+        Runs per setting of the first judgement (None: the study's).
+    more_runs : int
+        Runs per setting of the second judgement; runs 1 to ``runs`` are the same runs.
+    seed : int
+        Base seed: run r of every setting uses the stream of (seed, r).
+    episodes : int or None
+        Episodes per run of every setting (None: each setting's own).
+    study : path, optional
+        The study folder (`rl687.study.settings`; None: the CMPSCI 687 study).
+    engine : dict, optional
+        ``cache`` and ``workers`` of `rl687.run` (by default `engine_options`).
+
+    Raises
+    ------
+    ConfigError
+        For a bad parameter, or a claim naming a setting or sweep value the study does
+        not run, before any run starts.
+    """
+
+    def __init__(
+        self,
+        runs: int | None,
+        more_runs: int,
+        seed: int,
+        episodes: int | None,
+        study: Path | str | None = None,
+        engine: dict | None = None,
+    ):
+        from myst_nb import glue
+
+        from rl687.running.experiment import compute
+
+        folder = self.folder = study
+        runs = study_data.runs(folder) if runs is None else runs
+        check_budget(runs=runs, more_runs=more_runs, seed=seed, episodes=episodes)
+        settings = study_data.settings(folder)
+        if episodes is not None:
+            settings = {key: {**s, "episodes": episodes} for key, s in settings.items()}
+        self.sweeps = study_data.sweeps(folder)
+        self.runs = (runs, more_runs)
+        self.claims = load_claims(folder=folder)
+        check_claims(self.claims, settings, self.sweeps)  # a missing sweep value stops here
+        engine = engine_options() if engine is None else engine
+        # every setting once, at more_runs and in one batch; the judgement on `runs` reads
+        # the first `runs` of them, which are the runs of the pages before
+        configs = {
+            (key, tuple(sorted(change.items()))): config_of(
+                key, settings, change, more_runs, seed, folder
+            )
+            for key, change in needed(self.claims, self.sweeps)
+        }
+        results = dict(zip(configs, compute(list(configs.values()), **engine), strict=True))
+        #: the judgement of each claim, by number of runs then claim id
+        self.judged = {
+            r: {
+                c.id: judge(
+                    c,
+                    fetcher(configs, results, r),
+                    self.sweeps,
+                    r,
+                    symbol=names.symbol,
+                    folder=folder,
+                )
+                for c in self.claims
+            }
+            for r in self.runs
+        }
+        few, many = (self.judged[r] for r in self.runs)
+        self.changed = [c for c in self.claims if few[c.id].verdict != many[c.id].verdict]
+        glue("runs", runs, display=False)
+        glue("more_runs", more_runs, display=False)
+        glue("claims", len(self.claims), display=False)
+        glue("changed", len(self.changed), display=False)
+
+    def verdicts(self) -> None:
+        """Show how many claims got each verdict at each number of runs, then the table."""
+        from IPython.display import Markdown, display
+
+        tally = {r: counts(self.judged[r]) for r in self.runs}
+        display(
+            Markdown(
+                "\n".join(
+                    f"- **{r} runs:** "
+                    + ", ".join(f"{badge(v)} {n}" for v, n in tally[r].items() if n)
+                    for r in self.runs
+                )
+            )
+        )
+        few, many = (self.judged[r] for r in self.runs)
+        display(Markdown(table(self.claims, few, many, self.runs, self.folder)))
+
+    def details(self) -> None:
+        """Show each claim's readings and parts with their numbers, at both numbers of runs."""
+        from IPython.display import Markdown, display
+
+        few, many = (self.judged[r] for r in self.runs)
+        display(Markdown(details(self.claims, few, many, self.runs)))

@@ -1,0 +1,217 @@
+"""What the audit measures on a setting's runs: a value per run and its 95% interval.
+
+Each measure of `MEASURES` is one of `rl687.analysis.measures`, with the range its
+value can take (`Measure.kind`), which way is better, and how it is written.
+`measure_setting` measures one setting's runs and puts an interval on the values
+(`rl687.analysis.stats`), clipped to that range; `interval_text` writes it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+from rl687.analysis import measures, stats
+
+__all__ = ["MEASURES", "Measure", "Values", "interval_text", "measure_setting", "resolved_args"]
+
+
+@dataclass(frozen=True)
+class Measure:
+    """A measure of `rl687.analysis.measures` as the audit uses it.
+
+    Attributes
+    ----------
+    function : callable
+        ``(returns, lengths, args) -> values``, one value per run.
+    kind : str
+        ``episode``, ``steps``, ``return``, ``difference``, ``spread``, ``fraction``
+        or ``divergence``: what range the value has and how it is written.
+    better : str
+        ``higher`` or ``lower``: which way a sweep ranks it.
+    text : str
+        How it is written, formatted with its arguments.
+    """
+
+    function: Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
+    kind: str
+    better: str
+    text: str
+
+
+MEASURES: dict[str, Measure] = {
+    "first_reaching": Measure(
+        lambda g, n, a: measures.first_reaching(g, a["target"]),
+        "episode",
+        "lower",
+        "first episode with return ≥ {target:g}",
+    ),
+    "converged_episode": Measure(
+        lambda g, n, a: measures.converged_episode(
+            g, a["target"], window=a.get("window", 10), tolerance=a.get("tolerance", 0.0)
+        ),
+        "episode",
+        "lower",
+        "episode from which the {window}-episode mean stays ≥ {floor:g}",
+    ),
+    "settled_episode": Measure(
+        lambda g, n, a: measures.settled_episode(g, a["target"]),
+        "episode",
+        "lower",
+        "episode from which every return is ≥ {target:g}",
+    ),
+    "steps_to_reach": Measure(
+        lambda g, n, a: measures.steps_to_reach(g, n, a["target"]),
+        "steps",
+        "lower",
+        "actions taken until the first return ≥ {target:g}",
+    ),
+    "final_mean": Measure(
+        lambda g, n, a: measures.final_mean(g, a["k"]),
+        "return",
+        "higher",
+        "mean return of the last {k} episodes",
+    ),
+    "improvement": Measure(
+        lambda g, n, a: measures.improvement(g, a["k"]),
+        "difference",
+        "higher",
+        "mean return of the last {k} episodes minus that of the first {k}",
+    ),
+    "final_spread": Measure(
+        lambda g, n, a: measures.final_spread(g, a["k"]),
+        "spread",
+        "lower",
+        "standard deviation of the return within a run's last {k} episodes",
+    ),
+    "mean_return": Measure(
+        lambda g, n, a: measures.mean_return(g),
+        "return",
+        "higher",
+        "mean return over all episodes",
+    ),
+    "max_return": Measure(
+        lambda g, n, a: measures.max_return(g),
+        "return",
+        "higher",
+        "best single return of a run",
+    ),
+    "max_smoothed_return": Measure(
+        lambda g, n, a: measures.max_smoothed_return(g, a["window"]),
+        "return",
+        "higher",
+        "highest {window}-episode mean return of a run",
+    ),
+    "truncated_fraction": Measure(
+        lambda g, n, a: measures.truncated_fraction(n, a["cap"]),
+        "fraction",
+        "lower",
+        "fraction of episodes cut at the {cap}-step cap",
+    ),
+    "goal_fraction": Measure(
+        lambda g, n, a: measures.goal_fraction(n, a["cap"]),
+        "fraction",
+        "higher",
+        "fraction of episodes ending before the {cap}-step limit",
+    ),
+    "diverged": Measure(
+        lambda g, n, a: measures.diverged(g), "divergence", "lower", "fraction of runs diverged"
+    ),
+}
+
+
+def _bounds(kind: str, env_id: str, episodes: int) -> tuple[float, float] | None:
+    lo, hi = measures.return_range(env_id)
+    cap = gym.spec(env_id).max_episode_steps or math.inf
+    return {
+        "episode": (1.0, episodes + 1.0),
+        "steps": (1.0, episodes * cap + 1.0),
+        "return": (lo, hi),
+        "difference": (lo - hi, hi - lo),
+        "spread": (0.0, hi - lo),
+        "fraction": (0.0, 1.0),
+    }.get(kind)
+
+
+def _fmt(x: float, kind: str) -> str:
+    if not np.isfinite(x):
+        return "–"
+    digits = {"episode": 0, "steps": 0, "fraction": 2, "divergence": 2}.get(kind, 1)
+    return f"{x:,.{digits}f}"
+
+
+def interval_text(i: stats.Interval, kind: str) -> str:
+    """``estimate [low, high]``, as the audit writes a number."""
+    if i.n == 0 and i.method != "exact":
+        return "diverged in every run"
+    if i.method == "exact":
+        return _fmt(i.estimate, kind)
+    if not (np.isfinite(i.low) and np.isfinite(i.high)):
+        return f"{_fmt(i.estimate, kind)} (no interval from {i.n} run{'s' * (i.n != 1)})"
+    return f"{_fmt(i.estimate, kind)} [{_fmt(i.low, kind)}, {_fmt(i.high, kind)}]"
+
+
+@dataclass
+class Values:
+    """One setting's per-run values of a measure, and their interval."""
+
+    values: np.ndarray
+    interval: stats.Interval
+    note: str
+    args: dict
+
+
+def resolved_args(measure: str, args: dict, episodes: int, env_id: str) -> dict:
+    """The arguments ``args`` of the measure ``measure`` with the defaults filled in.
+
+    ``k: null`` becomes 10% of the episodes (at least 2); ``cap``, where a measure
+    needs it, the environment's time limit; ``window`` 10 and ``tolerance`` 0.
+    """
+    args = dict(args)
+    if "k" in args and args["k"] is None:
+        args["k"] = max(2, episodes // 10)
+    if measure in ("truncated_fraction", "goal_fraction") and "cap" not in args:
+        args["cap"] = int(gym.spec(env_id).max_episode_steps)
+    if measure == "converged_episode":
+        args.setdefault("window", 10)
+        args.setdefault("tolerance", 0.0)
+    return args
+
+
+def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> Values:
+    """Measure a setting's runs by ``measure`` with ``args``, the interval clipped to its range."""
+    m = MEASURES[measure]
+    g, n = measures.matrices(df)
+    episodes = g.shape[1]
+    args = resolved_args(measure, args, episodes, env_id)
+    values = np.asarray(m.function(g, n, args), dtype=float)
+    notes = []
+    if m.kind == "divergence":
+        interval = stats.proportion_interval(int(values.sum()), len(values))
+        when = measures.divergence_episode(g)
+        when = when[np.isfinite(when)]
+        if len(when):
+            notes.append(
+                f"diverged on episode {int(when.min())}"
+                if when.min() == when.max()
+                else f"diverged between episodes {int(when.min())} and {int(when.max())}"
+            )
+    else:
+        finite = values[np.isfinite(values)]
+        if len(finite) < len(values):
+            notes.append(f"{len(values) - len(finite)} diverged run(s) left out")
+        interval = stats.mean_interval(finite, bounds=_bounds(m.kind, env_id, episodes))
+        if interval.clipped:
+            notes.append("interval clipped to the possible range")
+        if m.kind == "episode":
+            never = measures.censored(values, episodes)
+            if never:
+                notes.append(f"{never} run(s) never got there, counted as episode {episodes + 1}")
+    if "target" in args:
+        args["floor"] = args["target"] - args.get("tolerance", 0.0)
+    return Values(values, interval, "; ".join(notes), args)
