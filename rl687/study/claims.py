@@ -34,6 +34,7 @@ __all__ = [
     "claims_file",
     "load_claims",
     "needed",
+    "paragraph_of",
     "sweep_values",
 ]
 
@@ -158,6 +159,20 @@ def _check_rule(rule: dict, where: str) -> None:
 def claims_file(folder: Path | str | None = None) -> Path:
     """The claims file of the study in ``folder`` (None: the CMPSCI 687 study)."""
     return study.folder_of(folder) / "claims.yml"
+
+
+def paragraph_of(claim: Claim, folder: Path | str | None = None) -> str | None:
+    """The paragraph of the page section a claim is judged on, or None if it names none.
+
+    A claim's ``page`` is a setting of the study and the first word of its ``figure``
+    a section of that setting's page; the study's paragraph of that section
+    (`rl687.study.settings.paragraphs`) is what the page prints of it.
+    """
+    if not (claim.page and claim.figure):
+        return None
+    algo, env_id = study.setting_keys(folder)[claim.page]
+    section = claim.figure.split("_")[0]
+    return study.paragraphs(algo, folder).get(env_id, {}).get(section)
 
 
 def load_claims(path: Path | str | None = None, folder: Path | str | None = None) -> list[Claim]:

@@ -1,8 +1,8 @@
 """An algorithm's page of the report: its base setting, its sweeps, and what it learned.
 
-The page notebook holds its parameters, its prose and what the study says
-(``claims``, by environment and section); `AlgorithmPage` does the rest, a
-method per section:
+The page notebook holds its parameters and its prose; what the study says of each
+section is read from the study's folder (`rl687.study.settings.paragraphs`), and
+`AlgorithmPage` does the rest, a method per section:
 
 - `AlgorithmPage.section`: the base setting or one sweep: a captioned figure per
   curve, the table of `rl687.report.tables.summarize`, then the study's claim beside
@@ -21,6 +21,7 @@ made (`rl687.report.pages.common.check_page`), before anything runs.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import NamedTuple
 
 import gymnasium as gym
@@ -41,6 +42,7 @@ from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
 from rl687.running.experiment import compute, learned, run, sweep, to_frame
+from rl687.study import settings as study_data
 
 __all__ = ["SECTIONS", "AlgorithmPage", "greedy_returns"]
 
@@ -205,12 +207,16 @@ class AlgorithmPage:
     params : dict
         The page's parameters (`rl687.report.pages.common.PAGE_PARAMETERS`); None takes the
         study's value for ``params["env_id"]``.
-    claims : mapping
+    claims : mapping, optional
         What the study says, by environment id and then section (``base``,
-        ``alpha``, ...); a section it does not give is said to report nothing.
+        ``alpha``, ...); a section it does not give is said to report nothing. By
+        default the study's paragraphs (`rl687.study.settings.paragraphs`).
     engine : dict, optional
         ``cache`` and ``workers`` of `rl687.run`; by default from the environment
         (`rl687.report.pages.common.engine_options`).
+    study : path, optional
+        The study's folder, whose values fill the parameters left at None and whose
+        paragraphs are the claims (None: the CMPSCI 687 study).
 
     Raises
     ------
@@ -224,19 +230,26 @@ class AlgorithmPage:
     episode count step together); the sections then read them back.
     """
 
-    def __init__(self, algo: str, params: dict, claims: Mapping, engine: dict | None = None):
+    def __init__(
+        self,
+        algo: str,
+        params: dict,
+        claims: Mapping | None = None,
+        engine: dict | None = None,
+        study: Path | str | None = None,
+    ):
         from myst_nb import glue
 
         if algo not in SECTIONS:
             raise ConfigError(f"algo must be one of {', '.join(SECTIONS)}; got {algo!r}")
         self.algo = algo
         #: every parameter, the study's filled in for those left at None
-        self.params = pages.check_page(algo, params)
+        self.params = pages.check_page(algo, params, study=study)
         p = self.params
         self.env_id = p["env_id"]
         #: the keyword arguments of the base setting's configuration
         self.base = {k: p[k] for k in pages.BASE_FIELDS[algo]}
-        self.claims = claims
+        self.claims = study_data.paragraphs(algo, study) if claims is None else claims
         self.engine = pages.engine_options() if engine is None else engine
         self.env_name = env_name(self.env_id)
         self.slug = pages.page_slug(algo, self.env_id)

@@ -171,7 +171,7 @@ _FROM_SWEEPS = ("alphas", "ns", "orders", "alpha_pairs")
 _FROM_PAGE = ("runs", "target", "curves", "figures", "sensitivity_episodes")
 
 
-def resolve(algo: str, env_id: str, given: dict) -> dict:
+def resolve(algo: str, env_id: str, given: dict, study=None) -> dict:
     """Fill the parameters a page was not given (None) with the study's for ``env_id``.
 
     So choosing ``env_id`` alone gives that environment's study settings, sweeps and
@@ -185,6 +185,8 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
     env_id : str
     given : dict
         The page's parameters; None means "the study's".
+    study : path, optional
+        The study's folder (`rl687.study.settings`; None: the CMPSCI 687 study).
 
     Returns
     -------
@@ -197,14 +199,14 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
         For an environment the study did not run, naming the parameters left to give.
     """
     from rl687.errors import ConfigError
-    from rl687.study import settings as study
+    from rl687.study import settings
 
     out = dict(given)
     missing = [k for k, v in out.items() if v is None and k != "target"]
     if not missing:
         return out
     try:
-        page = study.page(algo, env_id)
+        page = settings.page(algo, env_id, study)
     except ConfigError as err:
         raise ConfigError(f"{err}: {', '.join(missing)}") from None
     for k in missing:
@@ -387,7 +389,7 @@ PAGE_SWEEPS = {
 }
 
 
-def check_page(algo: str, params: dict) -> dict:
+def check_page(algo: str, params: dict, study=None) -> dict:
     """Resolve and check every parameter of an algorithm's page before anything runs.
 
     Parameters left at None take the study's value for ``params["env_id"]``
@@ -400,6 +402,8 @@ def check_page(algo: str, params: dict) -> dict:
     algo : {"sarsa", "actor-critic"}
     params : dict
         The page's parameters (those of its ``parameters`` cell).
+    study : path, optional
+        The study's folder whose values fill those left at None (None: CMPSCI 687's).
 
     Returns
     -------
@@ -417,7 +421,7 @@ def check_page(algo: str, params: dict) -> dict:
     _require(
         isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
     )
-    p = resolve(algo, params["env_id"], params)
+    p = resolve(algo, params["env_id"], params, study)
     sweeps = PAGE_SWEEPS[algo]
     base = {k: p[k] for k in BASE_FIELDS[algo]}
     make_config(algo, **base)

@@ -8,9 +8,11 @@
 # Fields of a claim:
 #   id        unique, lower case with hyphens
 #   section   the study's section (and figure, where the claim is a caption's)
-#   says      the study's words, quoted short or paraphrased faithfully
-#   page      the report page whose runs the claim uses (an execution of report.yml)
-#   figure    the curve of that page that shows them: <section>_<curve>, e.g. alpha_reward
+#   says      the study's words, quoted short or paraphrased faithfully (the page's paragraph
+#             of the section, in paragraphs.yml, gives the study's report of it in full)
+#   page      the report page whose runs the claim uses: a setting's key in study.yml
+#   figure    the curve of that page that shows them: <section>_<curve>, e.g. alpha_reward;
+#             the page's paragraph of <section> is the one the claim is a sentence of
 #   parts     what must be true for the claim to hold; each part is judged on its own and
 #             the claim holds when every part holds, is partly true when some hold and some
 #             do not, does not hold when one fails and none holds, and is undecided otherwise

@@ -1,0 +1,86 @@
+"""The audit's page (`rl687.report.pages.audit`): its table, details and parameter checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rl687.errors import ConfigError
+from rl687.report import names
+from rl687.report.pages import audit
+from rl687.study.claims import Claim, Part
+from rl687.study.judging import Finding, Judgement, judge
+
+
+def _frame(returns: np.ndarray) -> pd.DataFrame:
+    runs, episodes = returns.shape
+    return pd.DataFrame(
+        {
+            "run": np.repeat(np.arange(runs), episodes),
+            "episode": np.tile(np.arange(episodes), runs),
+            "return": returns.ravel(),
+            "length": returns.ravel().astype(int),
+            "diverged": np.zeros(returns.size, bool),
+        }
+    )
+
+
+def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None:
+    claim = Claim(
+        "c", "3.1 CartPole", "α = 0.001 | best", page="sarsa_cartpole", figure="alpha_reward"
+    )
+    few = {"c": Judgement("holds", [], None)}
+    many = {"c": Judgement("undecided", [], None)}
+    text = audit.table([claim], few, many, (5, 30))
+    row = text.splitlines()[-1]
+    assert "α = 0.001 \\| best" in row
+    assert "{bdg-success}`holds` | {bdg-secondary}`undecided` **changed**" in row
+    assert "{ref}`SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
+
+
+def test_details_give_every_reading_and_finding() -> None:
+    claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
+    j = Judgement("partly", [("one way", "holds", [Finding("holds", "it held")])], 0)
+    text = audit.details([claim], {"c": j}, {"c": j}, (5, 30))
+    assert "(audit-c)=" in text
+    assert "- **30 runs:** {bdg-warning}`partly`" in text
+    assert "  - reading *one way* (judged): {bdg-success}`holds`" in text
+    assert "    - {bdg-success}`holds` it held" in text
+
+
+def test_a_finding_writes_the_reports_symbols() -> None:
+    assert names.symbol("alpha_w") == "α^w" and names.symbol("alpha") == "α"
+    part = Part(
+        "pair",
+        setting="ac_cartpole",
+        sweep="alpha_pairs",
+        measure="mean_return",
+        rule={"best": [0.01, 0.01]},
+    )
+    claim = Claim("c", "s", "x", parts=(part,))
+    rng = np.random.default_rng(0)
+    data = {0.01: 400.0, 0.001: 100.0}
+
+    def fetch(setting, change):
+        return _frame(data[change["alpha_w"]] + rng.normal(0, 1, (5, 10)))
+
+    sweeps = {"ac_cartpole": {"alpha_pairs": [[0.001, 0.001], [0.01, 0.01]]}}
+    j = judge(claim, fetch, sweeps, 5, symbol=names.symbol)
+    text = j.readings[0][2][0].text
+    assert j.verdict == "holds"
+    assert "(α^w, α^θ) = (0.001, 0.001)" in text and "(α^w, α^θ) = (0.01, 0.01) is better" in text
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"runs": 1, "more_runs": 30, "seed": 0, "episodes": None}, "runs must be"),
+        ({"runs": 5, "more_runs": 4, "seed": 0, "episodes": None}, "more_runs must be"),
+        ({"runs": 5, "more_runs": 30, "seed": -1, "episodes": None}, "seed must be"),
+        ({"runs": 5, "more_runs": 30, "seed": 0, "episodes": 0}, "episodes must be"),
+    ],
+)
+def test_bad_parameters_fail_before_any_run(kwargs: dict, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        audit.check_budget(**kwargs)

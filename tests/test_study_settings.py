@@ -1,0 +1,63 @@
+"""The study's folder (`rl687.study.settings`): settings, keys and paragraphs read from data."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from rl687.errors import ConfigError
+from rl687.study import settings as study
+from rl687.study.claims import load_claims, paragraph_of
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_setting_keys_are_the_studys_data() -> None:
+    keys = study.setting_keys()
+    assert keys["sarsa_cartpole"] == ("sarsa", "CartPole-v1")
+    assert keys["ac_gridworld"] == ("actor-critic", "rl687/GridWorld687-v0")
+    assert sorted(keys.values()) == sorted(study.pages())
+    assert study.setting_key("sarsa-lambda", "Acrobot-v1") == "sarsa_lambda_acrobot"
+
+
+def test_a_study_without_keys_or_with_a_key_twice_fails(tmp_path: Path) -> None:
+    data = yaml.safe_load((study.STUDY_DIR / "study.yml").read_text(encoding="utf-8"))
+    data["sarsa"]["Acrobot-v1"]["key"] = "sarsa_cartpole"
+    (tmp_path / "study.yml").write_text(yaml.safe_dump(data), encoding="utf-8")
+    with pytest.raises(ConfigError, match="sarsa_cartpole.*twice"):
+        study.setting_keys(tmp_path)
+    missing = tmp_path / "missing"
+    missing.mkdir()
+    with pytest.raises(ConfigError, match="no file"):
+        study.settings(missing)
+
+
+def test_every_judged_claim_is_a_sentence_of_a_pages_paragraph() -> None:
+    for claim in load_claims():
+        if claim.page:
+            assert paragraph_of(claim), claim.id
+
+
+def test_the_paragraphs_cover_each_section_of_the_algorithm_pages() -> None:
+    for algo, sections in (("sarsa", {"base", "alpha", "n", "order"}), ("actor-critic", None)):
+        paragraphs = study.paragraphs(algo)
+        assert set(paragraphs) == {e for a, e in study.pages() if a == algo}
+        for env_id, by_section in paragraphs.items():
+            assert by_section and all(isinstance(t, str) and t for t in by_section.values())
+            if sections:
+                assert set(by_section) == sections, env_id
+    assert study.paragraphs("sarsa-lambda") == {}  # not the study's: it reports nothing
+
+
+@pytest.mark.parametrize("name", ["sarsa.ipynb", "actor_critic.ipynb"])
+def test_the_algorithm_notebooks_write_no_study_text(name: str) -> None:
+    source = "".join(
+        "".join(c["source"]) for c in json.loads((ROOT / "notebooks" / name).read_text())["cells"]
+    )
+    assert "STUDY" not in source and "claims=" not in source
+    for paragraph in study.paragraphs(name.removesuffix(".ipynb").replace("_", "-")).values():
+        for text in paragraph.values():
+            assert text[:40] not in source
