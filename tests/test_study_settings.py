@@ -10,7 +10,7 @@ import yaml
 
 from rl687.errors import ConfigError
 from rl687.study import settings as study
-from rl687.study.claims import load_claims, paragraph_of
+from rl687.study.claims import load_claims, paragraph_of, paragraphs
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,6 +39,23 @@ def test_every_judged_claim_is_a_sentence_of_a_pages_paragraph() -> None:
     for claim in load_claims():
         if claim.page:
             assert paragraph_of(claim), claim.id
+
+
+def test_a_paragraph_quotes_a_claims_words_instead_of_writing_them_again(tmp_path: Path) -> None:
+    claim = next(c for c in load_claims() if c.id == "sarsa-cartpole-n-good")
+    raw = study.paragraphs("sarsa")["CartPole-v1"]["n"]
+    assert claim.says not in raw and "{says:sarsa-cartpole-n-good}" in raw
+    assert paragraphs("sarsa")["CartPole-v1"]["n"] == raw.replace(
+        "{says:sarsa-cartpole-n-good}", claim.says
+    )
+    assert paragraph_of(claim) == paragraphs("sarsa")["CartPole-v1"]["n"]
+    for name in ("study.yml", "claims.yml"):
+        (tmp_path / name).write_text((study.STUDY_DIR / name).read_text(encoding="utf-8"))
+    (tmp_path / "paragraphs.yml").write_text(
+        "sarsa: {CartPole-v1: {n: 'as {says:no-such-claim} says'}}", encoding="utf-8"
+    )
+    with pytest.raises(ConfigError, match="no-such-claim"):
+        paragraphs("sarsa", tmp_path)
 
 
 def test_the_paragraphs_cover_each_section_of_the_algorithm_pages() -> None:

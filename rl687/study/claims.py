@@ -11,6 +11,7 @@ study's settings (`rl687.study.settings.setting_keys`), the facts
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,7 @@ __all__ = [
     "load_claims",
     "needed",
     "paragraph_of",
+    "paragraphs",
     "sweep_values",
 ]
 
@@ -161,18 +163,49 @@ def claims_file(folder: Path | str | None = None) -> Path:
     return study.folder_of(folder) / "claims.yml"
 
 
+#: A claim's words quoted in a paragraph: ``{says:<claim id>}``.
+_SAYS = re.compile(r"\{says:([a-z0-9-]+)\}")
+
+
+def paragraphs(algo: str, folder: Path | str | None = None) -> dict[str, dict[str, str]]:
+    """The study's paragraphs of ``algo``'s pages, each claim it quotes written out.
+
+    A paragraph of ``paragraphs.yml`` (`rl687.study.settings.paragraphs`) may quote a
+    claim's ``says`` as ``{says:<claim id>}``, so that words both give are written once.
+
+    Raises
+    ------
+    ConfigError
+        For a quote of a claim the study does not have.
+    """
+    raw = study.paragraphs(algo, folder)
+    if not any(_SAYS.search(t) for by in raw.values() for t in by.values()):
+        return raw
+    says = {c.id: c.says for c in load_claims(folder=folder)}
+
+    def quote(match: re.Match) -> str:
+        if match.group(1) not in says:
+            raise ConfigError(f"paragraphs.yml quotes {match.group(0)}, which is not a claim")
+        return says[match.group(1)]
+
+    return {
+        env_id: {section: _SAYS.sub(quote, text) for section, text in by.items()}
+        for env_id, by in raw.items()
+    }
+
+
 def paragraph_of(claim: Claim, folder: Path | str | None = None) -> str | None:
     """The paragraph of the page section a claim is judged on, or None if it names none.
 
     A claim's ``page`` is a setting of the study and the first word of its ``figure``
     a section of that setting's page; the study's paragraph of that section
-    (`rl687.study.settings.paragraphs`) is what the page prints of it.
+    (`paragraphs`) is what the page prints of it.
     """
     if not (claim.page and claim.figure):
         return None
     algo, env_id = study.setting_keys(folder)[claim.page]
     section = claim.figure.split("_")[0]
-    return study.paragraphs(algo, folder).get(env_id, {}).get(section)
+    return paragraphs(algo, folder).get(env_id, {}).get(section)
 
 
 def load_claims(path: Path | str | None = None, folder: Path | str | None = None) -> list[Claim]:

@@ -1,7 +1,7 @@
 """An algorithm's page of the report: its base setting, its sweeps, and what it learned.
 
 The page notebook holds its parameters and its prose; what the study says of each
-section is read from the study's folder (`rl687.study.settings.paragraphs`), and
+section is read from the study's folder (`rl687.study.claims.paragraphs`), and
 `AlgorithmPage` does the rest, a method per section:
 
 - `AlgorithmPage.section`: the base setting or one sweep: a captioned figure per
@@ -42,7 +42,7 @@ from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
 from rl687.running.experiment import compute, learned, run, sweep, to_frame
-from rl687.study import settings as study_data
+from rl687.study.claims import paragraphs
 
 __all__ = ["SECTIONS", "AlgorithmPage", "greedy_returns"]
 
@@ -210,7 +210,7 @@ class AlgorithmPage:
     claims : mapping, optional
         What the study says, by environment id and then section (``base``,
         ``alpha``, ...); a section it does not give is said to report nothing. By
-        default the study's paragraphs (`rl687.study.settings.paragraphs`).
+        default the study's paragraphs (`rl687.study.claims.paragraphs`).
     engine : dict, optional
         ``cache`` and ``workers`` of `rl687.run`; by default from the environment
         (`rl687.report.pages.common.engine_options`).
@@ -249,7 +249,7 @@ class AlgorithmPage:
         self.env_id = p["env_id"]
         #: the keyword arguments of the base setting's configuration
         self.base = {k: p[k] for k in pages.BASE_FIELDS[algo]}
-        self.claims = study_data.paragraphs(algo, study) if claims is None else claims
+        self.claims = paragraphs(algo, study) if claims is None else claims
         self.engine = pages.engine_options() if engine is None else engine
         self.env_name = env_name(self.env_id)
         self.slug = pages.page_slug(algo, self.env_id)

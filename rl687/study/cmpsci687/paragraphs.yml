@@ -2,7 +2,8 @@
 # study reports, in short, per algorithm, environment and section (base and each sweep:
 # alpha, n, order); its figure numbers are those of study.yml. A page's section with no
 # paragraph here says that the study reports nothing on it. The claims of claims.yml that
-# judge a section name its page (a key of study.yml) and a figure of that section.
+# judge a section name its page (a key of study.yml) and a figure of that section; where a
+# paragraph gives a claim's words as they are, it quotes them, {says:<claim id>}.
 
 sarsa:
   CartPole-v1:
@@ -16,7 +17,7 @@ sarsa:
       can only mean that nothing is learned. The study's list {0.0001, 0.001, 0.01, 1}
       leaves out the 0.1 its text discusses; it is run here.
     n: >-
-      n = 1 never gets a return above 0; n = 2, 4 and 8 give good results (figs. 6 and 7).
+      n = 1 never gets a return above 0; {says:sarsa-cartpole-n-good} (figs. 6 and 7).
     order: >-
       Orders 3 and 4 reach 500 in fewer episodes; orders 1 and 2 take around 300 to 400
       episodes. Order 2 was chosen for its balance of learning speed and computing time. The
