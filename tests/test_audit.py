@@ -53,7 +53,7 @@ claims:
     section: "3.1"
     says: "alpha = 0.005 is best"
     parts:
-      - {setting: sarsa_cartpole, sweep: alpha, measure: mean_return, rule: {best: 0.005}}
+      - {setting: sarsa_cartpole, sweep: alphas, measure: mean_return, rule: {best: 0.005}}
 """,
         encoding="utf-8",
     )
@@ -135,7 +135,7 @@ def _judge(part: audit_claims.Part, data: dict, runs: int = 5) -> judging.Findin
         return _frame(data[tuple(sorted(change.items()))])
 
     return judging.judge_part(
-        part, fetch, {"sarsa_cartpole": {"alpha": sorted(a for ((_, a),) in data)}}, runs
+        part, fetch, {"sarsa_cartpole": {"alphas": sorted(a for ((_, a),) in data)}}, runs
     )
 
 
@@ -146,7 +146,11 @@ def test_best_needs_every_rival_beaten_and_says_tied_when_it_cannot_tell() -> No
         (("alpha", 0.01),): 300 + rng.normal(0, 5, (5, 20)),
     }
     part = audit_claims.Part(
-        "best", setting="sarsa_cartpole", sweep="alpha", measure="mean_return", rule={"best": 0.001}
+        "best",
+        setting="sarsa_cartpole",
+        sweep="alphas",
+        measure="mean_return",
+        rule={"best": 0.001},
     )
     assert _judge(part, clear).verdict == "holds"
     tied = {

@@ -36,7 +36,7 @@ def _outputs(nb) -> str:
 def test_the_toy_study_is_read_from_its_folder() -> None:
     assert study.setting_keys(TOY) == {"sarsa_cartpole": ("sarsa", "CartPole-v1")}
     assert study.runs(TOY) == 2
-    assert study.sweeps(TOY) == {"sarsa_cartpole": {"alpha": [0.001, 0.01]}}
+    assert study.sweeps(TOY) == {"sarsa_cartpole": {"alphas": [0.001, 0.01]}}
     claims = load_claims(folder=TOY)
     assert [c.id for c in claims] == ["toy-returns-positive", "toy-alpha-capped"]
     check_claims(claims, study.settings(TOY), study.sweeps(TOY))

@@ -40,12 +40,13 @@ __all__ = [
     "sweep_values",
 ]
 
-#: The sweeps a claim may name, and the hyperparameters each one changes.
+#: The sweeps a claim may name (as study.yml names them), and the hyperparameters each changes.
 SWEEPS = {
-    "alpha": ("alpha",),
-    "n": ("n",),
-    "order": ("order",),
+    "alphas": ("alpha",),
+    "ns": ("n",),
+    "orders": ("order",),
     "alpha_pairs": ("alpha_w", "alpha_theta"),
+    "lams": ("lam",),
 }
 
 _RULES = ("equals", "between", "at_least", "at_most", "best", "less", "greater")
@@ -370,9 +371,9 @@ def sweep_values(part: Part, sweeps: dict) -> list:
     for value in wanted:
         if not any(_same(value, v) for v in values):
             raise ConfigError(
-                f"claim part {part.label!r} names {part.sweep} = {value!r}, which is not in the "
-                f"sweep of {part.setting}{' where ' + str(part.where) if part.where else ''}: "
-                f"{values!r}"
+                f"claim part {part.label!r} names {', '.join(SWEEPS[part.sweep])} = {value!r}, "
+                f"which is not in the sweep {part.sweep} of {part.setting}"
+                f"{' where ' + str(part.where) if part.where else ''}: {values!r}"
             )
     return values
 

@@ -140,16 +140,12 @@ def configs(episodes: int = 1, folder: Path | str | None = None) -> list:
     ]
 
 
-#: The audit's name of each sweep, and the page's.
-_SWEEP_NAMES = {"alpha": "alphas", "n": "ns", "order": "orders", "alpha_pairs": "alpha_pairs"}
-
-
 def sweeps(folder: Path | str | None = None) -> dict[str, dict[str, list]]:
-    """The study's sweeps of every setting, by `setting_key` then hyperparameter."""
+    """The study's sweeps of every setting that it ran, by `setting_key` then sweep."""
     out = {}
     for key, (a, e) in setting_keys(folder).items():
         have = page(a, e, folder).get("sweeps") or {}
-        out[key] = {k: have[v] for k, v in _SWEEP_NAMES.items() if have.get(v)}
+        out[key] = {name: values for name, values in have.items() if values}
     return out
 
 

@@ -26,8 +26,8 @@
 #             or
 #   setting   a key of the audit's `settings` (the study's setting of one algorithm on one
 #             environment), changed by `change`
-#   sweep     a sweep of the page that `page` names (a key of the audit's `sweeps` for the
-#             setting), filtered by `where`; needed by the rules best / less / greater
+#   sweep     a sweep of the setting, as study.yml names it (alphas, ns, orders, alpha_pairs),
+#             filtered by `where`; needed by the rules best / less / greater
 #   measure   a name of rl687.study.measuring.MEASURES, with `args`; `k: null` means 10% of the episodes
 #   rule      one of
 #               {equals: x}            the (exact) value is x
@@ -241,7 +241,7 @@ claims:
     page: sarsa_cartpole
     figure: alpha_reward
     parts:
-      - {setting: sarsa_cartpole, sweep: alpha, rule: {best: 0.001}, label: "α sweep"}
+      - {setting: sarsa_cartpole, sweep: alphas, rule: {best: 0.001}, label: "α sweep"}
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
@@ -254,7 +254,7 @@ claims:
     page: sarsa_cartpole
     figure: order_reward
     parts:
-      - {setting: sarsa_cartpole, sweep: order, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
+      - {setting: sarsa_cartpole, sweep: orders, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
       - {setting: sarsa_cartpole, change: {order: 1}, rule: {between: [300, 400]}, label: "order 1 in 300–400"}
       - {setting: sarsa_cartpole, change: {order: 2}, rule: {between: [300, 400]}, label: "order 2 in 300–400"}
     readings:
@@ -300,7 +300,7 @@ claims:
     parts:
       - {setting: sarsa_acrobot, change: {alpha: 0.01}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.01 good"}
       - {setting: sarsa_acrobot, change: {alpha: 0.001}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.001 good"}
-      - {setting: sarsa_acrobot, sweep: alpha, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+      - {setting: sarsa_acrobot, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
 
   - id: sarsa-acrobot-orders
     section: "3.2 Acrobot"
@@ -308,7 +308,7 @@ claims:
     page: sarsa_acrobot
     figure: order_reward
     parts:
-      - {setting: sarsa_acrobot, sweep: order, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
+      - {setting: sarsa_acrobot, sweep: orders, rule: {less: [3, 4], than: [1, 2]}, label: "orders 3, 4 before 1, 2"}
       - {setting: sarsa_acrobot, change: {order: 1}, rule: {between: [200, 300]}, label: "order 1 in 200–300"}
       - {setting: sarsa_acrobot, change: {order: 2}, rule: {between: [200, 300]}, label: "order 2 in 200–300"}
     readings:
@@ -339,7 +339,7 @@ claims:
     figure: alpha_cumulative
     parts:
       - {setting: sarsa_gridworld, change: {alpha: 0.01}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "α = 0.01 does not learn"}
-      - {setting: sarsa_gridworld, sweep: alpha, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+      - {setting: sarsa_gridworld, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
 
   # -- one-step actor-critic on CartPole ----------------------------------------------------
 
@@ -374,7 +374,7 @@ claims:
     page: ac_cartpole
     figure: order_reward
     parts:
-      - {setting: ac_cartpole, sweep: order, measure: first_reaching, args: {target: 500}, rule: {less: [3, 5, 10], than: [1]}, label: "orders 3, 5, 10 reach 500 before order 1"}
+      - {setting: ac_cartpole, sweep: orders, measure: first_reaching, args: {target: 500}, rule: {less: [3, 5, 10], than: [1]}, label: "orders 3, 5, 10 reach 500 before order 1"}
 
   - id: ac-cartpole-order-caption-23
     section: "4.1 CartPole, fig. 23"
@@ -382,7 +382,7 @@ claims:
     page: ac_cartpole
     figure: order_learning
     parts:
-      - {setting: ac_cartpole, sweep: order, measure: steps_to_reach, args: {target: 500}, rule: {less: [1], than: [3, 5, 10]}, label: "order 1 reaches 500 in fewer actions"}
+      - {setting: ac_cartpole, sweep: orders, measure: steps_to_reach, args: {target: 500}, rule: {less: [1], than: [3, 5, 10]}, label: "order 1 reaches 500 in fewer actions"}
     why: >-
       Fig. 23 is a learning curve (episodes against actions taken), so "fastest" is read
       on its axis: the actions taken until the first episode of return 500.
