@@ -1,7 +1,7 @@
 """Progress of a computation, on standard error: a tqdm bar on a terminal, plain lines otherwise.
 
 The library shows none by default (notebooks stay free of it); the command line
-passes a `Progress` to `rl687.running.experiment.compute`.
+passes a `Progress` to `rl687.running.compute.compute`.
 """
 
 from __future__ import annotations
