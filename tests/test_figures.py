@@ -121,3 +121,32 @@ def test_gridworld_values_draws_every_cell_and_checks_shapes() -> None:
         figures.plot_gridworld_values(np.zeros(5))
     with pytest.raises(ValueError, match=r"pi must have shape \(23,\)"):
         figures.plot_gridworld_values(v, np.zeros(3, dtype=int))
+
+
+def _legend_and_label(ax):
+    fig = ax.figure
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    return ax.get_legend().get_window_extent(renderer), ax.xaxis.label.get_window_extent(renderer)
+
+
+@pytest.mark.parametrize("settings", [2, 7])
+def test_a_curve_legend_never_covers_the_x_axis_label(settings: int) -> None:
+    # seven settings with a long divergence-like label: the legend is tall and one column
+    # wide, the axes short, and its title used to be drawn over "episode"
+    returns = np.tile(np.linspace(-500.0, -100.0, 30), (3, 1))
+    names = [
+        f"Sarsa(λ), λ = {s / 10:g}" + " (diverged)" * (s == settings - 1) * 6
+        for s in range(settings)
+    ]
+    df = pd.concat([_frame(returns, algo=name) for name in names], ignore_index=True)
+    _, ax = plt.subplots(figsize=figures.FIGSIZE)
+    figures.plot_reward(df, hue="algo", ax=ax)
+    legend, label = _legend_and_label(ax)
+    assert legend.y1 <= label.y0
+    # a legend that clears the label where it hangs is not moved
+    anchor = ax.get_legend().get_bbox_to_anchor().transformed(ax.transAxes.inverted())
+    if settings == 2:
+        assert anchor.y0 == pytest.approx(-0.16)
+    else:
+        assert anchor.y0 < -0.16

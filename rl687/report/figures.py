@@ -88,17 +88,50 @@ def _finish(ax, title: str | None, xlabel: str, ylabel: str, n_runs: int) -> Non
     # as many columns as fit under the axes: long labels (a divergence note) get one each
     widest = max((len(label) for label in labels), default=0)
     columns = 1 if widest > 32 else 2 if widest > 16 else 3
-    ax.legend(
+    legend = ax.legend(
         fontsize="small",
         title=legend_title,
         title_fontsize="small",
         loc="upper center",
-        bbox_to_anchor=(0.5, -0.16),
+        bbox_to_anchor=(0.5, _LEGEND_Y),
         ncol=min(columns, max(1, len(handles))),
         frameon=False,
     )
     ax.grid(alpha=0.3)
     ax.figure.tight_layout()
+    _below_xlabel(ax, legend)
+
+
+#: Where the top of a curve's legend goes, in axes fractions below the axes' bottom edge.
+_LEGEND_Y = -0.16
+
+#: Room left between the x-axis label and the legend below it, in pixels at the figure's dpi.
+_LEGEND_GAP = 2.0
+
+
+def _below_xlabel(ax, legend, tries: int = 20) -> None:
+    """Move ``legend`` down until its top is under the x-axis label, then lay out again.
+
+    The legend hangs a fixed fraction of the axes' height below them, which is room
+    enough for the tick labels and the x-axis label as long as the axes are tall. A
+    tall legend (many settings) leaves the axes short after `tight_layout`, and the
+    same fraction then puts its title over the label; each try lowers it by the
+    overlap and lays the figure out again, until it clears the label. A legend that
+    clears it at once is left where it is.
+    """
+    fig = ax.figure
+    y = _LEGEND_Y
+    for _ in range(tries):
+        fig.draw_without_rendering()  # the label's place is known once the figure is laid out
+        renderer = fig.canvas.get_renderer()
+        label = ax.xaxis.label.get_window_extent(renderer)
+        top = legend.get_window_extent(renderer).y1
+        if top <= label.y0:
+            return
+        height = ax.get_window_extent(renderer).height
+        y -= (top - label.y0 + _LEGEND_GAP) / height
+        legend.set_bbox_to_anchor((0.5, y), transform=ax.transAxes)
+        fig.tight_layout()
 
 
 def _mark_divergence(ax, x: float, y: float | None, color) -> None:
