@@ -17,7 +17,8 @@ from rl687.learning.algorithms import make_config  # noqa: E402
 from rl687.learning.features import make_features  # noqa: E402
 from rl687.report.build import notebook_parameters  # noqa: E402
 from rl687.report.pages import common as pages  # noqa: E402
-from rl687.report.pages.algorithm import SECTIONS, AlgorithmPage, greedy_returns  # noqa: E402
+from rl687.learning import algorithms as registry  # noqa: E402
+from rl687.report.pages.algorithm import AlgorithmPage, greedy_returns  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = {"sarsa": "sarsa.ipynb", "actor-critic": "actor_critic.ipynb"}
@@ -31,11 +32,23 @@ def _params(algo: str, **given) -> dict:
 
 @pytest.mark.parametrize("algo", list(NOTEBOOKS))
 def test_page_parameters_are_those_of_the_notebooks_parameters_cell(algo: str) -> None:
-    assert list(notebook_parameters(ROOT / "notebooks" / NOTEBOOKS[algo])) == list(
-        pages.PAGE_PARAMETERS[algo]
-    )
-    assert set(pages.BASE_FIELDS[algo]) <= set(pages.PAGE_PARAMETERS[algo])
-    assert {s.parameter for s in SECTIONS[algo].values()} == set(pages.PAGE_SWEEPS[algo])
+    spec = registry.get(algo).page_spec
+    names = list(notebook_parameters(ROOT / "notebooks" / NOTEBOOKS[algo]))
+    assert names == list(spec.parameters) == list(AlgorithmPage.parameter_names(algo))
+    assert set(pages.base_fields(algo)) <= set(spec.parameters)
+    assert {s.parameter for s in spec.sweeps.values()} <= set(spec.parameters)
+
+
+def test_the_page_opens_from_a_notebooks_variables_and_sets_up_the_plots() -> None:
+    import matplotlib.pyplot as plt
+
+    plt.rcParams["figure.dpi"] = 72
+    namespace = {**_params("sarsa", env_id="Acrobot-v1"), "unrelated": 1}
+    page = AlgorithmPage.open(namespace, "sarsa", claims={}, engine=OFF)
+    assert "unrelated" not in page.params and page.params["alpha"] == 0.001
+    assert plt.rcParams["figure.dpi"] == 100
+    with pytest.raises(ConfigError, match="parameters cell lacks seed"):
+        AlgorithmPage.open({k: v for k, v in namespace.items() if k != "seed"}, "sarsa", claims={})
 
 
 def test_a_page_takes_the_studys_settings_and_lists_every_run() -> None:
@@ -55,8 +68,10 @@ def test_a_page_takes_the_studys_settings_and_lists_every_run() -> None:
 def test_a_bad_parameter_stops_the_page_naming_it() -> None:
     with pytest.raises(ConfigError, match="curves must be a non-empty list"):
         AlgorithmPage("sarsa", _params("sarsa", curves=["regret"]), claims={}, engine=OFF)
-    with pytest.raises(ConfigError, match="algo must be one of sarsa, actor-critic"):
+    with pytest.raises(ConfigError, match="algo must be one of .*sarsa.*; got 'q-learning'"):
         AlgorithmPage("q-learning", {}, claims={}, engine=OFF)
+    with pytest.raises(ConfigError, match="sarsa-lambda has no algorithm page"):
+        AlgorithmPage("sarsa-lambda", {}, claims={}, engine=OFF)
     page = AlgorithmPage("actor-critic", _params("actor-critic"), claims={}, engine=OFF)
     with pytest.raises(ValueError, match="section must be base or one of alpha, order"):
         page.section("n")

@@ -314,7 +314,7 @@ def apply_overrides(
 
 
 def _check_comparison(p: dict[str, Any]) -> None:
-    from rl687.report.pages.common import comparison_configs
+    from rl687.report.pages.comparison import comparison_configs
 
     keys = ("envs", "sarsa", "actor_critic", "runs", "seed", "episodes", "last", "smooth")
     comparison_configs(**{k: p.get(k) for k in keys})
@@ -445,6 +445,17 @@ def failed_path(output: Path) -> Path:
     return output.parent / ".failed" / output.name
 
 
+def _fold_parameters(path: Path) -> None:
+    """One parameters cell on the page, holding the values used (`rl687.report.pages.page`)."""
+    import nbformat
+
+    from rl687.report.pages.page import fold_parameters
+
+    nb = nbformat.read(path, as_version=4)
+    if fold_parameters(nb):
+        nbformat.write(nb, path)
+
+
 def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict, cwd: str):
     """Execute one notebook (in a worker process); return (name, ok, seconds, message).
 
@@ -497,6 +508,7 @@ def _execute(name: str, notebook: str, output: str, parameters: dict, env: dict,
             return failed(f"RuntimeError: {err}")
         except Exception as err:  # reported; the other notebooks go on
             return failed(f"{type(err).__name__}: {err}")
+        _fold_parameters(partial)
         os.replace(partial, final)
         failed_path(final).unlink(missing_ok=True)
         return name, True, time.perf_counter() - start, ""

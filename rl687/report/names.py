@@ -1,26 +1,38 @@
 """How the report writes a setting: hyperparameters, algorithms, environments, intervals.
 
-Tables, figures and page text all name a setting the same way, e.g.
+The one place the report's words for these are written. Tables, figures, page
+text, the audit and the command line all name a setting the same way, e.g.
 ``α = 0.001, n = 8``, and write a mean with its 95% interval as ``m [low, high]``.
+An algorithm's names (title, label, abbreviation, subject, slug) are fields of its
+registry entry (`rl687.learning.algorithms.Algorithm`), read here.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 import numpy as np
 
+from rl687.learning import algorithms as registry
+
 __all__ = [
-    "ALGO_NAMES",
     "PARAM_NAMES",
+    "algo_abbreviation",
+    "algo_label",
+    "algo_subject",
+    "algo_title",
     "env_name",
+    "env_short",
+    "env_slug",
     "format_value",
     "mean_ci_text",
     "param_text",
     "setting_name",
+    "symbols",
 ]
 
-#: How a hyperparameter is written in legends and tables.
+#: How a hyperparameter is written in legends, tables and text.
 PARAM_NAMES = {
     "alpha": "α",
     "alpha_w": "α_w",
@@ -30,10 +42,41 @@ PARAM_NAMES = {
     "epsilon": "ε",
     "sigma": "σ",
     "gamma": "γ",
+    "lam": "λ",
 }
 
-#: How an algorithm is written in legends and tables.
-ALGO_NAMES = {"sarsa": "n-step SARSA", "actor-critic": "actor-critic"}
+
+def symbols(text: str) -> str:
+    """Write the fields named in braces in ``text`` with their symbols: ``{alpha}`` is ``α``."""
+    return text.format_map({k: param_text(k) for k in re.findall(r"{(\w+)}", text)})
+
+
+def _entry(algo: str):
+    return registry.ALGORITHMS.get(algo)
+
+
+def algo_title(algo: str) -> str:
+    """How headings and captions name an algorithm, e.g. ``one-step actor-critic``."""
+    entry = _entry(algo)
+    return entry.title if entry else algo
+
+
+def algo_label(algo: str) -> str:
+    """How legends and tables name an algorithm, e.g. ``actor-critic`` (else ``algo`` itself)."""
+    entry = _entry(algo)
+    return entry.label if entry else algo
+
+
+def algo_abbreviation(algo: str) -> str:
+    """How a table's narrow columns name an algorithm, e.g. ``AC``."""
+    entry = _entry(algo)
+    return entry.abbreviation if entry else algo
+
+
+def algo_subject(algo: str) -> str:
+    """How a sentence names an algorithm as its subject, e.g. ``the actor-critic``."""
+    entry = _entry(algo)
+    return entry.subject if entry else algo
 
 
 def format_value(value) -> str:
@@ -75,7 +118,7 @@ def setting_name(keys: Sequence[str], values: Sequence) -> str:
     parts = []
     for k, v in zip(keys, values, strict=True):
         if k == "algo":
-            parts.append(ALGO_NAMES.get(v, str(v)))
+            parts.append(algo_label(str(v)))
         elif k == "env_id":
             parts.append(str(v))
         else:
@@ -88,6 +131,25 @@ def env_name(env_id: str) -> str:
     from rl687.envs import GRIDWORLD_ID
 
     return "the 687-GridWorld" if env_id == GRIDWORLD_ID else env_id
+
+
+def _short_names() -> dict[str, str]:
+    from rl687.envs import GRIDWORLD_ID
+
+    return {"CartPole-v1": "CartPole", "Acrobot-v1": "Acrobot", GRIDWORLD_ID: "GridWorld"}
+
+
+def env_short(env_id: str) -> str:
+    """An environment's short name, ``GridWorld``; else its id up to the version, ``CartPole``."""
+    return _short_names().get(env_id) or env_id.split("-")[0]
+
+
+def env_slug(env_id: str) -> str:
+    """An environment's part of page and figure labels, ``cartpole``; else its id, lower case."""
+    short = _short_names().get(env_id)
+    if short is not None:
+        return short.lower()
+    return re.sub(r"[^a-z0-9]+", "-", env_id.lower()).strip("-")
 
 
 def mean_ci_text(m: float, lo: float, hi: float, digits: int) -> str:

@@ -34,7 +34,9 @@ from rl687.analysis.stats import (
     until_divergence,
 )
 from rl687.report.names import (
-    ALGO_NAMES,
+    algo_abbreviation,
+    algo_label,
+    algo_subject,
     format_value,
     mean_ci_text,
     param_text,
@@ -185,7 +187,7 @@ def format_table(
     out = pd.DataFrame(index=summary.index)
     for k in keys:
         if k == "algo":
-            out["algorithm"] = [ALGO_NAMES.get(v, v) for v in summary[k]]
+            out["algorithm"] = [algo_label(v) for v in summary[k]]
         else:
             out[param_text(k)] = [format_value(v) for v in summary[k]]
 
@@ -369,9 +371,7 @@ def compare_last(
     pairs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]],
     last: int,
     *,
-    names: tuple[str, str] = ("n-step SARSA", "actor-critic"),
-    short: tuple[str, str] = ("SARSA", "AC"),
-    subjects: tuple[str, str] = ("n-step SARSA", "the actor-critic"),
+    algos: tuple[str, str] = ("sarsa", "actor-critic"),
 ) -> tuple[pd.DataFrame, str]:
     r"""Compare two settings by each run's mean return over its last ``last`` episodes.
 
@@ -388,18 +388,19 @@ def compare_last(
         `rl687.run` of the first and of the second setting.
     last : int
         Episodes at the end of each run averaged; at most the episodes of either.
-    names : (str, str)
-        The two settings' column names.
-    short : (str, str)
-        Their short names, for the difference's columns.
-    subjects : (str, str)
-        Their names as the subject of a sentence (``the actor-critic ends higher``).
+    algos : (str, str)
+        The two settings' algorithms, named by their labels in the columns, by their
+        abbreviations in the difference's columns and as the subject of a sentence
+        (``the actor-critic ends higher``) by `rl687.report.names`.
 
     Returns
     -------
     (DataFrame, str)
         The table (strings), and a Markdown bullet per row saying which ends higher.
     """
+    names = tuple(algo_label(a) for a in algos)
+    short = tuple(algo_abbreviation(a) for a in algos)
+    subjects = tuple(algo_subject(a) for a in algos)
     rows, verdicts = [], []
     for label, (a, b) in pairs.items():
         x = final_mean(matrices(a)[0], last)

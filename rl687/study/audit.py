@@ -32,6 +32,7 @@ import yaml
 
 from rl687.analysis import measures, stats
 from rl687.errors import ConfigError
+from rl687.report.names import algo_label, env_short, param_text
 from rl687.report.pages.common import figure_label
 from rl687.study.settings import SETTING_KEYS
 
@@ -792,7 +793,7 @@ def _text_of(part: Part, v: Values, runs: int) -> str:
 def _setting_name(change: dict, sweep: str) -> str:
     names = SWEEPS[sweep]
     vals = [change[k] for k in names]
-    show = {"alpha": "α", "alpha_w": "α^w", "alpha_theta": "α^θ"}
+    show = {k: param_text(k) for k in names}
     if len(names) == 1:
         return f"{show.get(names[0], names[0])} = {vals[0]:g}"
     return (
@@ -965,8 +966,8 @@ def _figure_link(page: str, figure: str) -> str:
 
     algo, env_id = SETTINGS[page]
     number = study.page(algo, env_id)["figures"].get(figure)
-    name = {"sarsa": "SARSA", "actor-critic": "actor-critic"}[algo]
-    env = "GridWorld" if env_id == "rl687/GridWorld687-v0" else env_id.split("-")[0]
+    name = algo_label(algo)
+    env = env_short(env_id)
     which = f"study fig. {number}" if number is not None else "not in the study"
     return f"{{ref}}`{name} · {env}, {which} <{figure_label(page, figure)}>`"
 

@@ -8,31 +8,94 @@ An algorithm is one folder, ``rl687/learning/algorithms/<name>/``, with three mo
     its single-run loop against the gymnasium environment, written from the
     book's pseudocode: the statement of the algorithm and the engine's oracle;
 ``lanes.py``
-    the same algorithm for a batch of lanes, on the engine's lane driver.
+    the same algorithm for a batch of lanes, on the engine's lane driver;
+``page.py`` (optional)
+    ``PAGE``, a `PageSpec`: what its report page (`rl687.report.pages.algorithm`)
+    shows of it, its sweeps, its greedy weights and its check on the GridWorld.
 
-and one line below. Nothing is imported until it is asked for, so listing the
-algorithms (the command line's help, say) loads neither numba nor gymnasium.
-`make_config` builds the configuration of an algorithm named here.
+and one line below (or `register` from outside the package). Nothing is imported
+until it is asked for, so listing the algorithms (the command line's help, say)
+loads neither numba nor gymnasium. `make_config` builds the configuration of an
+algorithm named here.
+
+Every name of an algorithm the report and the command line write (its title, its
+label in legends and tables, ...) is a field of its entry, written once here.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from rl687.errors import ConfigError
 
 
+class Sweep(NamedTuple):
+    """A section of an algorithm's page that varies its base setting, one value at a time.
+
+    ``noun`` and ``name`` may name parameters by their field in braces (``step size
+    {alpha}``): the page writes each with its symbol (`rl687.report.names.PARAM_NAMES`).
+    """
+
+    parameter: str  #: the page's parameter that lists the values, e.g. ``alphas``
+    fields: tuple[str, ...]  #: the configuration fields a value sets; two: a value is a pair
+    noun: str  #: what tells its curves apart, e.g. ``step size {alpha}`` ("by step size α")
+    name: str  #: the sweep itself, e.g. ``step-size sweep`` ("no step-size sweep")
+
+
+class GridCheck(NamedTuple):
+    """What an algorithm's page checks of its learned weights against the GridWorld's model.
+
+    ``check(result, model, config)`` returns ``(cells, v_hat, greedy, good)``: the
+    table row of a run (a dict of strings, ``first`` its first key), the learned
+    state values, the greedy action of each state and whether it is optimal; ``model``
+    has the exact model (``env``, ``gamma``, ``solution``, ``optimal``, the feature
+    table ``phi``, ``live``). The strings draw and describe the right panel.
+    """
+
+    check: Callable
+    first: str  #: the first column of the table, "diverged" in a run that diverged
+    label: str  #: the right panel's colour bar
+    title: str  #: the right panel's title, ``{r}`` the run
+    caption: str  #: what the right panel shows, in the caption
+    alt: str  #: what the right panel shows, in the alt text
+
+
+@dataclass(frozen=True)
+class PageSpec:
+    """What differs between the report pages of two algorithms (`rl687.report.pages.algorithm`)."""
+
+    parameters: tuple[str, ...]
+    """The names of the page's ``parameters`` cell, in its order."""
+    sweeps: Mapping[str, Sweep]
+    """The sections after the base setting, by name (``alpha``, ``n``, ...), in page order."""
+    greedy_weights: str
+    """The weights whose product with φ(s) orders the actions of the greedy policy."""
+    greedy_text: str
+    """How the page introduces the test episodes of the final greedy policies."""
+    gridworld: GridCheck | None = None
+    """Its check of the learned weights on the GridWorld, if any."""
+    sensitivity: tuple[str, str] | None = None
+    """Two sweeps for Sutton & Barto's parameter study: the x axis's (log scale), and one
+    line per value of the other's; None: the page has no parameter study."""
+
+    @property
+    def sections(self) -> tuple[str, ...]:
+        """Every section of the page: ``base``, the sweeps, ``sensitivity`` if it has one."""
+        return ("base", *self.sweeps, *(("sensitivity",) if self.sensitivity else ()))
+
+
 @dataclass(frozen=True)
 class Algorithm:
-    """One algorithm: its name, its title, and where its three parts live."""
+    """One algorithm: its name, how it is written, and where its parts live."""
 
     name: str
     """The name used in results, on the command line and in notebooks."""
     title: str
-    """How the report and the command line's help call it."""
+    """How the report's headings and captions and the command line's help call it."""
     package: str
     """The package of its folder, holding ``config``, ``reference`` and ``lanes``."""
     config_name: str
@@ -41,6 +104,27 @@ class Algorithm:
     """Its reference loop, ``(config, run) -> Episodes``, in ``<package>.reference``."""
     lanes_name: str
     """Its batched run, ``list[(config, run)] -> LaneBatch``, in ``<package>.lanes``."""
+    label: str = ""
+    """How legends and tables name it (its title if empty)."""
+    abbreviation: str = ""
+    """How a table's narrow columns name it (its label if empty)."""
+    subject: str = ""
+    """How a sentence names it as its subject, ``the actor-critic ends higher`` (its label
+    if empty)."""
+    slug: str = ""
+    """Its part of the labels of its pages and figures, ``sarsa-cartpole`` (its name if empty)."""
+    page: str | None = None
+    """The module of its folder that holds ``PAGE``, its `PageSpec`; None: no such page."""
+
+    def __post_init__(self) -> None:
+        for name, default in (
+            ("label", self.title),
+            ("abbreviation", self.label or self.title),
+            ("subject", self.label or self.title),
+            ("slug", self.name),
+        ):
+            if not getattr(self, name):
+                object.__setattr__(self, name, default)
 
     def _load(self, module: str, name: str):
         return getattr(importlib.import_module(f"{self.package}.{module}"), name)
@@ -60,18 +144,44 @@ class Algorithm:
         """The batched run of a list of (config, run) lanes."""
         return self._load("lanes", self.lanes_name)
 
+    @property
+    def page_spec(self) -> PageSpec:
+        """Its report page's `PageSpec`; a `ConfigError` if it has no such page."""
+        if self.page is None:
+            raise ConfigError(
+                f"{self.name} has no algorithm page; algorithms with one: "
+                f"{', '.join(a.name for a in ALGORITHMS.values() if a.page)}"
+            )
+        return self._load(self.page, "PAGE")
+
 
 ALGORITHMS: dict[str, Algorithm] = {
     a.name: a
     for a in (
         Algorithm("sarsa", "n-step SARSA", "rl687.learning.algorithms.sarsa",
-                  "SarsaConfig", "sarsa_reference", "run_sarsa_batch"),
+                  "SarsaConfig", "sarsa_reference", "run_sarsa_batch",
+                  abbreviation="SARSA", page="page"),
         Algorithm("actor-critic", "one-step actor-critic", "rl687.learning.algorithms.actor_critic",
-                  "ActorCriticConfig", "actor_critic_reference", "run_actor_critic_batch"),
+                  "ActorCriticConfig", "actor_critic_reference", "run_actor_critic_batch",
+                  label="actor-critic", abbreviation="AC", subject="the actor-critic", slug="ac",
+                  page="page"),
         Algorithm("sarsa-lambda", "Sarsa(λ)", "rl687.learning.algorithms.sarsa_lambda",
                   "SarsaLambdaConfig", "sarsa_lambda_reference", "run_sarsa_lambda_batch"),
     )
 }  # fmt: skip
+
+
+def register(algorithm: Algorithm) -> None:
+    """Add an algorithm from outside the package (its folder anywhere on the path).
+
+    Raises
+    ------
+    ConfigError
+        If an algorithm of that name is registered already.
+    """
+    if algorithm.name in ALGORITHMS:
+        raise ConfigError(f"an algorithm called {algorithm.name!r} is registered already")
+    ALGORITHMS[algorithm.name] = algorithm
 
 
 def get(name: str) -> Algorithm:

@@ -15,7 +15,10 @@ method per section:
   greedy policy played for a few test episodes.
 
 Every parameter is checked and the study's values filled in when the page is
-made (`rl687.report.pages.common.check_page`), before anything runs.
+made (`rl687.report.pages.common.check_page`), before anything runs. What differs
+between two algorithms' pages (their parameters, sweeps, greedy weights, their
+check on the GridWorld) is their registry entry's `rl687.learning.algorithms.PageSpec`:
+no code here names an algorithm.
 """
 
 from __future__ import annotations
@@ -30,60 +33,21 @@ import pandas as pd
 
 from rl687.analysis import dp
 from rl687.envs import GRIDWORLD_ID
-from rl687.envs.gridworld import START
-from rl687.errors import ConfigError
+from rl687.learning import algorithms as registry
 from rl687.learning.algorithms import make_config
 from rl687.learning.features import make_features
-from rl687.numerics.formulas import softmax
 from rl687.report.figures import FIGSIZE, plot_gridworld_values, plot_sensitivity
-from rl687.report.names import env_name
+from rl687.report.names import algo_title, env_name, setting_name, symbols
 from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
+from rl687.report.pages.page import Page
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
 from rl687.running.experiment import compute, learned, run, sweep, to_frame
 
-__all__ = ["SECTIONS", "AlgorithmPage", "greedy_returns"]
-
-#: The full name of each algorithm, as a page's figures give it.
-TITLES = {"sarsa": "n-step SARSA", "actor-critic": "one-step actor-critic"}
+__all__ = ["AlgorithmPage", "greedy_returns"]
 
 #: Said where no claim of the study is given for a section.
 NO_CLAIM = "The study reports nothing on this setting."
-
-
-class Section(NamedTuple):
-    """A sweep of an algorithm's page: its parameter, hyperparameters and how it is named."""
-
-    parameter: str  #: the page's parameter of the values, e.g. ``alphas``
-    hue: str | list[str]  #: the columns that tell its settings apart
-    what: str  #: what tells its curves apart, for the captions
-    none: str  #: what is left out when its values are empty
-
-
-#: The sweeps of each algorithm's page, by section.
-SECTIONS = {
-    "sarsa": {
-        "alpha": Section("alphas", "alpha", "by step size α", "no step-size sweep"),
-        "n": Section("ns", "n", "by n", "no sweep of n"),
-        "order": Section("orders", "order", "by Fourier order", "no sweep of the Fourier order"),
-    },
-    "actor-critic": {
-        "alpha": Section(
-            "alpha_pairs", ["alpha_w", "alpha_theta"], "by step sizes", "no step-size sweep"
-        ),
-        "order": Section("orders", "order", "by Fourier order", "no sweep of the Fourier order"),
-    },
-}
-
-#: The weights whose dot product with φ(s) orders the actions of the greedy policy:
-#: q̂(s, ·, w) for SARSA, the preferences h(s, ·, θ) for the actor-critic.
-GREEDY_WEIGHTS = {"sarsa": "w", "actor-critic": "theta"}
-
-#: How each page introduces the test episodes of its final policies.
-_GREEDY_TEXT = {
-    "sarsa": "The final greedy policy of each run",
-    "actor-critic": "The greedy version of each run's final policy",
-}
 
 
 def _markdown(text: str) -> None:
@@ -141,70 +105,16 @@ class _Model(NamedTuple):
     live: np.ndarray
 
 
-def _sarsa_check(result, m: _Model) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray]:
-    """A SARSA run's estimate max_a q̂(s, a) and greedy policy against v* and π*."""
-    env, solution, live = m.env, m.solution, m.live
-    q_hat = np.sum(m.phi[:, None, :] * result.weights["w"][None, :, :], axis=-1)
-    v_hat, greedy = q_hat.max(axis=1), q_hat.argmax(axis=1)
-    good = m.optimal[np.arange(len(greedy)), greedy]
-    v_greedy = dp.policy_evaluation(env.P, env.R, m.gamma, env.terminal, np.where(live, greedy, -1))
-    cells = {
-        "max q̂ vs v*: mean |error|": f"{np.abs(v_hat - solution.v)[live].mean():.3f}",
-        "greedy action optimal": f"{good[live].sum()}/{live.sum()} states",
-        "max q̂ at start": f"{v_hat[START]:.3f}",
-        "greedy policy's value at start": f"{v_greedy[START]:.3f}",
-        "v* at start": f"{solution.v[START]:.3f}",
-    }
-    return cells, v_hat, greedy, good
-
-
-def _actor_critic_check(result, m: _Model, sigma: float):
-    """An actor-critic run's critic v̂ against v_π of its softmax policy, and v*, π*."""
-    env, solution, live = m.env, m.solution, m.live
-    theta, w = result.weights["theta"], result.weights["w"]
-    h = np.sum(m.phi[:, None, :] * theta[None, :, :], axis=-1)  # preferences
-    pi = softmax(h, sigma)
-    v_hat = np.sum(m.phi * w, axis=-1)
-    v_pi = dp.policy_evaluation(env.P, env.R, m.gamma, env.terminal, pi)
-    greedy = h.argmax(axis=1)
-    good = m.optimal[np.arange(len(greedy)), greedy]
-    cells = {
-        "v̂ vs v_π: mean |error|": f"{np.abs(v_hat - v_pi)[live].mean():.3f}",
-        "v_π vs v*: mean gap": f"{(solution.v - v_pi)[live].mean():.3f}",
-        "preferred action optimal": f"{good[live].sum()}/{live.sum()} states",
-        "v_π at start": f"{v_pi[START]:.3f}",
-        "v* at start": f"{solution.v[START]:.3f}",
-    }
-    return cells, v_hat, greedy, good
-
-
-#: How each page draws and describes its learned GridWorld values: the right panel's
-#: colour bar and title, and the parts of the caption and alt text that differ.
-_GRID_TEXT = {
-    "sarsa": {
-        "label": "max over a of q̂(s, a)",
-        "title": "run {r}: max over a of q̂, greedy policy\n(red: not an optimal action)",
-        "caption": "the largest action value max_a q̂(s, a) in each cell and the greedy action",
-        "alt": "the learned values and greedy policy",
-    },
-    "actor-critic": {
-        "label": "critic v̂(s)",
-        "title": "run {r}: critic v̂, preferred actions\n(red: not an optimal action)",
-        "caption": "the critic's v̂(s) in each cell and the actor's preferred action",
-        "alt": "the critic's values and the actor's preferred actions",
-    },
-}
-
-
-class AlgorithmPage:
+class AlgorithmPage(Page):
     """The page of one algorithm on one environment, from the page's parameters.
 
     Parameters
     ----------
-    algo : {"sarsa", "actor-critic"}
+    algo : str
+        A registered algorithm with a page (`rl687.learning.algorithms.Algorithm.page`).
     params : dict
-        The page's parameters (`rl687.report.pages.common.PAGE_PARAMETERS`); None takes the
-        study's value for ``params["env_id"]``.
+        The page's parameters (its `rl687.learning.algorithms.PageSpec.parameters`); None
+        takes the study's value for ``params["env_id"]``.
     claims : mapping
         What the study says, by environment id and then section (``base``,
         ``alpha``, ...); a section it does not give is said to report nothing.
@@ -227,20 +137,20 @@ class AlgorithmPage:
     def __init__(self, algo: str, params: dict, claims: Mapping, engine: dict | None = None):
         from myst_nb import glue
 
-        if algo not in SECTIONS:
-            raise ConfigError(f"algo must be one of {', '.join(SECTIONS)}; got {algo!r}")
         self.algo = algo
+        #: what the page shows of its algorithm: its sweeps, greedy weights, checks
+        self.spec = registry.get(algo).page_spec
         #: every parameter, the study's filled in for those left at None
-        self.params = pages.check_page(algo, params)
+        super().__init__(params, algo)
         p = self.params
         self.env_id = p["env_id"]
         #: the keyword arguments of the base setting's configuration
-        self.base = {k: p[k] for k in pages.BASE_FIELDS[algo]}
+        self.base = {k: p[k] for k in pages.base_fields(algo)}
         self.claims = claims
         self.engine = pages.engine_options() if engine is None else engine
         self.env_name = env_name(self.env_id)
         self.slug = pages.page_slug(algo, self.env_id)
-        self.title = f"{TITLES[algo]} on {self.env_name}"
+        self.title = f"{algo_title(algo)} on {self.env_name}"
         #: the rows and the `summarize` table of each section run so far
         self.frames: dict[str, pd.DataFrame] = {}
         self.summaries: dict[str, pd.DataFrame] = {}
@@ -249,47 +159,62 @@ class AlgorithmPage:
         glue("env_name", self.env_name, display=False)
         glue("runs", p["runs"], display=False)
 
+    @classmethod
+    def parameter_names(cls, algo: str) -> tuple[str, ...]:
+        """The names of the parameters cell of ``algo``'s page, from its registry entry."""
+        return registry.get(algo).page_spec.parameters
+
+    def check(self, params: dict) -> dict:
+        """The study's values filled in and every setting made (`pages.common.check_page`)."""
+        return pages.check_page(self.algo, params)
+
     # -- the runs -----------------------------------------------------------------------------
 
-    def _pair_configs(self) -> list:
+    def _sweep_configs(self, section: str) -> list:
+        """The configuration of each value of a sweep, in the order its parameter lists them."""
+        s = self.spec.sweeps[section]
         return [
-            make_config(self.algo, **{**self.base, "alpha_w": aw, "alpha_theta": at})
-            for aw, at in self.params["alpha_pairs"]
+            make_config(self.algo, **{**self.base, **pages.sweep_value(s, v)})
+            for v in self.params[s.parameter]
         ]
 
     def configs(self) -> list:
         """Every configuration the page runs: the base, each sweep's, the sensitivity's."""
         p, base = self.params, self.base
         out = [make_config(self.algo, **base)]
-        if self.algo == "actor-critic":
-            out += self._pair_configs()
-            out += [make_config(self.algo, **{**base, "order": v}) for v in p["orders"]]
-            return out
-        for section in SECTIONS["sarsa"].values():
-            field = section.hue
-            out += [make_config(self.algo, **{**base, field: v}) for v in p[section.parameter]]
-        if p["sensitivity_episodes"]:
+        for section in self.spec.sweeps:
+            out += self._sweep_configs(section)
+        if self.spec.sensitivity and p["sensitivity_episodes"]:
+            x, by = (self.spec.sweeps[k] for k in self.spec.sensitivity)
             out += [
                 make_config(
-                    self.algo, **{**base, "alpha": a, "n": m, "episodes": p["sensitivity_episodes"]}
+                    self.algo,
+                    **{
+                        **base,
+                        x.fields[0]: a,
+                        by.fields[0]: m,
+                        "episodes": p["sensitivity_episodes"],
+                    },
                 )
-                for a in p["alphas"]
-                for m in p["ns"]
+                for a in p[x.parameter]
+                for m in p[by.parameter]
             ]
         return out
 
     def _frame(self, section: str) -> pd.DataFrame:
         if section == "base":
             return run(self.algo, **self.base, **self.engine)
-        if self.algo == "actor-critic" and section == "alpha":
-            configs = self._pair_configs()
+        s = self.spec.sweeps[section]
+        if len(s.fields) > 1:  # pairs of values, run as listed
+            configs = self._sweep_configs(section)
             results = compute(configs, **self.engine)
             return pd.concat(
                 [to_frame(c, r) for c, r in zip(configs, results, strict=True)],
                 ignore_index=True,
             )
-        s = SECTIONS[self.algo][section]
-        return sweep(self.algo, **{**self.base, s.hue: self.params[s.parameter]}, **self.engine)
+        return sweep(
+            self.algo, **{**self.base, s.fields[0]: self.params[s.parameter]}, **self.engine
+        )
 
     # -- the sections -------------------------------------------------------------------------
 
@@ -299,10 +224,10 @@ class AlgorithmPage:
         Parameters
         ----------
         section : str
-            ``base``, or a sweep of `SECTIONS` (``alpha``, ``n``, ``order``); a sweep
+            ``base``, or a sweep of the page (`rl687.learning.algorithms.PageSpec.sweeps`); a sweep
             whose values are empty prints that it is skipped.
         """
-        sweeps = SECTIONS[self.algo]
+        sweeps = self.spec.sweeps
         if section != "base" and section not in sweeps:
             raise ValueError(f"section must be base or one of {', '.join(sweeps)}; got {section!r}")
         if section == "base":
@@ -310,9 +235,10 @@ class AlgorithmPage:
         else:
             s = sweeps[section]
             if not self.params[s.parameter]:
-                print(f"{s.parameter} is empty: {s.none} in this execution.")
+                print(f"{s.parameter} is empty: no {symbols(s.name)} in this execution.")
                 return
-            hue, what = s.hue, s.what
+            hue = s.fields[0] if len(s.fields) == 1 else list(s.fields)
+            what = f"by {symbols(s.noun)}"
         df = self._frame(section)
         self.draw(df, hue, section, what)
         target = self.params["target"]
@@ -350,46 +276,52 @@ class AlgorithmPage:
     def sensitivity(self) -> None:
         """Sutton & Barto's parameter study: mean return over the first N episodes, α × n.
 
-        One line per n against α on a log axis, with 95% intervals, then the same
-        numbers as a table. A run is the same whatever its length, so the first N
-        episodes of the step-size sweep (at the base n) must repeat them exactly;
-        the page says whether they do.
+        One line per value of the second sweep (n) against the first's (α) on a log
+        axis, with 95% intervals, then the same numbers as a table. A run is the same
+        whatever its length, so the first N episodes of the first sweep (at the base
+        n) must repeat them exactly; the page says whether they do.
         """
         p = self.params
-        alphas, ns, n = p["alphas"], p["ns"], p["n"]
-        if not (p.get("sensitivity_episodes") and alphas and ns):
+        if not self.spec.sensitivity:
+            raise ValueError(f"the page of {self.algo} has no parameter study")
+        x, by = (self.spec.sweeps[k] for k in self.spec.sensitivity)
+        xf, byf = x.fields[0], by.fields[0]
+        xs, bys, n = p[x.parameter], p[by.parameter], p[byf]
+        if not (p.get("sensitivity_episodes") and xs and bys):
             print(
-                "No sensitivity study in this execution (sensitivity_episodes, alphas or ns empty)."
+                f"No sensitivity study in this execution (sensitivity_episodes, {x.parameter} or "
+                f"{by.parameter} empty)."
             )
             return
         N = min(p["sensitivity_episodes"], p["episodes"])  # never more than the other runs
-        df = sweep(
-            self.algo, **{**self.base, "alpha": alphas, "n": ns, "episodes": N}, **self.engine
-        )
+        df = sweep(self.algo, **{**self.base, xf: xs, byf: bys, "episodes": N}, **self.engine)
         fig, ax = plt.subplots(figsize=FIGSIZE)
-        plot_sensitivity(df, "alpha", N, by="n", ax=ax)
+        plot_sensitivity(df, xf, N, by=byf, ax=ax)
+        x_noun, by_noun = symbols(x.noun), symbols(by.noun)
         pages.figure(
             fig,
             pages.figure_label(self.slug, "sensitivity"),
             f"**{pages.study_figure(p['figures'], 'sensitivity')}.** Parameter sensitivity of "
             f"{self.title}: the mean return over the first {N} episodes of "
-            f"each run, for each step size α (log scale) and each n, averaged over {p['runs']} "
-            "runs with a 95% t-interval; a setting whose runs diverged is marked, not averaged.",
-            f"Line chart of the mean return over the first {N} episodes (y) against the step "
-            f"size α on a log scale (x) for {self.title}, one line per n "
-            f"({', '.join(map(str, ns))}), with error bars.",
+            f"each run, for each {x_noun} (log scale) and each {by_noun}, averaged over "
+            f"{p['runs']} runs with a 95% t-interval; a setting whose runs diverged is marked, "
+            "not averaged.",
+            f"Line chart of the mean return over the first {N} episodes (y) against the "
+            f"{x_noun} on a log scale (x) for {self.title}, one line per {by_noun} "
+            f"({', '.join(map(str, bys))}), with error bars.",
         )
-        show(sensitivity_grid(df, "alpha", N, by="n"))
-        if n in ns:
-            swept = self.frames.get("alpha")
+        show(sensitivity_grid(df, xf, N, by=byf))
+        if n in bys:
+            section = self.spec.sensitivity[0]
+            swept = self.frames.get(section)
             if swept is None:
-                swept = self._frame("alpha")
-            key = ["alpha", "run", "episode"]
+                swept = self._frame(section)
+            key = [xf, "run", "episode"]
             a = swept[swept["episode"] < N].sort_values(key)["return"].to_numpy()
-            b = df[df["n"] == n].sort_values(key)["return"].to_numpy()
+            b = df[df[byf] == n].sort_values(key)["return"].to_numpy()
             print(
-                f"The {N}-episode runs with n = {n} repeat the first {N} episodes of the "
-                "step-size sweep exactly: "
+                f"The {N}-episode runs with {setting_name([byf], [n])} repeat the first {N} "
+                f"episodes of the {symbols(x.name)} exactly: "
                 f"{bool(np.array_equal(a, b, equal_nan=True))}"
             )
 
@@ -406,7 +338,7 @@ class AlgorithmPage:
         p = self.params
         results = learned(self.algo, **self.base, **self.engine)
         config = make_config(self.algo, **self.base)
-        if self.env_id == GRIDWORLD_ID and p["gamma"] < 1:
+        if self.env_id == GRIDWORLD_ID and p["gamma"] < 1 and self.spec.gridworld:
             self._gridworld_check(results, config)
         elif p["eval_episodes"]:
             self._greedy_table(results, config)
@@ -425,21 +357,13 @@ class AlgorithmPage:
             phi=make_features(config, env.observation_space).table,  # (states, features)
             live=~env.terminal,
         )
+        grid = self.spec.gridworld
         rows, shown = [], None
         for r, result in enumerate(results):
-            if self.algo == "sarsa":
-                first = "max q̂ vs v*: mean |error|"
-            else:
-                first = "v̂ vs v_π: mean |error|"
             if result.diverged.any():
-                rows.append({"run": r + 1, first: "diverged"})
+                rows.append({"run": r + 1, grid.first: "diverged"})
                 continue
-            if self.algo == "sarsa":
-                cells, v_hat, greedy, good = _sarsa_check(result, model)
-            else:
-                cells, v_hat, greedy, good = _actor_critic_check(
-                    result, model, self.params["sigma"]
-                )
+            cells, v_hat, greedy, good = grid.check(result, model, config)
             rows.append({"run": r + 1, **cells})
             if shown is None:
                 shown = (r, v_hat, greedy, good | env.terminal)
@@ -447,7 +371,6 @@ class AlgorithmPage:
         if shown is None:
             return
         r, v_hat, greedy, good = shown
-        text = _GRID_TEXT[self.algo]
         fig, axes = plt.subplots(1, 2, figsize=(11.5, 5.0))
         plot_gridworld_values(
             solution.v,
@@ -461,17 +384,17 @@ class AlgorithmPage:
             greedy,
             ax=axes[1],
             correct=good,
-            label=text["label"],
-            title=text["title"].format(r=r + 1),
+            label=grid.label,
+            title=grid.title.format(r=r + 1),
         )
         pages.figure(
             fig,
             pages.figure_label(self.slug, "learned_values"),
             f"**Not in the study.** Left: the optimal values v* and an optimal policy π* of "
             f"the GridWorld at γ = {gamma:g} (value iteration). Right: what run {r + 1} of the "
-            f"base setting learned, {text['caption']}, red where that action is not optimal.",
+            f"base setting learned, {grid.caption}, red where that action is not optimal.",
             "Two 5 by 5 grid heatmaps of state values with an arrow per cell: on the left the "
-            f"optimal values and policy, on the right {text['alt']}; obstacles grey, the goal "
+            f"optimal values and policy, on the right {grid.alt}; obstacles grey, the goal "
             "white, each cell labelled with its value.",
         )
 
@@ -489,7 +412,7 @@ class AlgorithmPage:
             if result.diverged.any():
                 rows.append({"run": r + 1, "greedy policy: mean return": "diverged"})
                 continue
-            weights = result.weights[GREEDY_WEIGHTS[self.algo]]
+            weights = result.weights[self.spec.greedy_weights]
             returns = greedy_returns(self.env_id, phi, weights, episodes)
             last = result.returns[-window:]
             rows.append(
@@ -501,7 +424,7 @@ class AlgorithmPage:
                 }
             )
         print(
-            f"{_GREEDY_TEXT[self.algo]}, on {episodes} test episodes "
+            f"{self.spec.greedy_text}, on {episodes} test episodes "
             f"(seeds 10000 to {10_000 + episodes - 1}):"
         )
         show(pd.DataFrame(rows).fillna("–"))

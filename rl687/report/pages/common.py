@@ -14,8 +14,8 @@ MyST (``nb_render_markdown_format: myst`` in ``_config.yml``). Run anywhere else
 The rest serves the pages: `show` (a table as HTML), `resolve` and `check_page`
 (an algorithm page's parameters, the study's filled in and every one checked),
 `draw_curves` (a captioned figure per curve), `cap_note` (the GridWorld's step
-cap), and the comparison page's `comparison_configs` and `comparison_figure`.
-An algorithm's page itself is `rl687.report.pages.algorithm.AlgorithmPage`.
+cap). An algorithm's page itself is `rl687.report.pages.algorithm.AlgorithmPage`,
+and every page follows the protocol of `rl687.report.pages.page.Page`.
 """
 
 from __future__ import annotations
@@ -30,9 +30,8 @@ __all__ = [
     "BOOK_ENV",
     "NO_CACHE_ENV",
     "WORKERS_ENV",
+    "base_fields",
     "check_page",
-    "comparison_configs",
-    "comparison_figure",
     "draw_curves",
     "engine_options",
     "figure",
@@ -40,6 +39,7 @@ __all__ = [
     "in_book",
     "page_slug",
     "show",
+    "sweep_value",
 ]
 
 #: The environment variable that says a notebook runs for the book.
@@ -77,23 +77,23 @@ def engine_options() -> dict[str, Any]:
     return {"cache": not no_cache, "workers": workers}
 
 
-_SHORT_ALGO = {"sarsa": "sarsa", "actor-critic": "ac"}
-_SHORT_ENV = {
-    "CartPole-v1": "cartpole",
-    "Acrobot-v1": "acrobot",
-    "rl687/GridWorld687-v0": "gridworld",
-}
-
-
 def in_book() -> bool:
     """Whether this process runs a notebook for the book (``RL687_BOOK`` set and not 0)."""
     return os.environ.get(BOOK_ENV, "").strip() not in ("", "0")
 
 
 def page_slug(algo: str, env_id: str) -> str:
-    """The short name of an algorithm's page on an environment, e.g. ``sarsa-cartpole``."""
-    env = _SHORT_ENV.get(env_id) or re.sub(r"[^a-z0-9]+", "-", env_id.lower()).strip("-")
-    return f"{_SHORT_ALGO.get(algo, algo)}-{env}"
+    """The short name of an algorithm's page on an environment, e.g. ``sarsa-cartpole``.
+
+    The algorithm's part is its registry entry's ``slug`` (``ac`` for the
+    actor-critic), any other name as it is; the environment's is
+    `rl687.report.names.env_slug`.
+    """
+    from rl687.learning.algorithms import ALGORITHMS
+    from rl687.report.names import env_slug
+
+    entry = ALGORITHMS.get(algo)
+    return f"{entry.slug if entry else algo}-{env_slug(env_id)}"
 
 
 def figure_label(slug: str, key: str) -> str:
@@ -153,23 +153,6 @@ def show(table, index: bool = False) -> None:
 
 # -- an algorithm's page ---------------------------------------------------------------------
 
-#: The parameters of an algorithm page that the study gives, and where in its page.
-_FROM_SETTING = (
-    "alpha",
-    "n",
-    "order",
-    "epsilon",
-    "epsilon_decay",
-    "decay_every",
-    "gamma",
-    "episodes",
-    "alpha_w",
-    "alpha_theta",
-    "sigma",
-)
-_FROM_SWEEPS = ("alphas", "ns", "orders", "alpha_pairs")
-_FROM_PAGE = ("runs", "target", "curves", "figures", "sensitivity_episodes")
-
 
 def resolve(algo: str, env_id: str, given: dict) -> dict:
     """Fill the parameters a page was not given (None) with the study's for ``env_id``.
@@ -181,7 +164,7 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
     Parameters
     ----------
     algo : str
-        ``sarsa`` or ``actor-critic``.
+        An algorithm with a page (`rl687.learning.algorithms.Algorithm.page`).
     env_id : str
     given : dict
         The page's parameters; None means "the study's".
@@ -196,7 +179,7 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
     ConfigError
         For an environment the study did not run, naming the parameters left to give.
     """
-    from rl687.errors import ConfigError
+    from rl687.learning.algorithms import get
     from rl687.study import settings as study
 
     out = dict(given)
@@ -207,12 +190,13 @@ def resolve(algo: str, env_id: str, given: dict) -> dict:
         page = study.page(algo, env_id)
     except ConfigError as err:
         raise ConfigError(f"{err}: {', '.join(missing)}") from None
+    sweeps = {s.parameter for s in get(algo).page_spec.sweeps.values()}
     for k in missing:
-        if k in _FROM_SETTING:
+        if k in page["setting"]:
             out[k] = page["setting"][k]
-        elif k in _FROM_SWEEPS:
+        elif k in sweeps:
             out[k] = page["sweeps"].get(k, [])
-        elif k in _FROM_PAGE:
+        elif k in page:
             out[k] = page[k]
     if "target" in out and out["target"] is None:
         out["target"] = page.get("target")
@@ -321,70 +305,25 @@ def _require(ok: bool, name: str, allowed: str, value) -> None:
         raise ConfigError(f"{name} must be {allowed}; got {value!r}")
 
 
-#: The parameters of each algorithm's page (the names of its ``parameters`` cell).
-PAGE_PARAMETERS = {
-    "sarsa": (
-        "env_id",
-        "alpha",
-        "n",
-        "order",
-        "epsilon",
-        "epsilon_decay",
-        "decay_every",
-        "gamma",
-        "episodes",
-        "runs",
-        "seed",
-        "alphas",
-        "ns",
-        "orders",
-        "sensitivity_episodes",
-        "target",
-        "curves",
-        "smooth",
-        "eval_episodes",
-        "figures",
-    ),
-    "actor-critic": (
-        "env_id",
-        "alpha_w",
-        "alpha_theta",
-        "sigma",
-        "order",
-        "gamma",
-        "episodes",
-        "runs",
-        "seed",
-        "alpha_pairs",
-        "orders",
-        "target",
-        "curves",
-        "smooth",
-        "eval_episodes",
-        "figures",
-    ),
-}
+def base_fields(algo: str) -> tuple[str, ...]:
+    """The page's parameters that are fields of ``algo``'s configuration, in the page's order.
 
-
-def _base_fields(algo: str) -> tuple[str, ...]:
-    """The page's parameters that are fields of ``algo``'s configuration, in the page's order."""
+    They make the base setting's configuration.
+    """
     import dataclasses
 
     from rl687.learning.algorithms import get
 
-    fields = {f.name for f in dataclasses.fields(get(algo).config) if f.init}
-    return tuple(name for name in PAGE_PARAMETERS[algo] if name in fields)
+    entry = get(algo)
+    fields = {f.name for f in dataclasses.fields(entry.config) if f.init}
+    return tuple(name for name in entry.page_spec.parameters if name in fields)
 
 
-#: The parameters of each algorithm's page that make its base setting's configuration.
-BASE_FIELDS = {algo: _base_fields(algo) for algo in PAGE_PARAMETERS}
-
-
-#: The sections of each algorithm's page, and the sweeps of its parameters.
-PAGE_SWEEPS = {
-    "sarsa": {"alphas": "alpha", "ns": "n", "orders": "order"},
-    "actor-critic": {"alpha_pairs": ("alpha_w", "alpha_theta"), "orders": "order"},
-}
+def sweep_value(sweep, value) -> dict:
+    """The configuration fields one value of a sweep sets: ``{alpha: v}``, or a pair's two."""
+    if len(sweep.fields) == 1:
+        return {sweep.fields[0]: value}
+    return dict(zip(sweep.fields, value, strict=True))
 
 
 def check_page(algo: str, params: dict) -> dict:
@@ -397,7 +336,8 @@ def check_page(algo: str, params: dict) -> dict:
 
     Parameters
     ----------
-    algo : {"sarsa", "actor-critic"}
+    algo : str
+        An algorithm with a page (`rl687.learning.algorithms.Algorithm.page`).
     params : dict
         The page's parameters (those of its ``parameters`` cell).
 
@@ -411,33 +351,30 @@ def check_page(algo: str, params: dict) -> dict:
     ConfigError
         Naming the parameter and what it may be.
     """
-    from rl687.learning.algorithms import make_config
+    from rl687.learning.algorithms import get, make_config
     from rl687.report.figures import CURVES
 
     _require(
         isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
     )
+    spec = get(algo).page_spec
     p = resolve(algo, params["env_id"], params)
-    sweeps = PAGE_SWEEPS[algo]
-    base = {k: p[k] for k in BASE_FIELDS[algo]}
+    base = {k: p[k] for k in base_fields(algo)}
     make_config(algo, **base)
-    for name, field in sweeps.items():
-        values = p[name]
+    for sweep in spec.sweeps.values():
+        name, values = sweep.parameter, p[sweep.parameter]
         _require(isinstance(values, list), name, "a list (empty to skip the sweep)", values)
         for value in values:
-            if isinstance(field, tuple):
+            if len(sweep.fields) > 1:
                 _require(
-                    isinstance(value, list | tuple) and len(value) == 2,
+                    isinstance(value, list | tuple) and len(value) == len(sweep.fields),
                     name,
-                    "a list of [alpha_w, alpha_theta] pairs (empty to skip)",
+                    f"a list of [{', '.join(sweep.fields)}] pairs (empty to skip)",
                     values,
                 )
-                make_config(algo, **{**base, **dict(zip(field, value, strict=True))})
-            else:
-                make_config(algo, **{**base, field: value})
-    sections = ("base", *(s[:-1] if s != "alpha_pairs" else "alpha" for s in sweeps))
-    if algo == "sarsa":
-        sections = (*sections, "sensitivity")
+            make_config(algo, **{**base, **sweep_value(sweep, value)})
+    sections = spec.sections
+    if spec.sensitivity:
         n_sens = p["sensitivity_episodes"]
         _require(
             isinstance(n_sens, int) and not isinstance(n_sens, bool) and n_sens >= 0,
@@ -538,90 +475,3 @@ def cap_note(df, by=None) -> str:
         f"{cap} steps (it would have gone on, and paid more water or the goal, without the cap)."
     )
     return head + "\n\n" + "\n".join(lines)
-
-
-def comparison_configs(
-    *, envs, sarsa, actor_critic, runs, seed, episodes, last, smooth
-) -> dict[tuple[str, str], object]:
-    """Check the comparison page's parameters and return the configuration of each setting.
-
-    ``sarsa`` and ``actor_critic`` map each environment to a setting; None takes the
-    study's (`rl687.study.settings`). ``runs`` None is the study's (5); ``episodes`` None keeps
-    each setting's own.
-
-    Returns
-    -------
-    dict
-        ``(env_id, algo) -> configuration``, each validated.
-
-    Raises
-    ------
-    ConfigError
-        Naming the parameter and what it may be.
-    """
-    from rl687.learning.algorithms import make_config
-    from rl687.study import settings as study
-
-    _require(
-        isinstance(envs, list) and bool(envs), "envs", "a non-empty list of environment ids", envs
-    )
-    for name, value in (("last", last), ("smooth", smooth)):
-        ok = isinstance(value, int) and not isinstance(value, bool) and value >= 1
-        _require(ok, name, "an integer >= 1", value)
-    budget = {"runs": study.runs() if runs is None else runs, "seed": seed}
-    if episodes is not None:
-        budget["episodes"] = episodes
-    configs = {}
-    for name, table, algo in (
-        ("sarsa", sarsa, "sarsa"),
-        ("actor_critic", actor_critic, "actor-critic"),
-    ):
-        if table is None:
-            table = {e: study.page(algo, e)["setting"] for e in envs}
-        _require(isinstance(table, dict), name, "a mapping of environment ids to settings", table)
-        for env_id in envs:
-            _require(env_id in table, name, f"a mapping with a setting for {env_id}", sorted(table))
-            setting = table[env_id]
-            _require(
-                isinstance(setting, dict),
-                f"{name}[{env_id!r}]",
-                "a mapping of hyperparameters",
-                setting,
-            )
-            configs[env_id, algo] = make_config(algo, **{**setting, "env_id": env_id, **budget})
-    return configs
-
-
-def comparison_figure(sarsa, actor_critic, env_id: str, smooth: int) -> None:
-    """Show both algorithms' return per episode on one environment, on common axes.
-
-    Parameters
-    ----------
-    sarsa, actor_critic : DataFrame
-        Rows of `rl687.run` of each algorithm's setting on ``env_id``.
-    env_id : str
-    smooth : int
-        Each run's trailing mean over this many episodes.
-    """
-    import matplotlib.pyplot as plt
-    import pandas as pd
-
-    from rl687.report.figures import FIGSIZE, plot_reward
-    from rl687.report.names import env_name
-
-    df = pd.concat([sarsa, actor_critic], ignore_index=True)
-    runs = int(sarsa["run"].nunique())
-    name = env_name(env_id)
-    fig, ax = plt.subplots(figsize=FIGSIZE)
-    plot_reward(df, hue="algo", ax=ax, smooth=smooth)
-    figure(
-        fig,
-        figure_label("comparison", page_slug("env", env_id)),
-        f"**Not in the study.** Return per episode on {name}, n-step SARSA and "
-        f"one-step actor-critic each at the study's setting: the mean over {runs} runs, each "
-        f"run first averaged over its last {smooth} episodes, with a shaded 95% t-interval "
-        "clipped to the returns the environment can give.",
-        f"Line chart of the return per episode (y) against the episode (x) on "
-        f"{name}, one line for n-step SARSA and one for the actor-critic, each "
-        "with a shaded band.",
-    )

@@ -1,6 +1,7 @@
 """The GridWorld page of the report: its exact model, solved by dynamic programming.
 
-One function per part of the page: `show_model` (the map and the outcomes of one
+`GridWorldPage` is the page, a method per part of it, each calling one function
+here: `show_model` (the map and the outcomes of one
 action), `solve` (value iteration, checked by policy iteration; Sutton & Barto
 §4.4 and §4.3), `show_values` (a figure and a table of state values), `water_notes`
 (what π* does around the water) and `random_policy` (the value of the uniformly
@@ -33,8 +34,10 @@ from rl687.envs.gridworld import (
 from rl687.errors import ConfigError
 from rl687.report.figures import plot_gridworld_values
 from rl687.report.pages import common as pages
+from rl687.report.pages.page import Page
 
 __all__ = [
+    "GridWorldPage",
     "Model",
     "as_grid",
     "check_parameters",
@@ -206,3 +209,58 @@ def random_policy(model: Model, vi, gamma: float) -> None:
             "water; obstacles grey, the goal white."
         ),
     )
+
+
+class GridWorldPage(Page):
+    """The GridWorld page, a method per part of it, from its parameters γ and ``tol``.
+
+    Raises
+    ------
+    ConfigError
+        For a bad γ or ``tol`` (`check_parameters`), before anything is computed.
+    """
+
+    PARAMETERS = ("gamma", "tol")
+
+    def __init__(self, params: dict) -> None:
+        super().__init__(params)
+        self.gamma, self.tol = self.params["gamma"], self.params["tol"]
+        self.model: Model | None = None
+        self.solution = None
+
+    def check(self, params: dict) -> dict:
+        """γ in [0, 1) and ``tol`` > 0 (`check_parameters`)."""
+        check_parameters(params["gamma"], params["tol"])
+        return params
+
+    def show_model(self) -> None:
+        """The map, the model's shape and the outcomes of one action (`show_model`)."""
+        self.model = show_model()
+
+    def solve(self) -> None:
+        """Value iteration, checked by policy iteration (`solve`)."""
+        self.solution = solve(self.model, self.gamma, self.tol)
+
+    def optimal_values(self) -> None:
+        """The figure and table of v* and π* (`show_values`)."""
+        vi = self.solution
+        show_values(
+            vi.v,
+            vi.pi,
+            label="optimal value v*(s)",
+            name="fig-gridworld-optimal",
+            caption=f"**Not in the study.** The optimal state values v* of the 687-GridWorld at "
+            f"γ = {self.gamma:g} (colour and number in each cell) and an optimal action in each "
+            "(arrow), by value iteration on the exact model.",
+            alt="A 5 by 5 grid heatmap of the optimal values with an arrow per cell showing the "
+            "optimal move; the two obstacles are grey, the goal in the bottom right corner is "
+            "white, the water below the obstacles is labelled.",
+        )
+
+    def water_notes(self) -> None:
+        """What π* does next to the water, and in it (`water_notes`)."""
+        water_notes(self.solution)
+
+    def random_policy(self) -> None:
+        """The uniformly random policy's values beside v* (`random_policy`)."""
+        random_policy(self.model, self.solution, self.gamma)

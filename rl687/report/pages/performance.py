@@ -1,6 +1,7 @@
 """The performance page: `rl687.bench.workloads`'s measurements, as figures and tables.
 
-One function per part of the page: `check_parameters`, `workloads_table` (the
+`PerformancePage` is the page, a method per part of it, each calling one function
+here: `check_parameters`, `workloads_table` (the
 fixed workloads), `lanes_figure` (cost per step against lanes stepped together,
 from repeated measurements with 95% t-intervals), `features_figure` (against the
 number of Fourier features) and `report_timing` (what ``rl687 report`` recorded).
@@ -19,9 +20,11 @@ from rl687.analysis import stats
 from rl687.bench import workloads as bench
 from rl687.errors import ConfigError
 from rl687.report.pages import common as pages
+from rl687.report.pages.page import Page
 
 __all__ = [
     "TIMING_FILE",
+    "PerformancePage",
     "check_parameters",
     "features_figure",
     "lanes_figure",
@@ -205,3 +208,40 @@ def report_timing(path: Path = TIMING_FILE) -> None:
         f"{timing['environment steps computed']:,} environment steps computed "
         "(the rest were read from the results cache)."
     )
+
+
+class PerformancePage(Page):
+    """The performance page, a method per part of it, from its parameters (`PARAMETERS`).
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter (`check_parameters`), before anything is measured.
+    """
+
+    PARAMETERS = ("quick", "lane_counts", "orders", "scaling_episodes", "repeats")
+
+    def check(self, params: dict) -> dict:
+        """Every parameter in range (`check_parameters`)."""
+        check_parameters(**params)
+        return params
+
+    def machine(self) -> str:
+        """The versions that the timings depend on, and the cores the engine uses (`machine`)."""
+        return machine()
+
+    def workloads_table(self):
+        """The fixed workloads' table (`workloads_table`), shown as the cell's result."""
+        return workloads_table(self.params["quick"])
+
+    def lanes_figure(self) -> None:
+        """Cost per step against lanes (`lanes_figure`)."""
+        lanes_figure(self.params["lane_counts"], self.params["repeats"])
+
+    def features_figure(self):
+        """Cost per step against features (`features_figure`), its table as the cell's result."""
+        return features_figure(self.params["orders"], self.params["scaling_episodes"])
+
+    def report_timing(self, path: Path = TIMING_FILE) -> None:
+        """What ``rl687 report`` recorded (`report_timing`)."""
+        report_timing(path)

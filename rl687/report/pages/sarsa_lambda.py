@@ -32,8 +32,9 @@ from rl687.analysis.measures import final_mean, matrices
 from rl687.analysis.stats import Interval, difference_interval
 from rl687.learning.algorithms import make_config
 from rl687.learning.config import check
-from rl687.report.names import env_name
+from rl687.report.names import algo_label, algo_title, env_name, setting_name
 from rl687.report.pages import common as pages
+from rl687.report.pages.page import Page
 from rl687.report.tables import format_table, summarize
 from rl687.running.experiment import compute, to_frame
 from rl687.study import settings as study
@@ -53,10 +54,13 @@ __all__ = [
 ]
 
 #: How the names of the Sarsa(λ) settings begin, in the column ``algo``.
-LAMBDA_PREFIX = "Sarsa(λ), "
+LAMBDA_PREFIX = f"{algo_label('sarsa-lambda')}, "
 
 #: How the name of the n-step SARSA setting begins, in the column ``algo``.
-SARSA_PREFIX = "n-step SARSA, "
+SARSA_PREFIX = f"{algo_label('sarsa')}, "
+
+#: The titles of the two algorithms the page compares.
+_LAMBDA, _SARSA = algo_title("sarsa-lambda"), algo_title("sarsa")
 
 #: The page's parameters (the names of its ``parameters`` cell).
 PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "seed", "smooth")
@@ -64,12 +68,12 @@ PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "see
 
 def lambda_name(lam: float) -> str:
     """The name of a Sarsa(λ) setting, e.g. ``Sarsa(λ), λ = 0.9``."""
-    return f"{LAMBDA_PREFIX}λ = {lam:g}"
+    return LAMBDA_PREFIX + setting_name(["lam"], [lam])
 
 
 def sarsa_name(n: int) -> str:
     """The name of the n-step SARSA setting, e.g. ``n-step SARSA, n = 8``."""
-    return f"{SARSA_PREFIX}n = {n}"
+    return SARSA_PREFIX + setting_name(["n"], [n])
 
 
 def num(x: float) -> str:
@@ -235,7 +239,14 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
     mine = summary[summary["algo"].isin(lam_of)].assign(lam=lambda t: t["algo"].map(lam_of))
     ok, bad = mine[np.isfinite(mine["last_mean"])], mine[~np.isfinite(mine["last_mean"])]
     err = [ok["last_mean"] - ok["last_low"], ok["last_high"] - ok["last_mean"]]
-    ax.errorbar(ok["lam"], ok["last_mean"], yerr=err, marker="o", capsize=3, label="Sarsa(λ)")
+    ax.errorbar(
+        ok["lam"],
+        ok["last_mean"],
+        yerr=err,
+        marker="o",
+        capsize=3,
+        label=algo_label("sarsa-lambda"),
+    )
     blend = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
     ax.plot(
         bad["lam"],
@@ -271,7 +282,7 @@ def _markdown(text: str) -> None:
     display(Markdown(text))
 
 
-class LambdaPage:
+class LambdaPage(Page):
     """The Sarsa(λ) page, from the page's parameters; every run is computed when it is made.
 
     Parameters
@@ -290,13 +301,15 @@ class LambdaPage:
         Naming the parameter, for any bad value, before any run starts.
     """
 
+    PARAMETERS = PARAMETERS
+
     def __init__(self, params: dict, engine: dict | None = None):
         from myst_nb import glue
 
         missing = [k for k in PARAMETERS if k not in params]
         check(not missing, "params", f"a dict with {', '.join(PARAMETERS)}", sorted(params))
-        p = self.params = dict(params)
-        check_parameters(p["envs"], p["lams"], p["smooth"])
+        super().__init__(params)
+        p = self.params
         self.envs = list(p["envs"])
         given = {k: p[k] for k in ("alpha", "episodes", "runs") if p[k] is not None}
         #: per environment: the Sarsa(λ) configurations, and n-step SARSA's
@@ -332,6 +345,11 @@ class LambdaPage:
         self.versus = {e: versus_sarsa(self.frames[e]) for e in self.envs}
         glue("runs", self.runs, display=False)
 
+    def check(self, params: dict) -> dict:
+        """The page's own parameters (`check_parameters`); the settings' when they are made."""
+        check_parameters(params["envs"], params["lams"], params["smooth"])
+        return dict(params)
+
     def frame(self, env_id: str) -> pd.DataFrame:
         """Every run on ``env_id``, the settings told apart by name in the column ``algo``."""
         parts = [
@@ -357,7 +375,7 @@ class LambdaPage:
                 slug="sarsa-lambda",
                 section=pages.page_slug("env", env_id),
                 figures={},
-                title=f"Sarsa(λ) and n-step SARSA on {env_name(env_id)}",
+                title=f"{_LAMBDA} and {_SARSA} on {env_name(env_id)}",
                 what=f"by λ ({self.setting_text(env_id)})",
                 smooth=self.params["smooth"],
             )
@@ -374,13 +392,13 @@ class LambdaPage:
             fig,
             pages.figure_label("sarsa-lambda", "final"),
             f"**Not in the study.** Mean return over the last tenth of the episodes against λ, "
-            f"Sarsa(λ) with accumulating traces at the study's n-step SARSA setting of each "
+            f"{_LAMBDA} with accumulating traces at the study's {_SARSA} setting of each "
             f"environment: the mean over {self.runs} runs with a 95% t-interval; the horizontal "
-            "line and band are n-step SARSA at the study's setting, with its 95% interval. ✗: a "
+            f"line and band are {_SARSA} at the study's setting, with its 95% interval. ✗: a "
             "run of that λ diverged.",
             f"One panel per environment, one above the other ({', '.join(map(env_name, envs))}): "
             "points with error bars of the final mean return (y) against λ (x), a horizontal line "
-            "with a shaded band for n-step SARSA.",
+            f"with a shaded band for {_SARSA}.",
         )
 
     def tables(self) -> None:

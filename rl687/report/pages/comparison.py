@@ -1,0 +1,168 @@
+"""The comparison page of the report: each algorithm at the study's setting, side by side.
+
+`ComparisonPage` checks the page's parameters and makes every setting's
+configuration (`comparison_configs`) when it is made; `ComparisonPage.figures`
+computes every run in one batch and draws one figure per environment
+(`comparison_figure`), and `ComparisonPage.table` compares the last episodes
+(`rl687.report.tables.compare_last`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rl687.report.pages.common import _require, engine_options, figure, figure_label, page_slug
+from rl687.report.pages.page import Page
+
+__all__ = ["ComparisonPage", "comparison_configs", "comparison_figure"]
+
+#: The two algorithms the page compares, and the parameter that gives each one's settings.
+ALGOS = (("sarsa", "sarsa"), ("actor_critic", "actor-critic"))
+
+
+def comparison_configs(
+    *, envs, sarsa, actor_critic, runs, seed, episodes, last, smooth
+) -> dict[tuple[str, str], object]:
+    """Check the comparison page's parameters and return the configuration of each setting.
+
+    ``sarsa`` and ``actor_critic`` map each environment to a setting; None takes the
+    study's (`rl687.study.settings`). ``runs`` None is the study's (5); ``episodes`` None keeps
+    each setting's own.
+
+    Returns
+    -------
+    dict
+        ``(env_id, algo) -> configuration``, each validated.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter and what it may be.
+    """
+    from rl687.learning.algorithms import make_config
+    from rl687.study import settings as study
+
+    _require(
+        isinstance(envs, list) and bool(envs), "envs", "a non-empty list of environment ids", envs
+    )
+    for name, value in (("last", last), ("smooth", smooth)):
+        ok = isinstance(value, int) and not isinstance(value, bool) and value >= 1
+        _require(ok, name, "an integer >= 1", value)
+    budget = {"runs": study.runs() if runs is None else runs, "seed": seed}
+    if episodes is not None:
+        budget["episodes"] = episodes
+    given = {"sarsa": sarsa, "actor_critic": actor_critic}
+    configs = {}
+    for name, algo in ALGOS:
+        table = given[name]
+        if table is None:
+            table = {e: study.page(algo, e)["setting"] for e in envs}
+        _require(isinstance(table, dict), name, "a mapping of environment ids to settings", table)
+        for env_id in envs:
+            _require(env_id in table, name, f"a mapping with a setting for {env_id}", sorted(table))
+            setting = table[env_id]
+            _require(
+                isinstance(setting, dict),
+                f"{name}[{env_id!r}]",
+                "a mapping of hyperparameters",
+                setting,
+            )
+            configs[env_id, algo] = make_config(algo, **{**setting, "env_id": env_id, **budget})
+    return configs
+
+
+def comparison_figure(first, second, env_id: str, smooth: int) -> None:
+    """Show both algorithms' return per episode on one environment, on common axes.
+
+    Parameters
+    ----------
+    first, second : DataFrame
+        Rows of `rl687.run` of each algorithm's setting on ``env_id`` (`ALGOS`' order).
+    env_id : str
+    smooth : int
+        Each run's trailing mean over this many episodes.
+    """
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from rl687.report.figures import FIGSIZE, plot_reward
+    from rl687.report.names import algo_subject, algo_title, env_name
+
+    (_, a), (_, b) = ALGOS
+    df = pd.concat([first, second], ignore_index=True)
+    runs = int(first["run"].nunique())
+    name = env_name(env_id)
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    plot_reward(df, hue="algo", ax=ax, smooth=smooth)
+    figure(
+        fig,
+        figure_label("comparison", page_slug("env", env_id)),
+        f"**Not in the study.** Return per episode on {name}, {algo_title(a)} and "
+        f"{algo_title(b)} each at the study's setting: the mean over {runs} runs, each "
+        f"run first averaged over its last {smooth} episodes, with a shaded 95% t-interval "
+        "clipped to the returns the environment can give.",
+        f"Line chart of the return per episode (y) against the episode (x) on "
+        f"{name}, one line for {algo_subject(a)} and one for {algo_subject(b)}, each "
+        "with a shaded band.",
+    )
+
+
+class ComparisonPage(Page):
+    """The comparison page, from its parameters (`PARAMETERS`); see the module docstring.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter, for any bad value, before anything runs.
+    """
+
+    PARAMETERS = ("envs", "sarsa", "actor_critic", "episodes", "runs", "seed", "last", "smooth")
+
+    def __init__(self, params: dict[str, Any], engine: dict | None = None):
+        super().__init__(params)
+        #: ``(env_id, algo) -> configuration`` of every setting
+        self.configs = comparison_configs(**self.params)
+        self.runs = next(iter(self.configs.values())).runs
+        #: the last episodes the table averages: no more than any setting ran
+        self.last = min(self.params["last"], *(c.episodes for c in self.configs.values()))
+        self.engine = engine_options() if engine is None else engine
+        self._frames: dict | None = None
+
+    @property
+    def frames(self) -> dict:
+        """The rows of every setting, ``(env_id, algo) -> DataFrame``, computed in one batch."""
+        if self._frames is None:
+            from rl687.running.experiment import compute, to_frame
+
+            keys = list(self.configs)
+            results = compute([self.configs[k] for k in keys], **self.engine)
+            self._frames = {
+                k: to_frame(self.configs[k], r) for k, r in zip(keys, results, strict=True)
+            }
+        return self._frames
+
+    def figures(self) -> None:
+        """One figure per environment: both algorithms' return per episode (`comparison_figure`)."""
+        (_, a), (_, b) = ALGOS
+        for env_id in self.params["envs"]:
+            comparison_figure(
+                self.frames[env_id, a], self.frames[env_id, b], env_id, self.params["smooth"]
+            )
+
+    def table(self) -> None:
+        """Each run's mean return over its last episodes, compared (`tables.compare_last`)."""
+        from IPython.display import Markdown, display
+
+        from rl687.report import tables
+        from rl687.report.names import env_name
+        from rl687.report.pages.common import show
+
+        (_, a), (_, b) = ALGOS
+        envs = self.params["envs"]
+        pairs = {env_name(e): (self.frames[e, a], self.frames[e, b]) for e in envs}
+        table, verdicts = tables.compare_last(pairs, self.last, algos=(a, b))
+        print(
+            f"Mean return over each run's last {self.last} episodes, {self.runs} runs per setting:"
+        )
+        show(table)
+        display(Markdown(verdicts))
