@@ -13,11 +13,11 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from rl687.errors import ConfigError  # noqa: E402
+from rl687.learning import algorithms as registry  # noqa: E402
 from rl687.learning.algorithms import make_config  # noqa: E402
 from rl687.learning.features import make_features  # noqa: E402
 from rl687.report.build import notebook_parameters  # noqa: E402
 from rl687.report.pages import common as pages  # noqa: E402
-from rl687.learning import algorithms as registry  # noqa: E402
 from rl687.report.pages.algorithm import AlgorithmPage, greedy_returns  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -111,7 +111,7 @@ class Page:
 
 
 def _tags(cell) -> list[str]:
-    return cell.setdefault("metadata", {}).setdefault("tags", [])
+    return cell.get("metadata", {}).get("tags", [])
 
 
 def _assignments(source: str) -> dict[str, tuple[int, int, str]]:
@@ -169,6 +169,7 @@ def fold_parameters(nb) -> bool:
                 lines[k] = None
     cell["source"] = "\n".join([line for line in lines if line is not None] + added)
     for c in injected:
-        if "remove-cell" not in _tags(c):
-            _tags(c).append("remove-cell")
+        tags = c.setdefault("metadata", {}).setdefault("tags", [])
+        if "remove-cell" not in tags:
+            tags.append("remove-cell")
     return True
