@@ -33,6 +33,7 @@ from rl687.envs.gridworld import (
 )
 from rl687.errors import ConfigError
 from rl687.report.figures import plot_gridworld_values
+from rl687.report.names import env_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
 
@@ -249,9 +250,9 @@ class GridWorldPage(Page):
             vi.pi,
             label="optimal value v*(s)",
             name="fig-gridworld-optimal",
-            caption=f"**Not in the study.** The optimal state values v* of the 687-GridWorld at "
-            f"γ = {self.gamma:g} (colour and number in each cell) and an optimal action in each "
-            "(arrow), by value iteration on the exact model.",
+            caption=f"**Not in the study.** The optimal state values v* of "
+            f"{env_name(GRIDWORLD_ID)} at γ = {self.gamma:g} (colour and number in each cell) "
+            "and an optimal action in each (arrow), by value iteration on the exact model.",
             alt="A 5 by 5 grid heatmap of the optimal values with an arrow per cell showing the "
             "optimal move; the two obstacles are grey, the goal in the bottom right corner is "
             "white, the water below the obstacles is labelled.",

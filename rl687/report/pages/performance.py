@@ -19,6 +19,7 @@ import pandas as pd
 from rl687.analysis import stats
 from rl687.bench import workloads as bench
 from rl687.errors import ConfigError
+from rl687.report.names import algo_subject
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
 
@@ -180,7 +181,8 @@ def features_figure(orders: list[int], episodes: int):
     pages.figure(
         fig,
         "fig-performance-features",
-        "**Not in the study.** Cost of an environment step of the actor-critic on Acrobot-v1 "
+        f"**Not in the study.** Cost of an environment step of {algo_subject('actor-critic')} on "
+        "Acrobot-v1 "
         f"against the number of features, for Fourier orders {', '.join(map(str, orders))}: "
         "reference loop, batched engine and floor, one measurement each.",
         "Log-log line chart of microseconds per environment step (y) against the number of "

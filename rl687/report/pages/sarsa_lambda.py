@@ -32,7 +32,7 @@ from rl687.analysis.measures import final_mean, matrices
 from rl687.analysis.stats import Interval, difference_interval
 from rl687.learning.algorithms import make_config
 from rl687.learning.config import check
-from rl687.report.names import algo_label, algo_title, env_name, setting_name
+from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
 from rl687.report.tables import format_table, summarize
@@ -206,15 +206,13 @@ def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | N
         shown = ranked["last_mean"].round(1)
         top = ranked[shown == shown.max()]["algo"].str.removeprefix(LAMBDA_PREFIX)
         n = ref["algo"].removeprefix(SARSA_PREFIX)
-        text += f"the highest final mean return of Sarsa(λ), {num(shown.max())}, is that of "
-        text += f"{', '.join(top)}; n-step SARSA ({n}) ends at {num(ref['last_mean'])}. "
+        text += f"the highest final mean return of {_LAMBDA}, {num(shown.max())}, is that of "
+        text += f"{', '.join(top)}; {_SARSA} ({n}) ends at {num(ref['last_mean'])}. "
     for word, pick in (("Above", lambda v: v.low > 0), ("Below", lambda v: v.high < 0)):
         names = [
             k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is not None and pick(v)
         ]
-        text += (
-            f"{word} n-step SARSA beyond the spread between runs: {', '.join(names) or 'none'}. "
-        )
+        text += f"{word} {_SARSA} beyond the spread between runs: {', '.join(names) or 'none'}. "
     bad = [k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is None]
     if bad:
         text += f"Not compared, a run diverged: {', '.join(bad)}."
@@ -262,7 +260,7 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
     if np.isfinite(ref["last_mean"]):
         ax.axhline(ref["last_mean"], color="C1", label=ref["algo"])
         ax.axhspan(ref["last_low"], ref["last_high"], color="C1", alpha=0.2, lw=0)
-    ax.set(title=title, xlabel="λ", ylabel=f"mean return,\nlast {ref['window']} ep.")
+    ax.set(title=title, xlabel=param_text("lam"), ylabel=f"mean return,\nlast {ref['window']} ep.")
     ax.legend(fontsize=8, loc="best")
 
 
@@ -429,7 +427,8 @@ class LambdaPage(Page):
             same = same_runs(self.results[lam0[env_id]], sarsa_runs[env_id])
             checks.append(f"- {env_name(env_id)}: **{'the same' if same else 'NOT the same'}**")
         _markdown(
-            f"The {self.runs} runs of λ = 0 against those of n-step SARSA with n = 1 (returns, "
+            f"The {self.runs} runs of {setting_name(['lam'], [0])} against those of {_SARSA} with "
+            f"{setting_name(['n'], [1])} (returns, "
             "lengths and final weights, compared exactly):\n\n" + "\n".join(checks)
         )
 
