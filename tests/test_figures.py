@@ -127,7 +127,8 @@ def _legend_and_label(ax):
     fig = ax.figure
     fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
-    return ax.get_legend().get_window_extent(renderer), ax.xaxis.label.get_window_extent(renderer)
+    title = ax.get_legend().get_title()
+    return title.get_window_extent(renderer), ax.xaxis.label.get_window_extent(renderer)
 
 
 @pytest.mark.parametrize("settings", [2, 7])

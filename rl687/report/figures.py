@@ -110,14 +110,14 @@ _LEGEND_GAP = 2.0
 
 
 def _below_xlabel(ax, legend, tries: int = 20) -> None:
-    """Move ``legend`` down until its top is under the x-axis label, then lay out again.
+    """Move ``legend`` down until its title is under the x-axis label, then lay out again.
 
     The legend hangs a fixed fraction of the axes' height below them, which is room
     enough for the tick labels and the x-axis label as long as the axes are tall. A
     tall legend (many settings) leaves the axes short after `tight_layout`, and the
     same fraction then puts its title over the label; each try lowers it by the
-    overlap and lays the figure out again, until it clears the label. A legend that
-    clears it at once is left where it is.
+    overlap of the two texts and lays the figure out again, until the title clears
+    the label. A legend whose title clears it at once is left where it is.
     """
     fig = ax.figure
     y = _LEGEND_Y
@@ -125,7 +125,7 @@ def _below_xlabel(ax, legend, tries: int = 20) -> None:
         fig.draw_without_rendering()  # the label's place is known once the figure is laid out
         renderer = fig.canvas.get_renderer()
         label = ax.xaxis.label.get_window_extent(renderer)
-        top = legend.get_window_extent(renderer).y1
+        top = legend.get_title().get_window_extent(renderer).y1  # its text, not its padding
         if top <= label.y0:
             return
         height = ax.get_window_extent(renderer).height
