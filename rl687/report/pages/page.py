@@ -34,8 +34,8 @@ FIGURE_FORMATS = ["retina"]
 def setup_plots() -> None:
     """The plot setup of every page: inline figures at `DPI`, drawn in `FIGURE_FORMATS`.
 
-    In an IPython kernel, ``%matplotlib inline`` and the inline backend's formats;
-    anywhere else (a test), the resolution alone.
+    In a notebook's IPython kernel, ``%matplotlib inline`` and the inline backend's
+    formats; anywhere else (a test, a bare IPython shell), the resolution alone.
     """
     import matplotlib.pyplot as plt
 
@@ -44,10 +44,11 @@ def setup_plots() -> None:
     except ImportError:  # pragma: no cover - IPython comes with the report's requirements
         get_ipython = None
     shell = get_ipython() if get_ipython is not None else None
-    if shell is not None and hasattr(shell, "run_line_magic"):
+    kernel = getattr(shell, "kernel", None) is not None  # a notebook's, not a bare shell
+    if kernel:
         shell.run_line_magic("matplotlib", "inline")
     plt.rcParams.update({"figure.dpi": DPI})
-    if shell is not None and hasattr(shell, "run_line_magic"):
+    if kernel:
         shell.run_line_magic("config", f"InlineBackend.figure_formats = {FIGURE_FORMATS!r}")
 
 
