@@ -391,7 +391,8 @@ class AlgorithmPage(Page):
             fig,
             pages.figure_label(self.slug, "learned_values"),
             f"**Not in the study.** Left: the optimal values v* and an optimal policy π* of "
-            f"the GridWorld at γ = {gamma:g} (value iteration). Right: what run {r + 1} of the "
+            f"the GridWorld at {setting_name(['gamma'], [gamma])} (value iteration). Right: what "
+            f"run {r + 1} of the "
             f"base setting learned, {grid.caption}, red where that action is not optimal.",
             "Two 5 by 5 grid heatmaps of state values with an arrow per cell: on the left the "
             f"optimal values and policy, on the right {grid.alt}; obstacles grey, the goal "

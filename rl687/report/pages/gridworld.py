@@ -33,7 +33,7 @@ from rl687.envs.gridworld import (
 )
 from rl687.errors import ConfigError
 from rl687.report.figures import plot_gridworld_values
-from rl687.report.names import env_name
+from rl687.report.names import env_name, setting_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
 
@@ -203,7 +203,8 @@ def random_policy(model: Model, vi, gamma: float) -> None:
         name="fig-gridworld-random",
         caption=(
             f"**Not in the study.** The state values of the uniformly random policy at "
-            f"γ = {gamma:g} (policy evaluation on the exact model), for comparison with v*."
+            f"{setting_name(['gamma'], [gamma])} (policy evaluation on the exact model), for "
+            "comparison with v*."
         ),
         alt=(
             "A 5 by 5 grid heatmap of the random policy's state values, lowest next to the "
@@ -251,7 +252,8 @@ class GridWorldPage(Page):
             label="optimal value v*(s)",
             name="fig-gridworld-optimal",
             caption=f"**Not in the study.** The optimal state values v* of "
-            f"{env_name(GRIDWORLD_ID)} at γ = {self.gamma:g} (colour and number in each cell) "
+            f"{env_name(GRIDWORLD_ID)} at {setting_name(['gamma'], [self.gamma])} (colour and "
+            "number in each cell) "
             "and an optimal action in each (arrow), by value iteration on the exact model.",
             alt="A 5 by 5 grid heatmap of the optimal values with an arrow per cell showing the "
             "optimal move; the two obstacles are grey, the goal in the bottom right corner is "

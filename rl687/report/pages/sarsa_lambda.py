@@ -85,13 +85,15 @@ def num(x: float) -> str:
 def setting_text(c, alpha_scaling: bool = False) -> str:
     """The shared setting of an environment's runs, in words, from n-step SARSA's config."""
     schedule = (
-        f"ε = {c.epsilon:g} lowered by {c.epsilon_decay:g} every {c.decay_every} episodes"
+        f"{setting_name(['epsilon'], [c.epsilon])} lowered by {c.epsilon_decay:g} every "
+        f"{c.decay_every} episodes"
         if c.epsilon_decay
-        else f"ε = {c.epsilon:g}"
+        else setting_name(["epsilon"], [c.epsilon])
     )
-    scaled = " (scaled by 1/‖c‖ for Sarsa(λ))" if alpha_scaling else ""
+    scaled = f" (scaled by 1/‖c‖ for {_LAMBDA})" if alpha_scaling else ""
     return (
-        f"α = {c.alpha:g}{scaled}, order {c.order}, {schedule}, γ = {c.gamma:g}, "
+        f"{setting_name(['alpha'], [c.alpha])}{scaled}, order {c.order}, {schedule}, "
+        f"{setting_name(['gamma'], [c.gamma])}, "
         f"{c.episodes} episodes"
     )
 
@@ -173,7 +175,7 @@ def numbers_table(summary: pd.DataFrame, versus: Mapping[str, Interval | None]) 
     keep = ("algorithm", "runs", "diverged runs")
     table = table[[c for c in table.columns if c in keep or c.startswith("mean return")]]
     d = [versus.get(name, "") for name in summary["algo"]]
-    table["minus n-step SARSA, last ep."] = [
+    table[f"minus {_SARSA}, last ep."] = [
         "–" if not v else f"{num(v.estimate)} [{num(v.low)}, {num(v.high)}]" for v in d
     ]
     return table
@@ -201,7 +203,7 @@ def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | N
     ranked = mine[np.isfinite(mine["last_mean"])]
     text = f"- **{name}**: "
     if ranked.empty:
-        text += "every λ had a diverged run. "
+        text += f"every {param_text('lam')} had a diverged run. "
     else:
         shown = ranked["last_mean"].round(1)
         top = ranked[shown == shown.max()]["algo"].str.removeprefix(LAMBDA_PREFIX)
@@ -374,7 +376,7 @@ class LambdaPage(Page):
                 section=pages.page_slug("env", env_id),
                 figures={},
                 title=f"{_LAMBDA} and {_SARSA} on {env_name(env_id)}",
-                what=f"by λ ({self.setting_text(env_id)})",
+                what=f"by {param_text('lam')} ({self.setting_text(env_id)})",
                 smooth=self.params["smooth"],
             )
 
@@ -389,14 +391,15 @@ class LambdaPage(Page):
         pages.figure(
             fig,
             pages.figure_label("sarsa-lambda", "final"),
-            f"**Not in the study.** Mean return over the last tenth of the episodes against λ, "
+            f"**Not in the study.** Mean return over the last tenth of the episodes against "
+            f"{param_text('lam')}, "
             f"{_LAMBDA} with accumulating traces at the study's {_SARSA} setting of each "
             f"environment: the mean over {self.runs} runs with a 95% t-interval; the horizontal "
             f"line and band are {_SARSA} at the study's setting, with its 95% interval. ✗: a "
-            "run of that λ diverged.",
+            f"run of that {param_text('lam')} diverged.",
             f"One panel per environment, one above the other ({', '.join(map(env_name, envs))}): "
-            "points with error bars of the final mean return (y) against λ (x), a horizontal line "
-            f"with a shaded band for {_SARSA}.",
+            "points with error bars of the final mean return (y) against "
+            f"{param_text('lam')} (x), a horizontal line with a shaded band for {_SARSA}.",
         )
 
     def tables(self) -> None:
@@ -418,7 +421,10 @@ class LambdaPage(Page):
         """
         lam0 = {e: next((c for c in self.sweep[e] if c.lam == 0), None) for e in self.envs}
         if self.params["alpha_scaling"] or any(c is None for c in lam0.values()):
-            print("No λ = 0 with the unscaled step size in this execution: nothing to check.")
+            print(
+                f"No {setting_name(['lam'], [0])} with the unscaled step size in this execution: "
+                "nothing to check."
+            )
             return
         one_step = [self.sarsa[e].replace(n=1) for e in self.envs]
         sarsa_runs = dict(zip(self.envs, compute(one_step, **self.engine), strict=True))
