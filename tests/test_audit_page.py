@@ -36,7 +36,7 @@ def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None
     row = text.splitlines()[-1]
     assert "α = 0.001 \\| best" in row
     assert "{bdg-success}`holds` | {bdg-secondary}`undecided` **changed**" in row
-    assert "{ref}`SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
+    assert "{ref}`n-step SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
 
 
 def test_details_give_every_reading_and_finding() -> None:
@@ -50,7 +50,7 @@ def test_details_give_every_reading_and_finding() -> None:
 
 
 def test_a_finding_writes_the_reports_symbols() -> None:
-    assert names.symbol("alpha_w") == "α^w" and names.symbol("alpha") == "α"
+    assert names.param_text("alpha_w") == "α_w" and names.param_text("alpha") == "α"
     part = Part(
         "pair",
         setting="ac_cartpole",
@@ -66,10 +66,10 @@ def test_a_finding_writes_the_reports_symbols() -> None:
         return _frame(data[change["alpha_w"]] + rng.normal(0, 1, (5, 10)))
 
     sweeps = {"ac_cartpole": {"alpha_pairs": [[0.001, 0.001], [0.01, 0.01]]}}
-    j = judge(claim, fetch, sweeps, 5, symbol=names.symbol)
+    j = judge(claim, fetch, sweeps, 5, symbol=names.param_text)
     text = j.readings[0][2][0].text
     assert j.verdict == "holds"
-    assert "(α^w, α^θ) = (0.001, 0.001)" in text and "(α^w, α^θ) = (0.01, 0.01) is better" in text
+    assert "(α_w, α_θ) = (0.001, 0.001)" in text and "(α_w, α_θ) = (0.01, 0.01) is better" in text
 
 
 @pytest.mark.parametrize(

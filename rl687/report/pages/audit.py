@@ -44,8 +44,8 @@ def _figure_link(page: str, figure: str, folder: Path | str | None = None) -> st
     """A link to a page's figure, named by its page and the study's figure number."""
     algo, env_id = study_data.setting_keys(folder)[page]
     number = study_data.page(algo, env_id, folder)["figures"].get(figure)
-    name = names.SHORT_ALGO_NAMES[algo]
-    env = names.short_env_name(env_id)
+    name = names.algo_label(algo)
+    env = names.env_short(env_id)
     which = f"study fig. {number}" if number is not None else "not in the study"
     return f"{{ref}}`{name} · {env}, {which} <{figure_label(page, figure)}>`"
 
@@ -205,7 +205,7 @@ class AuditPage:
                     fetcher(configs, results, r),
                     self.sweeps,
                     r,
-                    symbol=names.symbol,
+                    symbol=names.param_text,
                     folder=folder,
                 )
                 for c in self.claims

@@ -32,8 +32,9 @@ from rl687.analysis.measures import final_mean, matrices
 from rl687.analysis.stats import Interval, difference_interval
 from rl687.learning.algorithms import make_config
 from rl687.learning.config import check
-from rl687.report.names import env_name
+from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
+from rl687.report.pages.page import Page
 from rl687.report.tables import format_table, summarize
 from rl687.running.compute import compute
 from rl687.running.experiment import to_frame
@@ -54,10 +55,13 @@ __all__ = [
 ]
 
 #: How the names of the Sarsa(λ) settings begin, in the column ``algo``.
-LAMBDA_PREFIX = "Sarsa(λ), "
+LAMBDA_PREFIX = f"{algo_label('sarsa-lambda')}, "
 
 #: How the name of the n-step SARSA setting begins, in the column ``algo``.
-SARSA_PREFIX = "n-step SARSA, "
+SARSA_PREFIX = f"{algo_label('sarsa')}, "
+
+#: The titles of the two algorithms the page compares.
+_LAMBDA, _SARSA = algo_title("sarsa-lambda"), algo_title("sarsa")
 
 #: The page's parameters (the names of its ``parameters`` cell).
 PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "seed", "smooth")
@@ -65,12 +69,12 @@ PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "see
 
 def lambda_name(lam: float) -> str:
     """The name of a Sarsa(λ) setting, e.g. ``Sarsa(λ), λ = 0.9``."""
-    return f"{LAMBDA_PREFIX}λ = {lam:g}"
+    return LAMBDA_PREFIX + setting_name(["lam"], [lam])
 
 
 def sarsa_name(n: int) -> str:
     """The name of the n-step SARSA setting, e.g. ``n-step SARSA, n = 8``."""
-    return f"{SARSA_PREFIX}n = {n}"
+    return SARSA_PREFIX + setting_name(["n"], [n])
 
 
 def num(x: float) -> str:
@@ -82,13 +86,15 @@ def num(x: float) -> str:
 def setting_text(c, alpha_scaling: bool = False) -> str:
     """The shared setting of an environment's runs, in words, from n-step SARSA's config."""
     schedule = (
-        f"ε = {c.epsilon:g} lowered by {c.epsilon_decay:g} every {c.decay_every} episodes"
+        f"{setting_name(['epsilon'], [c.epsilon])} lowered by {c.epsilon_decay:g} every "
+        f"{c.decay_every} episodes"
         if c.epsilon_decay
-        else f"ε = {c.epsilon:g}"
+        else setting_name(["epsilon"], [c.epsilon])
     )
-    scaled = " (scaled by 1/‖c‖ for Sarsa(λ))" if alpha_scaling else ""
+    scaled = f" (scaled by 1/‖c‖ for {_LAMBDA})" if alpha_scaling else ""
     return (
-        f"α = {c.alpha:g}{scaled}, order {c.order}, {schedule}, γ = {c.gamma:g}, "
+        f"{setting_name(['alpha'], [c.alpha])}{scaled}, order {c.order}, {schedule}, "
+        f"{setting_name(['gamma'], [c.gamma])}, "
         f"{c.episodes} episodes"
     )
 
@@ -170,7 +176,7 @@ def numbers_table(summary: pd.DataFrame, versus: Mapping[str, Interval | None]) 
     keep = ("algorithm", "runs", "diverged runs")
     table = table[[c for c in table.columns if c in keep or c.startswith("mean return")]]
     d = [versus.get(name, "") for name in summary["algo"]]
-    table["minus n-step SARSA, last ep."] = [
+    table[f"minus {_SARSA}, last ep."] = [
         "–" if not v else f"{num(v.estimate)} [{num(v.low)}, {num(v.high)}]" for v in d
     ]
     return table
@@ -198,20 +204,18 @@ def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | N
     ranked = mine[np.isfinite(mine["last_mean"])]
     text = f"- **{name}**: "
     if ranked.empty:
-        text += "every λ had a diverged run. "
+        text += f"every {param_text('lam')} had a diverged run. "
     else:
         shown = ranked["last_mean"].round(1)
         top = ranked[shown == shown.max()]["algo"].str.removeprefix(LAMBDA_PREFIX)
         n = ref["algo"].removeprefix(SARSA_PREFIX)
-        text += f"the highest final mean return of Sarsa(λ), {num(shown.max())}, is that of "
-        text += f"{', '.join(top)}; n-step SARSA ({n}) ends at {num(ref['last_mean'])}. "
+        text += f"the highest final mean return of {_LAMBDA}, {num(shown.max())}, is that of "
+        text += f"{', '.join(top)}; {_SARSA} ({n}) ends at {num(ref['last_mean'])}. "
     for word, pick in (("Above", lambda v: v.low > 0), ("Below", lambda v: v.high < 0)):
         names = [
             k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is not None and pick(v)
         ]
-        text += (
-            f"{word} n-step SARSA beyond the spread between runs: {', '.join(names) or 'none'}. "
-        )
+        text += f"{word} {_SARSA} beyond the spread between runs: {', '.join(names) or 'none'}. "
     bad = [k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is None]
     if bad:
         text += f"Not compared, a run diverged: {', '.join(bad)}."
@@ -236,7 +240,14 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
     mine = summary[summary["algo"].isin(lam_of)].assign(lam=lambda t: t["algo"].map(lam_of))
     ok, bad = mine[np.isfinite(mine["last_mean"])], mine[~np.isfinite(mine["last_mean"])]
     err = [ok["last_mean"] - ok["last_low"], ok["last_high"] - ok["last_mean"]]
-    ax.errorbar(ok["lam"], ok["last_mean"], yerr=err, marker="o", capsize=3, label="Sarsa(λ)")
+    ax.errorbar(
+        ok["lam"],
+        ok["last_mean"],
+        yerr=err,
+        marker="o",
+        capsize=3,
+        label=algo_label("sarsa-lambda"),
+    )
     blend = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
     ax.plot(
         bad["lam"],
@@ -252,7 +263,7 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
     if np.isfinite(ref["last_mean"]):
         ax.axhline(ref["last_mean"], color="C1", label=ref["algo"])
         ax.axhspan(ref["last_low"], ref["last_high"], color="C1", alpha=0.2, lw=0)
-    ax.set(title=title, xlabel="λ", ylabel=f"mean return,\nlast {ref['window']} ep.")
+    ax.set(title=title, xlabel=param_text("lam"), ylabel=f"mean return,\nlast {ref['window']} ep.")
     ax.legend(fontsize=8, loc="best")
 
 
@@ -272,7 +283,7 @@ def _markdown(text: str) -> None:
     display(Markdown(text))
 
 
-class LambdaPage:
+class LambdaPage(Page):
     """The Sarsa(λ) page, from the page's parameters; every run is computed when it is made.
 
     Parameters
@@ -291,13 +302,15 @@ class LambdaPage:
         Naming the parameter, for any bad value, before any run starts.
     """
 
+    PARAMETERS = PARAMETERS
+
     def __init__(self, params: dict, engine: dict | None = None):
         from myst_nb import glue
 
         missing = [k for k in PARAMETERS if k not in params]
         check(not missing, "params", f"a dict with {', '.join(PARAMETERS)}", sorted(params))
-        p = self.params = dict(params)
-        check_parameters(p["envs"], p["lams"], p["smooth"])
+        super().__init__(params)
+        p = self.params
         self.envs = list(p["envs"])
         given = {k: p[k] for k in ("alpha", "episodes", "runs") if p[k] is not None}
         #: per environment: the Sarsa(λ) configurations, and n-step SARSA's
@@ -333,6 +346,11 @@ class LambdaPage:
         self.versus = {e: versus_sarsa(self.frames[e]) for e in self.envs}
         glue("runs", self.runs, display=False)
 
+    def check(self, params: dict) -> dict:
+        """The page's own parameters (`check_parameters`); the settings' when they are made."""
+        check_parameters(params["envs"], params["lams"], params["smooth"])
+        return dict(params)
+
     def frame(self, env_id: str) -> pd.DataFrame:
         """Every run on ``env_id``, the settings told apart by name in the column ``algo``."""
         parts = [
@@ -358,8 +376,8 @@ class LambdaPage:
                 slug="sarsa-lambda",
                 section=pages.page_slug("env", env_id),
                 figures={},
-                title=f"Sarsa(λ) and n-step SARSA on {env_name(env_id)}",
-                what=f"by λ ({self.setting_text(env_id)})",
+                title=f"{_LAMBDA} and {_SARSA} on {env_name(env_id)}",
+                what=f"by {param_text('lam')} ({self.setting_text(env_id)})",
                 smooth=self.params["smooth"],
             )
 
@@ -374,14 +392,15 @@ class LambdaPage:
         pages.figure(
             fig,
             pages.figure_label("sarsa-lambda", "final"),
-            f"**Not in the study.** Mean return over the last tenth of the episodes against λ, "
-            f"Sarsa(λ) with accumulating traces at the study's n-step SARSA setting of each "
+            f"**Not in the study.** Mean return over the last tenth of the episodes against "
+            f"{param_text('lam')}, "
+            f"{_LAMBDA} with accumulating traces at the study's {_SARSA} setting of each "
             f"environment: the mean over {self.runs} runs with a 95% t-interval; the horizontal "
-            "line and band are n-step SARSA at the study's setting, with its 95% interval. ✗: a "
-            "run of that λ diverged.",
+            f"line and band are {_SARSA} at the study's setting, with its 95% interval. ✗: a "
+            f"run of that {param_text('lam')} diverged.",
             f"One panel per environment, one above the other ({', '.join(map(env_name, envs))}): "
-            "points with error bars of the final mean return (y) against λ (x), a horizontal line "
-            "with a shaded band for n-step SARSA.",
+            "points with error bars of the final mean return (y) against "
+            f"{param_text('lam')} (x), a horizontal line with a shaded band for {_SARSA}.",
         )
 
     def tables(self) -> None:
@@ -403,7 +422,10 @@ class LambdaPage:
         """
         lam0 = {e: next((c for c in self.sweep[e] if c.lam == 0), None) for e in self.envs}
         if self.params["alpha_scaling"] or any(c is None for c in lam0.values()):
-            print("No λ = 0 with the unscaled step size in this execution: nothing to check.")
+            print(
+                f"No {setting_name(['lam'], [0])} with the unscaled step size in this execution: "
+                "nothing to check."
+            )
             return
         one_step = [self.sarsa[e].replace(n=1) for e in self.envs]
         sarsa_runs = dict(zip(self.envs, compute(one_step, **self.engine), strict=True))
@@ -412,7 +434,8 @@ class LambdaPage:
             same = same_runs(self.results[lam0[env_id]], sarsa_runs[env_id])
             checks.append(f"- {env_name(env_id)}: **{'the same' if same else 'NOT the same'}**")
         _markdown(
-            f"The {self.runs} runs of λ = 0 against those of n-step SARSA with n = 1 (returns, "
+            f"The {self.runs} runs of {setting_name(['lam'], [0])} against those of {_SARSA} with "
+            f"{setting_name(['n'], [1])} (returns, "
             "lengths and final weights, compared exactly):\n\n" + "\n".join(checks)
         )
 
