@@ -8,9 +8,18 @@
 #               env_id, from rl687/study/cmpsci687/study.yml, where the study's settings are written once)
 #   after       executions to finish first (optional): the comparison reuses their
 #               cached runs instead of computing the same ones at the same time
+#   reads       the data files the notebook reads (optional): an edit to one makes
+#               the page stale, as an edit to its notebook, its parameters or the code
+#               it imports does (rl687/report/freshness.py); nothing else does
 #
 # `rl687 report --set KEY=VALUE` overrides KEY in every execution whose notebook has
 # it, e.g. `--set runs=10` or `--set episodes=50` for a quick look.
+
+settings:
+  # the study's settings, sweeps and figure numbers; and its claims, which the audit judges
+  study: &study [rl687/study/cmpsci687/study.yml]
+  study_and_claims: &study_and_claims
+    [rl687/study/cmpsci687/study.yml, rl687/study/cmpsci687/claims.yml]
 
 executions:
   # Started in this order as cores come free (an `after:` entry waits for those it
@@ -18,32 +27,39 @@ executions:
   - name: ac_acrobot
     notebook: notebooks/actor_critic.ipynb
     parameters: {env_id: Acrobot-v1}
+    reads: *study
 
   - name: sarsa_acrobot
     notebook: notebooks/sarsa.ipynb
     parameters: {env_id: Acrobot-v1}
+    reads: *study
 
   - name: sarsa_cartpole
     notebook: notebooks/sarsa.ipynb
     parameters: {env_id: CartPole-v1}
+    reads: *study
 
   - name: ac_gridworld
     notebook: notebooks/actor_critic.ipynb
     parameters: {env_id: rl687/GridWorld687-v0}
+    reads: *study
 
   - name: ac_cartpole
     notebook: notebooks/actor_critic.ipynb
     parameters: {env_id: CartPole-v1}
+    reads: *study
 
   - name: sarsa_gridworld
     notebook: notebooks/sarsa.ipynb
     parameters: {env_id: rl687/GridWorld687-v0}
+    reads: *study
 
   # Sarsa(λ) against n-step SARSA; the n-step SARSA runs it shows are those of the
   # SARSA pages, read back from the cache.
   - name: sarsa_lambda
     notebook: notebooks/sarsa_lambda.ipynb
     after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld]
+    reads: *study
 
   - name: gridworld_dp
     notebook: notebooks/gridworld_dp.ipynb
@@ -57,12 +73,14 @@ executions:
     after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld]
     parameters:
       more_runs: 30
+    reads: *study_and_claims
 
   - name: comparison
     notebook: notebooks/comparison.ipynb
     after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld]
     parameters:
       last: 100
+    reads: *study
 
   # Timings, so it runs last, alone.
   - name: performance
@@ -71,3 +89,4 @@ executions:
             ac_gridworld, sarsa_lambda, comparison, audit]
     parameters:
       quick: true
+    reads: *study

@@ -15,9 +15,9 @@ import pytest  # noqa: E402
 from rl687.errors import ConfigError  # noqa: E402
 from rl687.learning.algorithms import make_config  # noqa: E402
 from rl687.learning.features import make_features  # noqa: E402
-from rl687.report.build import notebook_parameters  # noqa: E402
 from rl687.report.pages import common as pages  # noqa: E402
 from rl687.report.pages.algorithm import SECTIONS, AlgorithmPage, greedy_returns  # noqa: E402
+from rl687.report.plan import notebook_parameters  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = {"sarsa": "sarsa.ipynb", "actor-critic": "actor_critic.ipynb"}

@@ -21,7 +21,7 @@ from rl687.cli import commands as cli
 from rl687.cli.commands import REQUIRED, config_flags, main
 from rl687.cli.output import parquet_engine
 from rl687.learning.algorithms import ALGORITHMS, Algorithm
-from rl687.report.build import parse_overrides
+from rl687.report.plan import parse_overrides
 from rl687.running import cache
 
 RUN = ["run", "--algo", "sarsa", "--env", "CartPole-v1"]

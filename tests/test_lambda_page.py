@@ -15,7 +15,6 @@ import pytest  # noqa: E402
 from scipy import stats as scipy_stats  # noqa: E402
 
 from rl687.errors import ConfigError  # noqa: E402
-from rl687.report.build import notebook_parameters  # noqa: E402
 from rl687.report.pages import sarsa_lambda as lambda_page  # noqa: E402
 from rl687.report.pages.sarsa_lambda import (  # noqa: E402
     PARAMETERS,
@@ -28,6 +27,7 @@ from rl687.report.pages.sarsa_lambda import (  # noqa: E402
     sarsa_name,
     versus_sarsa,
 )
+from rl687.report.plan import notebook_parameters  # noqa: E402
 from rl687.report.tables import summarize  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,13 +22,13 @@ import pytest
 import yaml
 
 from rl687.errors import ConfigError
-from rl687.report.build import (
+from rl687.report.pages.common import engine_options
+from rl687.report.plan import (
     apply_overrides,
     load_report,
     notebook_parameters,
     parse_overrides,
 )
-from rl687.report.pages.common import engine_options
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -273,11 +273,12 @@ def test_a_bad_override_stops_before_any_notebook_runs(executed_notebooks: Path)
 
 
 def test_a_failed_execution_keeps_the_good_notebook(tmp_path: Path) -> None:
-    from rl687.report.build import _execute, failed_path
+    from rl687.report.execution import execute_one
+    from rl687.report.plan import failed_path
 
     good = tmp_path / "page.ipynb"
     good.write_text("good", encoding="utf-8")
-    name, ok, _, message = _execute(
+    name, ok, _, message = execute_one(
         "page",
         str(ROOT / "notebooks" / "gridworld_dp.ipynb"),
         str(good),
@@ -295,13 +296,13 @@ def test_an_execution_keeps_the_cells_warnings_and_not_the_kernels_log(
 ) -> None:
     import nbformat
 
-    from rl687.report.build import _execute
+    from rl687.report.execution import execute_one
 
     notebook = tmp_path / "warns.ipynb"
     cell = "import warnings\nwarnings.warn('a warning of the cell')\nprint('done')"
     nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(cell)]), notebook)
     out = tmp_path / "out.ipynb"
-    name, ok, _, message = _execute("warns", str(notebook), str(out), {}, {}, str(tmp_path))
+    name, ok, _, message = execute_one("warns", str(notebook), str(out), {}, {}, str(tmp_path))
     assert ok, message
     outputs = "".join(o.get("text", "") for o in nbformat.read(out, as_version=4).cells[0].outputs)
     assert "a warning of the cell" in outputs and "done" in outputs

@@ -168,16 +168,9 @@ def build_singlehtml(root: Path) -> Path:
     """
     import yaml
 
-    jupyter_book = Path(sys.executable).parent / "jupyter-book"
-    command = [
-        str(jupyter_book),
-        "build",
-        str(root),
-        "--builder",
-        "singlehtml",
-        "--warningiserror",
-        "--keep-going",
-    ]
+    from rl687.report.book import build_command
+
+    command = build_command(root, "singlehtml")
     status = subprocess.run(command, cwd=root, check=False).returncode
     if status != 0:
         raise PdfError(
@@ -259,13 +252,20 @@ def print_to_pdf(page: Path, out: Path, chromium: Path = CHROMIUM) -> int:
 def build_pdf(root: Path) -> Path:
     """Build the single html page of the book and print it; return the PDF.
 
-    The notebooks must have been executed (``rl687 report --no-build``).
+    The notebooks must have been executed (``rl687 report --no-build``). A failed
+    execution kept beside them is left out of the book, as from the site (the
+    ``exclude_patterns`` of ``_config.yml``), and named here.
 
     Raises
     ------
     PdfError
         See `build_singlehtml` and `print_to_pdf`.
     """
+    from rl687.report.execution import failures_notice
+
+    notice = failures_notice(root)
+    if notice:
+        print(f"pdf: {notice}", file=sys.stderr)
     start = time.perf_counter()
     page = build_singlehtml(root)
     out = pdf_path(root)
@@ -289,18 +289,21 @@ def report_with_pdf(overrides: list[str], cache: bool, workers: int | None) -> i
     int
         0 on success, 1 if a notebook, the PDF or the build failed.
     """
-    from rl687.report import build as report
+    from rl687.report.book import build_book, built_overrides
+    from rl687.report.build import main
+    from rl687.report.plan import find_root, load_report
 
-    status = report.main(overrides=overrides, build=False, cache=cache, workers=workers)
+    status = main(overrides=overrides, build=False, cache=cache, workers=workers)
     if status != 0:
         return status
-    root = report.find_root()
+    root = find_root()
     try:
         build_pdf(root)
     except PdfError as err:
         print(f"rl687 report: the PDF failed: {err}", file=sys.stderr)
         return 1
-    status = report.build_book(root)
+    # the site says on every page which overrides its notebooks ran with, as without --pdf
+    status = build_book(root, built_overrides(load_report(root), root))
     if status != 0:
         print(f"jupyter-book build failed with exit status {status}", file=sys.stderr)
         return 1

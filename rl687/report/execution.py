@@ -1,0 +1,259 @@
+"""Execute the report's notebooks with papermill, several at a time, keeping good outputs.
+
+Executions run in parallel. The notebooks run experiments themselves, so the
+cores are shared: with P notebooks at a time out of W worker processes, each
+notebook's engine gets ``W // P`` (at least 1), passed in the environment as
+``RL687_WORKERS``; ``RL687_NO_CACHE=1`` turns the results cache off. Inside a
+notebook, `rl687.report.pages.common.engine_options` turns both into keyword
+arguments of `rl687.run`.
+
+A notebook is written to `rl687.report.plan.partial_path` as it runs and replaces
+its output only when every cell ran, with the fingerprint of its inputs in its
+metadata (`rl687.report.freshness`); a failed execution's notebook is kept at
+`rl687.report.plan.failed_path`, for reading its error, until that page next
+executes successfully. Only stale executions run (`rl687.report.freshness`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import zipfile
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+from rl687.report.freshness import fingerprint, record_fingerprint, stale_reasons
+from rl687.report.pages.common import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
+from rl687.report.plan import FAILED_DIR, Execution, failed_path, output_dir, partial_path
+
+PROGRESS_SECONDS = 30.0
+
+#: Attempts at starting a notebook's kernel: two kernels started at the same moment
+#: can pick the same free TCP port, and the loser dies before it runs a cell.
+KERNEL_STARTS = 3
+
+
+def write_timing(
+    root: Path, timings: dict[str, float], total: float, since: float, counted: dict[str, int]
+) -> None:
+    """Record how long the executions took, and the environment steps they computed.
+
+    The steps are those of the results cached since ``since`` (a time stamp): the
+    runs that were computed rather than read back. The performance page shows it.
+    ``counted`` keeps the steps of each entry already read, so that calling this
+    after every notebook reads each new entry once, not the whole cache each time.
+    """
+    import numpy as np
+
+    from rl687.running.cache import cache_dir, entries
+
+    for f in entries(cache_dir()):
+        if f.name in counted:
+            continue
+        try:
+            if f.stat().st_mtime >= since:
+                with np.load(f, allow_pickle=False) as z:
+                    counted[f.name] = int(z["lengths"].sum())
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+            continue  # removed or rewritten since it was listed: not a run of this build
+    steps = sum(counted.values())
+    record = {
+        "notebook seconds": {k: round(v, 1) for k, v in timings.items()},
+        "total seconds": round(total, 1),
+        "environment steps computed": steps,
+    }
+    path = output_dir(root) / "report_timing.json"
+    path.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+
+
+def _shown(path: Path, root: Path) -> str:
+    """``path`` relative to ``root`` when it is inside it (``RL687_GENERATED_DIR`` may not be)."""
+    try:
+        return path.relative_to(root).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def kept_failures(root: Path) -> list[str]:
+    """The names of the executions whose failed notebook is kept (`failed_path`), sorted."""
+    return sorted(p.stem for p in (output_dir(root) / FAILED_DIR).glob("*.ipynb"))
+
+
+def failures_notice(root: Path) -> str | None:
+    """The line that names the kept failed executions, or None if there is none."""
+    names = kept_failures(root)
+    if not names:
+        return None
+    many = len(names) != 1
+    return (
+        f"{len(names)} failed execution{'s' if many else ''} kept in "
+        f"{_shown(output_dir(root) / FAILED_DIR, root)}/: "
+        f"{', '.join(names)} — rl687 report re-executes {'them' if many else 'it'}"
+    )
+
+
+def execute_one(
+    name: str,
+    notebook: str,
+    output: str,
+    parameters: dict,
+    env: dict,
+    cwd: str,
+    inputs: dict[str, Any] | None = None,
+) -> tuple[str, bool, float, str]:
+    """Execute one notebook (in a worker process); return (name, ok, seconds, message).
+
+    The notebook is written to `partial_path` as it runs, and moved over ``output``
+    only when every cell ran, with ``inputs`` (its `rl687.report.freshness.fingerprint`,
+    taken before it started) in its metadata: a failed or interrupted execution never
+    replaces a good notebook. A failed one is kept at `failed_path`, and removed by
+    the next execution that succeeds.
+    """
+    os.environ.update(env)
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    final = Path(output)
+    partial = partial_path(final)
+    partial.parent.mkdir(parents=True, exist_ok=True)
+
+    def failed(message: str):
+        kept = failed_path(final)
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        if partial.exists():
+            os.replace(partial, kept)
+        return name, False, time.perf_counter() - start, f"{message} (notebook: {kept})"
+
+    start = time.perf_counter()
+    for attempt in range(1, KERNEL_STARTS + 1):
+        try:
+            papermill.execute_notebook(
+                notebook,
+                str(partial),
+                parameters=parameters,
+                kernel_name="python3",
+                cwd=cwd,
+                progress_bar=False,
+                # every cell has run and its outputs are in hand: stop the kernel now. A
+                # graceful stop waits for the kernel to exit by itself, and ipykernel at
+                # times does not until jupyter_client's SIGTERM, 2.5 s later
+                shutdown_kernel="immediate",
+                # the kernel process's own log, errors only: ipykernel 7 warns at every
+                # start that its local TCP sockets are not encrypted (as every papermill
+                # and nbval kernel's are not), once per notebook. A cell's warnings are
+                # its outputs, and are kept
+                extra_arguments=["--IPKernelApp.log_level=ERROR"],
+            )
+        except PapermillExecutionError as err:
+            return failed(f"{err.ename}: {err.evalue}")
+        except RuntimeError as err:
+            # no cell has run yet when the kernel dies at start-up: starting again is safe
+            if "Kernel died before replying to kernel_info" in str(err) and attempt < KERNEL_STARTS:
+                time.sleep(attempt)
+                continue
+            return failed(f"RuntimeError: {err}")
+        except Exception as err:  # reported; the other notebooks go on
+            return failed(f"{type(err).__name__}: {err}")
+        if inputs is not None:
+            record_fingerprint(partial, inputs)
+        os.replace(partial, final)
+        failed_path(final).unlink(missing_ok=True)
+        return name, True, time.perf_counter() - start, ""
+    raise AssertionError("unreachable")
+
+
+def _because(reasons: list[str]) -> str:
+    """Why an execution runs, on one line: its first reason, and how many more."""
+    more = len(reasons) - 1
+    return reasons[0] + (f", and {more} more change{'s' if more > 1 else ''}" if more else "")
+
+
+def execute(
+    executions: list[Execution],
+    root: Path,
+    *,
+    workers: int,
+    cache: bool,
+    force: bool,
+    on_done: Callable[[str, float], None] | None = None,
+) -> list[tuple[str, str]]:
+    """Execute the stale executions (all with ``force``), up to ``workers`` processes in all.
+
+    Each execution that runs says why (`rl687.report.freshness.stale_reasons`).
+
+    Returns
+    -------
+    list of (str, str)
+        The executions that failed and papermill's message for each.
+    """
+    why = {e.name: ["forced"] if force else stale_reasons(e, root) for e in executions}
+    todo = [e for e in executions if why[e.name]]
+    for e in executions:
+        if not why[e.name]:
+            print(f"  {e.name}: up to date ({_shown(e.output(root), root)})")
+    if not todo:
+        return []
+    output_dir(root).mkdir(parents=True, exist_ok=True)
+    # each notebook may use every core for its runs: when one runs alone (the last
+    # and longest), it has them all; when two run, the OS shares the cores
+    at_once = max(1, min(workers, len(todo)))
+    env = {WORKERS_ENV: str(workers), BOOK_ENV: "1"}
+    if not cache:
+        env[NO_CACHE_ENV] = "1"
+    print(
+        f"executing {len(todo)} notebook(s), {at_once} at a time, "
+        f"{env[WORKERS_ENV]} engine worker(s) each{'' if cache else ', cache off'}"
+    )
+    waiting = {e.name: e for e in todo}
+    pending = {e.name for e in todo}
+    failures: list[tuple[str, str]] = []
+    running: dict[Future, Execution] = {}
+    began: dict[str, float] = {}
+    with ProcessPoolExecutor(at_once, mp_context=get_context("spawn")) as pool:
+        while waiting or running:
+            for name, e in list(waiting.items()):
+                if len(running) >= at_once:
+                    break
+                if any(dep in pending for dep in e.after):
+                    continue
+                del waiting[name]
+                print(f"  {name}: executing {e.notebook} ({_because(why[name])}) ...", flush=True)
+                future = pool.submit(
+                    execute_one,
+                    e.name,
+                    str(root / e.notebook),
+                    str(e.output(root)),
+                    e.parameters,
+                    env,
+                    str(root),
+                    fingerprint(e, root),  # the inputs as they are when it starts
+                )
+                running[future] = e
+                began[e.name] = time.perf_counter()
+            done, _ = wait(running, timeout=PROGRESS_SECONDS, return_when=FIRST_COMPLETED)
+            if not done:  # a long notebook: say that it is still going, and for how long
+                now = time.perf_counter()
+                print(
+                    "  still executing: "
+                    + ", ".join(
+                        f"{e.name} ({now - began[e.name]:.0f} s)" for e in running.values()
+                    ),
+                    flush=True,
+                )
+                continue
+            for future in done:
+                e = running.pop(future)
+                pending.discard(e.name)
+                name, ok, seconds, message = future.result()
+                if on_done is not None:
+                    on_done(name, seconds)
+                if ok:
+                    print(f"  {name}: done in {seconds:.0f} s", flush=True)
+                else:
+                    print(f"  {name}: FAILED after {seconds:.0f} s: {message}", flush=True)
+                    failures.append((name, message))
+    return failures
