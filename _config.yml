@@ -14,6 +14,13 @@ exclude_patterns:
   - tests
   - tests/**
   - README.md
+  # an execution's notebook while it runs, and a failed one kept for reading its error
+  # (rl687/report/execution.py): not pages. Every builder reads this list, the site's
+  # and the PDF's single page alike
+  - book/_generated/.partial
+  - book/_generated/.partial/**
+  - book/_generated/.failed
+  - book/_generated/.failed/**
   # tool caches that hold stray markdown (pytest writes .pytest_cache/README.md)
   - .pytest_cache
   - .pytest_cache/**

@@ -262,3 +262,49 @@ def test_print_refuses_a_page_wider_than_the_paper(tmp_path: Path) -> None:
 def test_pdf_option_needs_the_build(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["report", "--pdf", "--no-build"]) == 2
     assert "--pdf" in capsys.readouterr().err
+
+
+def test_a_kept_failed_execution_stops_neither_the_site_nor_the_pdf(
+    built_site: BuiltSite, tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    """A failed execution kept in book/_generated/.failed/ is no page of either build.
+
+    Every builder leaves it out through the ``exclude_patterns`` of ``_config.yml``;
+    the PDF build names it.
+    """
+    if not CHROMIUM.is_file():
+        pytest.skip(f"{CHROMIUM} is missing: `make browser` installs Debian's chromium")
+    import nbformat
+
+    from rl687.report.book import build_book
+    from rl687.report.execution import execute_one
+    from rl687.report.plan import failed_path, load_report
+
+    root = built_site.root
+    (audit,) = [e for e in load_report(root) if e.name == "audit"]
+    kept = failed_path(audit.output(root))
+    assert not kept.exists(), f"{kept} is left from an earlier failure: rl687 report removes it"
+    raises = tmp_path / "raises.ipynb"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("raise RuntimeError('no')")])
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, raises)
+    good = audit.output(root).read_bytes()
+    try:
+        _, ok, _, message = execute_one(
+            "audit", str(raises), str(audit.output(root)), {}, {}, str(root)
+        )
+        assert not ok and "RuntimeError: no" in message and kept.is_file()
+        assert audit.output(root).read_bytes() == good
+        capfd.readouterr()
+        assert build_book(root) == 0, capfd.readouterr().out[-5000:]
+        assert not list(built_site.html.rglob(".failed")), "the site has a page of the failure"
+        pdf = build_pdf(root)
+        said = capfd.readouterr().err
+        assert "1 failed execution kept in book/_generated/.failed/: audit" in said
+        assert PdfReader(pdf).pages
+    finally:
+        kept.unlink(missing_ok=True)

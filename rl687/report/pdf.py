@@ -9,9 +9,10 @@ Before printing, the page gets print styles (`PRINT_CSS`): the theme's printed
 table of contents on the first page, with the sections of every chapter; each
 document of ``_toc.yml`` on a new page; figures at their size on the site (drawn
 with twice the pixels, so about 190 per inch on paper), never wider than the text;
-wide tables set small and wrapped rather than cut at the margin; the code that the
-site folds away left out. Printing refuses a page where anything is still wider
-than the paper. Each page's footer has its number, "page / pages".
+wide tables set small and wrapped, and the API page's long signatures wrapped,
+rather than cut at the margin; the code that the site folds away left out.
+Printing refuses a page where anything is still wider than the paper. Each page's
+footer has its number, "page / pages".
 
 This module is also a Sphinx extension (listed in ``_config.yml``): the directive
 ``report-pdf`` links the PDF from a page of the html site when the PDF exists, and
@@ -94,6 +95,8 @@ PRINT_CSS = """
     table-layout: auto; }
   th, td { overflow-wrap: break-word; word-break: normal; padding: 0.2rem 0.3rem !important; }
   pre { white-space: pre-wrap !important; overflow-wrap: anywhere; }
+  /* the API page's signatures (a default such as a path is one long word) wrap too */
+  dt.sig, dt.sig span.pre { white-space: normal !important; overflow-wrap: anywhere; }
   /* the theme's printed table of contents, with the sections of each chapter too,
      alone on the first page */
   #jb-print-docs-body { break-after: page; }

@@ -1,0 +1,112 @@
+"""rl687.report.execution and rl687.report.build: what ``rl687 report`` executes and says.
+
+A scratch repository with one small notebook (no experiment) is executed by the
+report's own command function, as ``rl687 report --no-build`` would: it records
+its inputs, executes nothing the second time, executes again when a data file it
+reads changes, names a failed execution kept in ``.failed/``, and removes it once
+the page executes successfully.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from rl687.report import build
+from rl687.report.execution import failures_notice, kept_failures
+from rl687.report.freshness import METADATA_KEY, fingerprint
+from rl687.report.plan import failed_path, load_report
+
+NOTEBOOK = [
+    ("fail = False  # raise, to make a failed execution", ["parameters"]),
+    (
+        "from pathlib import Path\n"
+        "if fail:\n"
+        "    raise RuntimeError('this page fails')\n"
+        "print(Path('data.yml').read_text())",
+        [],
+    ),
+]
+
+REPORT = """
+executions:
+  - name: page
+    notebook: notebooks/page.ipynb
+    reads: [data.yml]
+"""
+
+
+@pytest.fixture
+def repo(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.delenv("RL687_GENERATED_DIR", raising=False)
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "notebooks").mkdir()
+    cells = [nbformat.v4.new_code_cell(src, metadata={"tags": tags}) for src, tags in NOTEBOOK]
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, tmp_path / "notebooks" / "page.ipynb")
+    (tmp_path / "data.yml").write_text("first: 1\n", encoding="utf-8")
+    (tmp_path / "report.yml").write_text(REPORT, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def report(capsys: pytest.CaptureFixture[str], *overrides: str) -> tuple[int, str]:
+    """``rl687 report --no-build`` in the current directory: its status and its output."""
+    status = build.main(overrides=list(overrides), build=False, cache=True, workers=1)
+    out = capsys.readouterr()
+    return status, out.out + out.err
+
+
+def test_an_execution_records_its_inputs_and_runs_again_only_when_one_changed(
+    repo: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, said = report(capsys)
+    assert status == 0, said
+    assert "page: executing notebooks/page.ipynb (not executed yet)" in said
+    (page,) = load_report(repo)
+    recorded = nbformat.read(page.output(repo), as_version=4).metadata[METADATA_KEY]
+    assert recorded["fingerprint"] == fingerprint(page, repo)
+    assert recorded["fingerprint"]["data"].keys() == {"data.yml"}
+
+    status, said = report(capsys)
+    assert status == 0 and "page: up to date" in said and "executing" not in said
+
+    (repo / "data.yml").write_text("first: 2\n", encoding="utf-8")
+    status, said = report(capsys)
+    assert status == 0 and "(data file data.yml changed)" in said
+    shown = nbformat.read(page.output(repo), as_version=4).cells[1].outputs[0]["text"]
+    assert shown.strip() == "first: 2"
+
+
+def test_a_failed_execution_is_named_and_removed_when_its_page_next_succeeds(
+    repo: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert report(capsys)[0] == 0
+    (page,) = load_report(repo)
+    good = page.output(repo).read_bytes()
+
+    status, said = report(capsys, "fail=true")
+    assert status == 1
+    assert "RuntimeError: this page fails" in said
+    notice = (
+        "1 failed execution kept in book/_generated/.failed/: page — rl687 report re-executes it"
+    )
+    assert notice in said
+    assert kept_failures(repo) == ["page"] and failures_notice(repo) == notice
+    assert failed_path(page.output(repo)).is_file()
+    assert page.output(repo).read_bytes() == good, "the failure replaced the good notebook"
+
+    # the good notebook's inputs did not change, but the page is executed again
+    status, said = report(capsys)
+    assert (
+        status == 0 and "page: executing notebooks/page.ipynb (its last execution failed)" in said
+    )
+    assert kept_failures(repo) == [] and failures_notice(repo) is None
+    assert "failed execution" not in said
