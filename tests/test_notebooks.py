@@ -131,6 +131,8 @@ def test_bad_report_entry_is_a_clear_error(tmp_path: Path) -> None:
         "executions: [{name: x, notebook: notebooks/sarsa.ipynb, parameters: {alfa: 1}}]": "alfa",
         "executions: [{name: x, notebook: notebooks/sarsa.ipynb, colour: red}]": "colour",
         "executions: [{name: x, notebook: notebooks/sarsa.ipynb, after: [y]}]": "unknown",
+        "executions: [{name: x, notebook: notebooks/sarsa.ipynb, reads: [no.yml]}]": "no file",
+        "executions: [{name: x, notebook: notebooks/sarsa.ipynb, reads: no.yml}]": "reads must be",
         "runs: 5": "executions",
     }
     for text, message in cases.items():
