@@ -1,9 +1,10 @@
 """Execute the report's notebooks with papermill, several at a time, keeping good outputs.
 
-Executions run in parallel. The notebooks run experiments themselves, so the
-cores are shared: with P notebooks at a time out of W worker processes, each
-notebook's engine gets ``W // P`` (at least 1), passed in the environment as
-``RL687_WORKERS``; ``RL687_NO_CACHE=1`` turns the results cache off. Inside a
+Executions run in parallel, at most W at a time for W worker processes. The
+notebooks run experiments themselves, and each notebook's engine may use all W
+(passed in the environment as ``RL687_WORKERS``): the last and longest execution
+runs alone with every core, and while several run the system shares the cores.
+``RL687_NO_CACHE=1`` turns the results cache off. Inside a
 notebook, `rl687.report.pages.common.engine_options` turns both into keyword
 arguments of `rl687.run`.
 
@@ -30,6 +31,7 @@ from rl687.report.freshness import fingerprint, record_fingerprint, stale_reason
 from rl687.report.pages.common import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
 from rl687.report.plan import FAILED_DIR, Execution, failed_path, output_dir, partial_path
 
+#: Seconds between the lines that say which notebooks are still executing.
 PROGRESS_SECONDS = 30.0
 
 #: Attempts at starting a notebook's kernel: two kernels started at the same moment
