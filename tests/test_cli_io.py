@@ -22,7 +22,7 @@ from rl687.cli.commands import main
 from rl687.cli.flags import REQUIRED, attach_dash_values, config_flags, help_text, params_of
 from rl687.cli.output import parquet_engine
 from rl687.learning.algorithms import ALGORITHMS, Algorithm
-from rl687.report.build import parse_overrides
+from rl687.report.plan import parse_overrides
 from rl687.running import cache
 
 RUN = ["run", "--algo", "sarsa", "--env", "CartPole-v1"]

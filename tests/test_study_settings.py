@@ -10,7 +10,7 @@ import yaml
 
 from rl687.errors import ConfigError
 from rl687.study import settings as study
-from rl687.study.claims import load_claims, paragraph_of, paragraphs
+from rl687.study.claims import claims_file, load_claims, paragraph_of, paragraphs
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -41,21 +41,24 @@ def test_every_judged_claim_is_a_sentence_of_a_pages_paragraph() -> None:
             assert paragraph_of(claim), claim.id
 
 
-def test_a_paragraph_quotes_a_claims_words_instead_of_writing_them_again(tmp_path: Path) -> None:
+def test_a_claim_quotes_the_words_a_paragraph_marks_instead_of_writing_them_again(
+    tmp_path: Path,
+) -> None:
     claim = next(c for c in load_claims() if c.id == "sarsa-cartpole-n-good")
     raw = study.paragraphs("sarsa")["CartPole-v1"]["n"]
-    assert claim.says not in raw and "{says:sarsa-cartpole-n-good}" in raw
-    assert paragraphs("sarsa")["CartPole-v1"]["n"] == raw.replace(
-        "{says:sarsa-cartpole-n-good}", claim.says
-    )
-    assert paragraph_of(claim) == paragraphs("sarsa")["CartPole-v1"]["n"]
+    assert f"[{claim.says}]{{#sarsa-cartpole-n-good}}" in raw
+    assert "{paragraphs:sarsa-cartpole-n-good}" in claims_file().read_text(encoding="utf-8")
+    assert claim.says not in claims_file().read_text(encoding="utf-8")
+    printed = paragraphs("sarsa")["CartPole-v1"]["n"]
+    assert printed == raw.replace("[" + claim.says + "]{#sarsa-cartpole-n-good}", claim.says)
+    assert "{#" not in printed and paragraph_of(claim) == printed
     for name in ("study.yml", "claims.yml"):
         (tmp_path / name).write_text((study.STUDY_DIR / name).read_text(encoding="utf-8"))
     (tmp_path / "paragraphs.yml").write_text(
-        "sarsa: {CartPole-v1: {n: 'as {says:no-such-claim} says'}}", encoding="utf-8"
+        "sarsa: {CartPole-v1: {n: 'n = 1 never gets a return above 0'}}", encoding="utf-8"
     )
-    with pytest.raises(ConfigError, match="no-such-claim"):
-        paragraphs("sarsa", tmp_path)
+    with pytest.raises(ConfigError, match="sarsa-cartpole-n-good.*no paragraph marks"):
+        load_claims(folder=tmp_path)
 
 
 def test_the_paragraphs_cover_each_section_of_the_algorithm_pages() -> None:

@@ -22,7 +22,7 @@ import pytest  # noqa: E402
 import toy_algorithm  # noqa: E402
 
 from rl687.learning import algorithms as registry  # noqa: E402
-from rl687.report import build  # noqa: E402
+from rl687.report import checks, execution, plan  # noqa: E402
 from rl687.report.pages.algorithm import AlgorithmPage  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -30,7 +30,7 @@ OFF = {"cache": False, "workers": 1}
 
 
 def _defaults() -> dict:
-    return build.notebook_parameters(HERE / "toy_algorithm" / "toy.ipynb")
+    return plan.notebook_parameters(HERE / "toy_algorithm" / "toy.ipynb")
 
 
 def test_the_toy_is_registered_with_its_page() -> None:
@@ -61,9 +61,9 @@ def _run(root: Path, monkeypatch) -> list:
     path = os.pathsep.join([str(HERE), str(HERE.parent), os.environ.get("PYTHONPATH", "")])
     monkeypatch.setenv("PYTHONPATH", path)
     monkeypatch.setenv("RL687_CACHE_DIR", str(root / ".cache"))
-    executions = build.load_report(root)
-    build.check_executions(executions, root)
-    return build.execute(executions, root, workers=1, cache=False, force=True)
+    executions = plan.load_report(root)
+    checks.check_executions(executions, root)
+    return execution.execute(executions, root, workers=1, cache=False, force=True)
 
 
 def _text(nb) -> str:
@@ -96,7 +96,7 @@ def test_a_bad_parameter_fails_in_the_cell_right_after_the_parameters(
     failures = _run(root, monkeypatch)
     assert [name for name, _ in failures] == ["toy_cartpole"]
     assert "curves must be a non-empty list" in failures[0][1]
-    out = build.failed_path(root / "book" / "_generated" / "toy_cartpole.ipynb")
+    out = plan.failed_path(root / "book" / "_generated" / "toy_cartpole.ipynb")
     code = [c for c in nbformat.read(out, as_version=4).cells if c.cell_type == "code"]
     errors = [
         i for i, c in enumerate(code) if any(o.output_type == "error" for o in c.get("outputs", []))

@@ -4,7 +4,7 @@ It has one page, n-step SARSA on CartPole-v1, and two claims on it. The same lib
 code that builds and judges the CMPSCI 687 study reads its folder: its settings and
 sweeps (`rl687.study.settings`), its paragraphs (the page's "The study." lines), its
 claims (`rl687.study.claims`), and the audit judges them (`rl687.study.judging`). Its
-notebook is executed by the report's own executor (`rl687.report.build.execute`).
+notebook is executed by the report's own executor (`rl687.report.execution.execute`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import nbformat
 import pytest
 
 from rl687.errors import ConfigError
-from rl687.report import build
+from rl687.report import plan
 from rl687.study import settings as study
 from rl687.study.claims import check_claims, load_claims, paragraph_of
 
@@ -60,10 +60,10 @@ def test_a_toy_claim_naming_a_setting_of_another_study_fails(tmp_path: Path) -> 
 def test_the_toy_study_builds_and_is_judged(tmp_path: Path) -> None:
     root = tmp_path / "toy"
     shutil.copytree(TOY, root)
-    execution = build.Execution("toy", Path("toy.ipynb"), {"study": "."})
-    failures = build.execute([execution], root, workers=1, cache=False, force=True)
+    toy = plan.Execution("toy", Path("toy.ipynb"), {"study": "."})
+    failures = execution.execute([toy], root, workers=1, cache=False, force=True)
     assert failures == []
-    text = _outputs(nbformat.read(execution.output(root), as_version=4))
+    text = _outputs(nbformat.read(toy.output(root), as_version=4))
     paragraphs = study.paragraphs("sarsa", TOY)["CartPole-v1"]
     # the page prints the toy study's paragraphs, read from its folder
     for section in ("base", "alpha"):

@@ -164,34 +164,34 @@ def claims_file(folder: Path | str | None = None) -> Path:
     return study.folder_of(folder) / "claims.yml"
 
 
-#: A claim's words quoted in a paragraph: ``{says:<claim id>}``.
-_SAYS = re.compile(r"\{says:([a-z0-9-]+)\}")
+#: A claim's words as a paragraph gives them: ``[words]{#<claim id>}``.
+_MARKED = re.compile(r"\[([^\]]+)\]\{#([a-z0-9-]+)\}")
+#: A claim's ``says`` that quotes a paragraph's marked words: ``{paragraphs:<claim id>}``.
+_QUOTE = re.compile(r"\{paragraphs:([a-z0-9-]+)\}")
 
 
 def paragraphs(algo: str, folder: Path | str | None = None) -> dict[str, dict[str, str]]:
-    """The study's paragraphs of ``algo``'s pages, each claim it quotes written out.
+    """The study's paragraphs of ``algo``'s pages, as the pages print them.
 
-    A paragraph of ``paragraphs.yml`` (`rl687.study.settings.paragraphs`) may quote a
-    claim's ``says`` as ``{says:<claim id>}``, so that words both give are written once.
-
-    Raises
-    ------
-    ConfigError
-        For a quote of a claim the study does not have.
+    A paragraph of ``paragraphs.yml`` (`rl687.study.settings.paragraphs`) may mark the
+    words of a claim, ``[words]{#<claim id>}``, which that claim's ``says`` quotes
+    (`load_claims`), so that words both give are written once; the mark is not printed.
     """
     raw = study.paragraphs(algo, folder)
-    if not any(_SAYS.search(t) for by in raw.values() for t in by.values()):
-        return raw
-    says = {c.id: c.says for c in load_claims(folder=folder)}
-
-    def quote(match: re.Match) -> str:
-        if match.group(1) not in says:
-            raise ConfigError(f"paragraphs.yml quotes {match.group(0)}, which is not a claim")
-        return says[match.group(1)]
-
     return {
-        env_id: {section: _SAYS.sub(quote, text) for section, text in by.items()}
+        env_id: {section: _MARKED.sub(r"\1", text) for section, text in by.items()}
         for env_id, by in raw.items()
+    }
+
+
+def _marked_words(folder: Path | str | None) -> dict[str, str]:
+    """Every claim's words that a paragraph of the study marks, by claim id."""
+    return {
+        m.group(2): m.group(1)
+        for algo in dict.fromkeys(a for a, _ in study.pages(folder))
+        for by in study.paragraphs(algo, folder).values()
+        for text in by.values()
+        for m in _MARKED.finditer(text)
     }
 
 
@@ -282,10 +282,16 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             raise ConfigError(
                 f"{where}: judged must be the index of a reading, 0..{len(readings) - 1}"
             )
+        says, quote = entry["says"], _QUOTE.fullmatch(entry["says"])
+        if quote:
+            marked = _marked_words(folder)
+            if quote.group(1) not in marked:
+                raise ConfigError(f"{where}: says quotes {says}, which no paragraph marks")
+            says = marked[quote.group(1)]
         claim = Claim(
             id=entry["id"],
             section=entry["section"],
-            says=entry["says"],
+            says=says,
             parts=tuple(parts),
             readings=tuple(readings),
             judged=judged,

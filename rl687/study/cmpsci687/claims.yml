@@ -196,7 +196,7 @@ claims:
 
   - id: sarsa-cartpole-n-good
     section: "3.1 CartPole"
-    says: "n = 2, 4 and 8 give good results"
+    says: "{paragraphs:sarsa-cartpole-n-good}"
     page: sarsa_cartpole
     figure: n_reward
     parts:
