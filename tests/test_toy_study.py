@@ -16,7 +16,7 @@ import nbformat
 import pytest
 
 from rl687.errors import ConfigError
-from rl687.report import plan
+from rl687.report import execution, plan
 from rl687.study import settings as study
 from rl687.study.claims import check_claims, load_claims, paragraph_of
 
