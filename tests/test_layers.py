@@ -1,4 +1,7 @@
-"""The package's layers: imports point one way; the top level and the help load nothing heavy."""
+"""The package's layers: imports point one way; the top level and the help load nothing heavy.
+
+And ``import rl687`` registers the 687-GridWorld with gymnasium whenever gymnasium is imported.
+"""
 
 from __future__ import annotations
 
@@ -75,16 +78,55 @@ def test_the_public_names_are_there_and_listed():
         rl687.no_such_name  # noqa: B018
 
 
-def test_reading_gridworld_id_registers_the_gridworld():
+@pytest.mark.parametrize(
+    "imports",
+    [
+        "import rl687, gymnasium",  # gymnasium imported after the package: the hook registers
+        "import gymnasium, rl687",  # gymnasium there already: the package registers at once
+        "import rl687.envs.gridworld, gymnasium",
+        "import rl687.cli.commands, gymnasium.envs.registration",
+    ],
+)
+def test_importing_rl687_makes_the_gridworld_known_to_gymnasium(imports):
     code = (
-        "import gymnasium as gym, rl687\n"
-        "before = 'rl687/GridWorld687-v0' in gym.registry\n"
-        "gym.make(rl687.GRIDWORLD_ID)\n"
-        "print(before)"
+        f"{imports}\n"
+        "import sys, gymnasium\n"
+        "env = gymnasium.make('rl687/GridWorld687-v0')\n"
+        "assert env.reset(seed=0)[0] == 0\n"
+        "assert type(gymnasium.__spec__.loader).__module__.startswith('_frozen_importlib')\n"
+        "print(sorted(type(f).__name__ for f in sys.meta_path if 'Gymnasium' in type(f).__name__))"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "False"  # nothing registered it before it was asked for
+    assert proc.stdout.strip() == "[]"  # the hook took itself off the import path
+
+
+def test_without_rl687_gymnasium_knows_no_rl687_namespace():
+    """The registering above is the package's doing: gymnasium alone does not know the id."""
+    code = (
+        "import gymnasium\n"
+        "try:\n"
+        "    gymnasium.make('rl687/GridWorld687-v0')\n"
+        "except gymnasium.error.NamespaceNotFound:\n"
+        "    print('not found')"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "not found"
+
+
+def test_import_rl687_waits_for_gymnasium_with_one_hook():
+    loaded = _loaded_after(
+        "import rl687, importlib, sys\n"
+        "importlib.reload(rl687)\n"
+        "hooks = [f for f in sys.meta_path if type(f).__name__ == '_AfterGymnasium']\n"
+        "assert hooks == [sys.meta_path[0]], sys.meta_path"
+    )
+    assert not loaded & set(HEAVY)  # waiting costs no import
 
 
 def test_the_import_contracts_are_kept():

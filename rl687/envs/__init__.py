@@ -2,7 +2,13 @@
 
 Registration is here, beside the environment, as gymnasium registers its own in
 ``gymnasium/envs/__init__.py``; importing this package (or anything that runs
-an environment) makes the id known to ``gymnasium.make``.
+an environment) makes the id known to ``gymnasium.make``. ``import rl687`` has
+this package imported as soon as gymnasium is (`rl687`), so that
+
+>>> import rl687, gymnasium
+>>> env = gymnasium.make("rl687/GridWorld687-v0")
+>>> env.spec.max_episode_steps
+500
 """
 
 from gymnasium.envs.registration import register, registry
