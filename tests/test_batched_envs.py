@@ -3,10 +3,13 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from checks import assert_same_run
 from numba import njit
 
-import rl687  # noqa: F401
-from rl687.envs.batched import BatchedGymVector, make_batched
+import rl687
+from rl687.envs.batched import BatchedGymVector, NativeBatch, make_batched
+from rl687.learning.algorithms.sarsa.reference import sarsa_reference
+from rl687.learning.engine import run_lanes
 from rl687.numerics.rng import lane_seeds, next_uniform, pcg64_states
 
 ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
@@ -110,3 +113,79 @@ def test_compiled_uniforms_are_each_generators_own_in_order():
 def test_compiled_uniforms_need_numpys_pcg64():
     with pytest.raises(TypeError, match="rngs must draw from PCG64, not MT19937"):
         pcg64_states([np.random.Generator(np.random.MT19937(0))])
+
+
+#: CartPole with an argument: not native, so it runs through the vector API.
+CARTPOLE_WITH_KWARGS = "rl687-test/CartPoleKwargs-v1"
+if CARTPOLE_WITH_KWARGS not in gym.registry:
+    gym.register(
+        CARTPOLE_WITH_KWARGS,
+        entry_point="gymnasium.envs.classic_control.cartpole:CartPoleEnv",
+        max_episode_steps=500,
+        kwargs={"sutton_barto_reward": False},
+    )
+
+
+@pytest.mark.parametrize(
+    "env_id,cls",
+    [
+        ("CartPole-v1", "BatchedCartPole"),
+        ("Acrobot-v1", "BatchedAcrobot"),
+        ("rl687/GridWorld687-v0", "BatchedGridWorld"),
+        ("MountainCar-v0", "BatchedGymVector"),
+    ],
+)
+def test_a_batch_shows_its_id_and_lanes_and_closes(env_id, cls):
+    batched = make_batched(env_id, [3, 4, 5])
+    assert repr(batched) == f"{cls}({env_id!r}, n_lanes=3)"
+    batched.reset_lanes([0, 1, 2])
+    batched.close()
+    assert batched.closed
+    assert repr(batched) == f"{cls}({env_id!r}, n_lanes=3, closed)"
+    batched.close()  # a second close does nothing
+    assert batched.closed
+
+
+def test_closing_the_vector_fallback_closes_its_vector_env_and_every_copy():
+    with make_batched("MountainCar-v0", [3, 4]) as batched:
+        closed = []
+        for i, copy in enumerate(batched.vec.envs):
+            copy.close = lambda i=i, close=copy.close: (closed.append(i), close())
+        assert not batched.vec.closed
+    assert batched.vec.closed and batched.closed
+    assert closed == [0, 1]
+
+
+def test_closing_a_native_batch_closes_the_env_it_keeps_for_its_spaces(monkeypatch):
+    batched = make_batched("CartPole-v1", [0, 1])
+    closed = []
+    monkeypatch.setattr(batched.single_env, "close", lambda: closed.append(True))
+    batched.close()
+    batched.close()
+    assert closed == [True]
+
+
+def test_a_native_batch_made_from_its_class_has_no_id_and_shows_its_lanes_after_compacting():
+    batched = make_batched("Acrobot-v1", [0, 1, 2, 3])
+    assert isinstance(batched, NativeBatch)
+    batched.compact(np.array([1, 3]))
+    assert repr(batched) == "BatchedAcrobot('Acrobot-v1', n_lanes=2)"
+    bare = type(batched)([np.random.default_rng(0)])
+    assert repr(bare) == "BatchedAcrobot(n_lanes=1)"
+
+
+def test_a_batch_on_the_vector_fallback_closes_it_when_it_ends_and_keeps_its_numbers():
+    c = rl687.make_config(
+        "sarsa", env_id=CARTPOLE_WITH_KWARGS, alpha=0.01, order=1, n=2, epsilon=0.3, episodes=4
+    )
+    batch = run_lanes([(c, 0), (c, 1)])
+    assert isinstance(batch.env, BatchedGymVector)
+    assert batch.env.closed and batch.env.vec.closed
+    for run in (0, 1):
+        assert_same_run(batch.results[run], sarsa_reference(c, run))
+
+
+def test_a_native_batch_is_closed_when_it_ends():
+    c = rl687.make_config("sarsa", env_id="rl687/GridWorld687-v0", features="onehot", episodes=2)
+    batch = run_lanes([(c, 0)])
+    assert batch.native and batch.env.closed

@@ -68,12 +68,29 @@ def make_batched(env_id: str, env_seeds: list[int]) -> BatchedEnv:
 
     A lane's generator is ``np.random.default_rng(seed)``: the generator that
     gymnasium's ``env.reset(seed=seed)`` gives the env itself.
+
+    Examples
+    --------
+    >>> from rl687.envs.batched import make_batched
+    >>> with make_batched("CartPole-v1", [0, 1, 2]) as env:
+    ...     env
+    ...     env.reset_lanes([0, 1, 2]).shape
+    BatchedCartPole('CartPole-v1', n_lanes=3)
+    (3, 4)
+    >>> env
+    BatchedCartPole('CartPole-v1', n_lanes=3, closed)
+    >>> fallback = make_batched("MountainCar-v0", [0, 1])  # not native: gymnasium's vector API
+    >>> fallback
+    BatchedGymVector('MountainCar-v0', n_lanes=2)
+    >>> fallback.close()
     """
     cls = native_class(env_id)
     if cls is None:
         return BatchedGymVector(env_id, env_seeds)
     steps = gym.spec(env_id).max_episode_steps
-    return cls([np.random.default_rng(s) for s in env_seeds], steps)
+    batch = cls([np.random.default_rng(s) for s in env_seeds], steps)
+    batch.env_id = env_id
+    return batch
 
 
 __all__ = [

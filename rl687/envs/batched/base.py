@@ -60,6 +60,14 @@ class BatchedEnv(abc.ABC):
         R_{t+1} of every lane's last step, shape (L,).
     terminated, truncated : ndarray(bool, ndim=1)
         Whether that step ended the episode in a terminal state, or by the time limit.
+    env_id : str or None
+        The gymnasium id it batches, as `rl687.envs.batched.make_batched` was given
+        it (None for a batch made from its class directly).
+    closed : bool
+        Whether `close` has been called.
+
+    As gymnasium's environments, a batch is closed with `close` when done with,
+    or by a ``with`` block.
     """
 
     n_lanes: int
@@ -68,6 +76,24 @@ class BatchedEnv(abc.ABC):
     reward: np.ndarray
     terminated: np.ndarray
     truncated: np.ndarray
+    env_id: str | None = None
+    closed: bool = False
+
+    def close(self) -> None:
+        """Release what the batch holds (gymnasium's ``close``); closing twice does nothing."""
+        self.closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        """Its class, the id it batches and its number of lanes (L): ``BatchedCartPole(...)``."""
+        named = "" if self.env_id is None else f"{self.env_id!r}, "
+        closed = ", closed" if self.closed else ""
+        return f"{type(self).__name__}({named}n_lanes={self.n_lanes}{closed})"
 
     @property
     def n_actions(self) -> int:
@@ -180,6 +206,12 @@ class NativeBatch(BatchedEnv):
     @abc.abstractmethod
     def kernel_args(self):
         """The batch's arrays for the compiled loops, as its ``Arrays``."""
+
+    def close(self) -> None:
+        """Close the one environment it keeps for its spaces; its arrays stay as they are."""
+        if not self.closed:
+            self.single_env.close()
+        super().close()
 
     def step(self, actions: np.ndarray, mask: np.ndarray | None = None) -> tuple:
         """Step the lanes with the environment's compiled step (see `BatchedEnv.step`)."""

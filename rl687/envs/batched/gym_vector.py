@@ -18,9 +18,13 @@ class BatchedGymVector(BatchedEnv):
     on its own (``reset_mask``) when its lane starts an episode. Only the lanes in
     ``mask`` are stepped, one copy at a time, so that a lane finishing the updates
     of its last episode leaves its copy untouched, as the reference loop does.
+    `close` closes the vector environment and its copies; the batch that opened
+    it (`rl687.learning.engine.lanes.LaneBatch`) does so when its run ends
+    (`rl687.learning.engine.driver.drive`).
     """
 
     def __init__(self, env_id: str, seeds: list[int]) -> None:
+        self.env_id = env_id
         self.vec = gym.vector.SyncVectorEnv(
             [lambda: gym.make(env_id) for _ in seeds],
             autoreset_mode=gym.vector.AutoresetMode.DISABLED,
@@ -62,3 +66,8 @@ class BatchedGymVector(BatchedEnv):
             o, r, te, tr, _ = self.vec.envs[i].step(int(actions[i]))
             self.obs[i], self.reward[i], self.terminated[i], self.truncated[i] = o, r, te, tr
         return self.obs, self.reward, self.terminated, self.truncated
+
+    def close(self) -> None:
+        """Close the vector environment, and with it every lane's copy."""
+        self.vec.close()
+        super().close()

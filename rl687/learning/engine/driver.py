@@ -328,4 +328,5 @@ def drive(algorithm: LaneAlgorithm, pairs: list[tuple]) -> LaneBatch:
             running = bool(np.count_nonzero(b.active))
         g += 1
     b.steps += int(b.step_counter[0])
+    b.close()
     return b

@@ -197,6 +197,14 @@ class LaneBatch:
         self.env_args = self.env.kernel_args() if self.native else None
         self.feat = self.features.kernel_args()
 
+    def close(self) -> None:
+        """Close the batch's environment when its run ends; its results stay.
+
+        For the gymnasium vector fallback (`rl687.envs.batched.BatchedGymVector`)
+        this closes the vector environment the batch opened, and every lane's copy.
+        """
+        self.env.close()
+
     def lanes(self) -> Lanes:
         """The batch's per-lane arrays for compiled code (the same arrays, not copies)."""
         return Lanes(
