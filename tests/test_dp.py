@@ -197,3 +197,12 @@ def test_non_convergence_is_an_error(model):
     P, R, terminal = model
     with pytest.raises(RuntimeError, match="max_iter"):
         value_iteration(P, R, GAMMA, terminal, max_iter=3)
+
+
+def test_every_solver_shows_an_example():
+    """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
+    from rl687.analysis import dp
+
+    assert len(dp.__all__) == 6
+    for name in dp.__all__:
+        assert "Examples\n    --------\n" in getattr(dp, name).__doc__, name

@@ -105,3 +105,9 @@ def test_features_into_computes_the_rows_of_its_mask_in_compiled_code_and_leaves
         into(features.kernel_args(), obs, out, which)
         np.testing.assert_array_equal(out[which], full[which])
         assert (out[~which] == -7.0).all()
+
+
+def test_the_basis_and_make_features_show_examples():
+    """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
+    for obj in (FourierBasis, make_features):
+        assert "Examples\n    --------\n" in obj.__doc__, obj.__name__

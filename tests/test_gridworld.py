@@ -23,6 +23,7 @@ from rl687.envs.gridworld import (
     WATER,
     build_model,
     cell_to_index,
+    format_policy,
 )
 
 ENV_ID = rl687.GRIDWORLD_ID
@@ -377,3 +378,9 @@ def test_same_seed_same_rollout():
 
 def test_different_seed_different_rollout():
     assert [t[0] for t in _rollout(42)] != [t[0] for t in _rollout(43)]
+
+
+def test_the_environment_and_its_functions_show_examples():
+    """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
+    for obj in (GridWorld687Env, build_model, cell_to_index, format_policy):
+        assert "Examples\n    --------\n" in obj.__doc__, obj.__name__

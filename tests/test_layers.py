@@ -5,9 +5,12 @@ And ``import rl687`` registers the 687-GridWorld with gymnasium whenever gymnasi
 
 from __future__ import annotations
 
+import importlib
 import json
+import pkgutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import grimp
@@ -178,3 +181,18 @@ def test_tabular_features_keep_the_basis_they_were_computed_from():
         step_sizes(grid, 0.1, scaled=True), grid.basis.step_sizes(0.1, scaled=True)
     )
     assert step_sizes(grid, 0.1, scaled=True)[-1] == pytest.approx(0.1 / np.sqrt(8))
+
+
+def test_pytest_runs_the_examples_in_the_packages_docstrings():
+    options = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]
+    assert "rl687" in options["ini_options"]["testpaths"]
+    assert "--doctest-modules" in options["ini_options"]["addopts"].split()
+
+
+def test_every_module_of_the_package_imports_for_its_examples():
+    """What ``--doctest-modules`` collects: every module but ``__main__`` (pytest skips it)."""
+    names = [m.name for m in pkgutil.walk_packages(rl687.__path__, "rl687.")]
+    assert len(names) > 50  # the walk found the package
+    for name in names:
+        if name != "rl687.__main__":
+            importlib.import_module(name)

@@ -152,3 +152,11 @@ def test_quantiles_and_iqm_are_scipy_stats_bit_for_bit() -> None:
     va, vb = np.var(x, ddof=1) / 9, np.var(y, ddof=1) / 4
     dof = (va + vb) ** 2 / (va**2 / 8 + vb**2 / 3)
     assert d.high - d.estimate == sps.t.ppf(0.975, dof) * np.sqrt(va + vb)
+
+
+def test_every_public_function_and_class_shows_an_example() -> None:
+    """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
+    public = [name for name in stats.__all__ if callable(getattr(stats, name))]
+    assert len(public) == 18
+    for name in public:
+        assert "Examples\n    --------\n" in getattr(stats, name).__doc__, name

@@ -71,6 +71,18 @@ class DPSolution(NamedTuple):
         ties), -1 at terminal states.
     iterations : int
         Number of sweeps (value iteration) or improvement steps (policy iteration).
+
+    Examples
+    --------
+    In state 0, action 0 stays (reward 0) and action 1 enters the terminal state 1
+    (reward 1): the best is to leave at once.
+
+    >>> import numpy as np
+    >>> from rl687.analysis.dp import value_iteration
+    >>> P = np.array([[[1.0, 0.0], [0.0, 1.0]], [[0.0, 1.0], [0.0, 1.0]]])
+    >>> v, q, pi, iterations = value_iteration(P, [0.0, 1.0], 0.5, np.array([False, True]))
+    >>> v, pi, iterations
+    (array([1., 0.]), array([ 1, -1]), 2)
     """
 
     v: npt.NDArray[np.float64]
@@ -142,6 +154,19 @@ def q_from_v(
     q : ndarray(float, ndim=2)
         Shape ``(S, A)``; ``q[s, a] = sum_s' P[s, a, s'] (R[s'] + gamma v[s'] (1 - terminal[s']))``,
         and 0 in the rows of terminal states.
+
+    Examples
+    --------
+    Two states: in state 0, action 0 stays (reward 0) and action 1 enters the
+    terminal state 1 (reward 1).
+
+    >>> import numpy as np
+    >>> from rl687.analysis.dp import q_from_v
+    >>> P = np.array([[[1.0, 0.0], [0.0, 1.0]], [[0.0, 1.0], [0.0, 1.0]]])
+    >>> R, terminal = np.array([0.0, 1.0]), np.array([False, True])
+    >>> q_from_v(P, R, 0.5, terminal, v=[1.0, 0.0])
+    array([[0.5, 1. ],
+           [0. , 0. ]])
     """
     P, R, terminal = _check_model(P, R, gamma, terminal)
     v = np.asarray(v, dtype=np.float64)
@@ -192,6 +217,23 @@ def value_iteration(
         If ``gamma`` is outside ``[0, 1)`` or the arrays have inconsistent shapes.
     RuntimeError
         If the iterates have not converged after ``max_iter`` sweeps.
+
+    Examples
+    --------
+    The 687-GridWorld at γ = 0.9 (`rl687.envs.gridworld`):
+
+    >>> from rl687.analysis.dp import value_iteration
+    >>> from rl687.envs.gridworld import START, build_model, format_policy
+    >>> P, R, terminal = build_model()
+    >>> solution = value_iteration(P, R, 0.9, terminal)
+    >>> round(float(solution.v[START]), 4), solution.iterations
+    (4.0187, 45)
+    >>> print(format_policy(solution.pi), end="")
+    →→→↓↓
+    →→→↓↓
+    ↑↑#↓↓
+    ↑↑#↓↓
+    ↑↑→→G
     """
     P, R, terminal = _check_model(P, R, gamma, terminal)
     if max_iter < 1:
@@ -267,6 +309,19 @@ def policy_evaluation(
     -------
     v_pi : ndarray(float, ndim=1)
         Shape ``(S,)``; :math:`v_\pi`, 0 at terminal states.
+
+    Examples
+    --------
+    The uniformly random policy on the 687-GridWorld at γ = 0.9, at the start,
+    the water and the goal:
+
+    >>> import numpy as np
+    >>> from rl687.analysis.dp import policy_evaluation
+    >>> from rl687.envs.gridworld import GOAL, START, WATER, build_model
+    >>> P, R, terminal = build_model()
+    >>> v = policy_evaluation(P, R, 0.9, terminal, np.full((23, 4), 0.25))
+    >>> v[[START, WATER, GOAL]].round(4)
+    array([ -0.5979, -17.4913,   0.    ])
     """
     P, R, terminal = _check_model(P, R, gamma, terminal)
     S, A, _ = P.shape
@@ -306,6 +361,21 @@ def policy_iteration(
     DPSolution
         ``(v, q, pi, iterations)``. The policy changes only where an action beats the
         current one by more than 1e-12, so ties keep the earlier choice.
+
+    Examples
+    --------
+    A second route to the GridWorld's optimum, which `value_iteration` finds too:
+
+    >>> import numpy as np
+    >>> from rl687.analysis.dp import policy_iteration, value_iteration
+    >>> from rl687.envs.gridworld import build_model
+    >>> P, R, terminal = build_model()
+    >>> exact = policy_iteration(P, R, 0.9, terminal)
+    >>> swept = value_iteration(P, R, 0.9, terminal)
+    >>> exact.iterations, bool(np.array_equal(exact.pi, swept.pi))
+    (6, True)
+    >>> bool(np.abs(exact.v - swept.v).max() < 1e-10)
+    True
     """
     P, R, terminal = _check_model(P, R, gamma, terminal)
     S, A, _ = P.shape
@@ -340,6 +410,13 @@ def optimal_actions(
     ndarray(bool, ndim=2)
         Shape ``(S, A)``; True where the action is optimal. A row with more than one
         True is a tie: ``np.flatnonzero(result.sum(axis=1) > 1)`` lists those states.
+
+    Examples
+    --------
+    >>> from rl687.analysis.dp import optimal_actions
+    >>> optimal_actions([[1.0, 1.0, 0.5], [0.0, 2.0, 1.0]])  # state 0 has a tie
+    array([[ True,  True, False],
+           [False,  True, False]])
     """
     q = np.asarray(q, dtype=np.float64)
     if q.ndim != 2:

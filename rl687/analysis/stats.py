@@ -91,6 +91,13 @@ class Interval(NamedTuple):
         ``"welch"`` or ``"exact"`` (no sampling: low = high = estimate).
     clipped : bool
         Whether an end was moved to the range the quantity can take.
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import Interval
+    >>> interval = Interval(2.0, 1.0, 3.0, n=5, method="t")
+    >>> interval.contains(3.0), interval.contains(3.5), interval.clipped
+    (True, False, False)
     """
 
     estimate: float
@@ -143,6 +150,12 @@ def t_quantile(dof: int, confidence: float = CONFIDENCE) -> float:
     Returns
     -------
     float
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import t_quantile
+    >>> round(t_quantile(4), 4), round(t_quantile(4, confidence=0.99), 4)
+    (2.7764, 4.6041)
     """
     if not (isinstance(dof, int | np.integer) and dof >= 1):
         raise ValueError(f"dof must be an integer >= 1; got {dof!r}")
@@ -175,6 +188,19 @@ def mean_interval(
     Returns
     -------
     Interval
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import mean_interval
+    >>> interval = mean_interval([1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> interval.estimate, round(interval.low, 4), round(interval.high, 4), interval.n
+    (3.0, 1.0368, 4.9632, 5)
+
+    CartPole's returns reach 500 at most, and so does their interval:
+
+    >>> interval = mean_interval([490.0, 500.0, 500.0], bounds=(0.0, 500.0))
+    >>> round(interval.low, 2), interval.high, interval.clipped
+    (482.32, 500.0, True)
     """
     arr = _values(x)
     _check_confidence(confidence)
@@ -228,6 +254,16 @@ def bootstrap_interval(
     Returns
     -------
     Interval
+
+    Examples
+    --------
+    The same values and seed give the same interval, bit for bit:
+
+    >>> from rl687.analysis.stats import bootstrap_interval, iqm
+    >>> bootstrap_interval([1.0, 2.0, 3.0, 4.0, 10.0], seed=0)
+    Interval(estimate=4.0, low=1.8, high=7.0, n=5, method='bootstrap', clipped=False)
+    >>> bootstrap_interval([1.0, 2.0, 3.0, 4.0, 10.0], iqm, seed=0)[:3]
+    (3.0, 1.3333333333333333, 8.0)
     """
     arr = _values(x)
     vector = _vectorised(statistic)
@@ -281,6 +317,18 @@ def stratified_bootstrap_interval(
     -------
     Interval
         ``n`` is the number of values over all groups.
+
+    Examples
+    --------
+    The mean of two settings' means, the three runs of one and the two of the other
+    each resampled among themselves:
+
+    >>> import numpy as np
+    >>> from rl687.analysis.stats import stratified_bootstrap_interval
+    >>> def mean_of_means(groups):
+    ...     return np.mean([np.mean(g) for g in groups])
+    >>> stratified_bootstrap_interval([[1.0, 2.0, 3.0], [10.0, 20.0]], mean_of_means, seed=0)[:4]
+    (8.5, 5.666666666666667, 11.333333333333334, 5)
     """
     arrays = [_values(g, f"groups[{i}]") for i, g in enumerate(groups)]
     return _bootstrap(arrays, statistic, None, confidence, resamples, seed, bounds)
@@ -317,6 +365,14 @@ def iqm(x: Sequence[float] | np.ndarray, axis: int | None = None) -> float | np.
     x : array_like(float)
     axis : int, optional
         Axis along which to compute it (default: over all values).
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import iqm
+    >>> iqm([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0])  # the mean of 3, 4, 5 and 6
+    4.5
+    >>> iqm([[1.0, 2.0, 3.0, 4.0], [0.0, 0.0, 8.0, 9.0]], axis=1)
+    array([2.5, 4. ])
     """
     arr = np.asarray(x, dtype=float)
     if axis is None:
@@ -357,6 +413,14 @@ def probability_of_improvement(x: Sequence[float] | np.ndarray, y: Sequence[floa
     Returns
     -------
     float
+
+    Examples
+    --------
+    Of the four pairs, ``x`` wins three and ties one (3 against 3):
+
+    >>> from rl687.analysis.stats import probability_of_improvement
+    >>> probability_of_improvement([3.0, 4.0], [1.0, 3.0])
+    0.875
     """
     a, b = _values(x, "x"), _values(y, "y")
     if len(a) == 0 or len(b) == 0:
@@ -373,7 +437,14 @@ def probability_of_improvement_interval(
     resamples: int = 2000,
     seed: int | np.random.Generator = 0,
 ) -> Interval:
-    """`probability_of_improvement` with a stratified bootstrap interval over both's runs."""
+    """`probability_of_improvement` with a stratified bootstrap interval over both's runs.
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import probability_of_improvement_interval
+    >>> probability_of_improvement_interval([3.0, 4.0, 5.0], [1.0, 3.0, 2.0], seed=0)[:3]
+    (0.9444444444444444, 0.7777777777777778, 1.0)
+    """
     return stratified_bootstrap_interval(
         [x, y],
         lambda g: probability_of_improvement(g[0], g[1]),
@@ -399,6 +470,13 @@ def proportion_interval(k: int, m: int, *, confidence: float = CONFIDENCE) -> In
     m : int
         Runs, at least 1.
     confidence : float
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import proportion_interval
+    >>> interval = proportion_interval(5, 5)  # five of five runs
+    >>> interval.estimate, round(interval.low, 3), interval.high
+    (1.0, 0.478, 1.0)
     """
     if not (isinstance(m, int | np.integer) and m >= 1):
         raise ValueError(f"m must be an integer >= 1; got {m!r}")
@@ -432,6 +510,15 @@ def difference_interval(
     x, y : array_like(float, ndim=1)
         At least two values each.
     confidence : float
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import difference_interval
+    >>> interval = difference_interval([3.0, 4.0, 5.0], [1.0, 2.0, 3.0])
+    >>> interval.estimate, round(interval.low, 3), round(interval.high, 3), interval.method
+    (2.0, -0.267, 4.267, 'welch')
+    >>> difference_interval([3.0, 3.0], [1.0, 1.0])[:3]  # no spread: the difference is exact
+    (2.0, 2.0, 2.0)
     """
     a, b = _values(x, "x"), _values(y, "y")
     _check_confidence(confidence)
@@ -452,7 +539,14 @@ def difference_interval(
 
 
 def by_columns(by: str | Sequence[str] | None) -> list[str]:
-    """The columns that tell settings apart, as a list (``None``: none, one setting)."""
+    """The columns that tell settings apart, as a list (``None``: none, one setting).
+
+    Examples
+    --------
+    >>> from rl687.analysis.stats import by_columns
+    >>> by_columns("alpha"), by_columns(["alpha", "n"]), by_columns(None)
+    (['alpha'], ['alpha', 'n'], [])
+    """
     if by is None:
         return []
     return [by] if isinstance(by, str) else list(by)
@@ -461,7 +555,16 @@ def by_columns(by: str | Sequence[str] | None) -> list[str]:
 def groups(
     df: pd.DataFrame, by: str | Sequence[str] | None
 ) -> Iterator[tuple[tuple, pd.DataFrame]]:
-    """Yield ``(values, frame)`` per setting, in sorted order; one group if ``by`` is None."""
+    """Yield ``(values, frame)`` per setting, in sorted order; one group if ``by`` is None.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from rl687.analysis.stats import groups
+    >>> df = pd.DataFrame({"alpha": [0.2, 0.1, 0.2], "return": [1.0, 2.0, 3.0]})
+    >>> [(values, len(frame)) for values, frame in groups(df, "alpha")]
+    [((0.1,), 1), ((0.2,), 2)]
+    """
     keys = by_columns(by)
     if not keys:
         yield (), df
@@ -504,6 +607,19 @@ def curve_stats(
         One row per (``by``..., ``episode``): ``mean``, ``low``, ``high`` (the 95%
         interval; NaN with fewer than two runs), ``runs`` (rows) and ``alive`` (runs
         with a finite value, i.e. not diverged). ``mean`` averages the ``alive`` runs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
+    ...                    "return": [10.0, 20.0, 14.0, np.nan],
+    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> from rl687.analysis.stats import curve_stats
+    >>> curve_stats(df).round(2)
+       episode  mean    low   high  runs  alive
+    0        0  12.0 -13.41  37.41     2      2
+    1        1  20.0    NaN    NaN     2      1
     """
     keys = by_columns(by)
     grouped = df.groupby([*keys, "episode"], sort=True)[value]
@@ -526,6 +642,18 @@ def until_divergence(curve: pd.DataFrame) -> tuple[pd.DataFrame, int | None]:
     (DataFrame, int or None)
         The rows of the episodes before it, and that episode (0-based; None if no
         run diverged).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
+    ...                    "return": [10.0, 20.0, 14.0, np.nan],
+    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> from rl687.analysis.stats import curve_stats, until_divergence
+    >>> before, first = until_divergence(curve_stats(df))
+    >>> before["episode"].tolist(), first
+    ([0], 1)
     """
     broken = curve.index[curve["alive"].to_numpy() < curve["runs"].to_numpy()]
     if len(broken) == 0:
@@ -550,6 +678,18 @@ def divergence(df: pd.DataFrame, by: str | Sequence[str] | None = None) -> pd.Da
         One row per setting: ``runs``, ``diverged`` (runs that diverged), ``first``
         and ``last`` (earliest and latest divergence episode among them, 1-based;
         NaN if none diverged).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
+    ...                    "return": [10.0, 20.0, 14.0, np.nan],
+    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> from rl687.analysis.stats import divergence
+    >>> divergence(df)
+       runs  diverged  first  last
+    0     2         1    2.0   2.0
     """
     keys = by_columns(by)
     rows = []
@@ -577,6 +717,17 @@ def cumsum_per_run(df: pd.DataFrame, column: str) -> pd.Series:
     -------
     Series
         Aligned with ``df``'s index.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
+    ...                    "return": [10.0, 20.0, 14.0, np.nan],
+    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> from rl687.analysis.stats import cumsum_per_run
+    >>> cumsum_per_run(df, "return").tolist()
+    [10.0, 30.0, 14.0, nan]
     """
     ordered = df.sort_values(["run", "episode"], kind="stable")
     values = ordered[column].to_numpy(dtype=float).copy()
@@ -598,6 +749,17 @@ def trailing_mean_per_run(df: pd.DataFrame, column: str, window: int) -> pd.Seri
     ------
     ValueError
         If ``window`` is not an integer >= 1 (named ``smooth``, as the figures call it).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
+    ...                    "return": [10.0, 20.0, 14.0, np.nan],
+    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> from rl687.analysis.stats import trailing_mean_per_run
+    >>> trailing_mean_per_run(df, "return", window=2).tolist()
+    [10.0, 15.0, 14.0, nan]
     """
     if not (isinstance(window, int) and window >= 1):
         raise ValueError(f"smooth must be an integer >= 1; got {window!r}")
@@ -637,6 +799,22 @@ def sensitivity(
         One row per (``by``..., ``param``): ``mean``, ``low``, ``high`` over the runs
         (NaN if any run diverged within the first ``first_n`` episodes), ``runs`` and
         ``diverged`` (runs that diverged within them).
+
+    Examples
+    --------
+    Two step sizes, two runs each; a run at α = 0.2 diverged in its second episode:
+
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> from rl687.analysis.stats import sensitivity
+    >>> df = pd.DataFrame({"alpha": [0.1] * 4 + [0.2] * 4, "run": [0, 0, 1, 1] * 2,
+    ...                    "episode": [0, 1] * 4,
+    ...                    "return": [10.0, 20.0, 12.0, 22.0, 30.0, 40.0, 30.0, np.nan],
+    ...                    "diverged": [False] * 7 + [True]})
+    >>> sensitivity(df, "alpha", first_n=2).round(2)
+       alpha  mean   low   high  runs  diverged
+    0    0.1  16.0  3.29  28.71     2         0
+    1    0.2   NaN   NaN    NaN     2         1
     """
     episodes = int(df["episode"].max()) + 1
     if not (isinstance(first_n, int) and 1 <= first_n <= episodes):

@@ -67,6 +67,14 @@ def cell_to_index(cell: tuple[int, int]) -> int:
     ------
     ValueError
         If the cell is off the grid or an obstacle.
+
+    Examples
+    --------
+    >>> from rl687.envs.gridworld import CELLS, cell_to_index
+    >>> cell_to_index((0, 0)), cell_to_index((4, 2)), cell_to_index((4, 4))
+    (0, 20, 22)
+    >>> CELLS[12]
+    (2, 3)
     """
     key = (int(cell[0]), int(cell[1]))
     if key not in _INDEX:
@@ -98,6 +106,20 @@ def build_model() -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt
         Shape ``(N_STATES,)``; the reward of a transition whose next state is ``s'``.
     terminal : ndarray(bool, ndim=1)
         Shape ``(N_STATES,)``; True only at the goal.
+
+    Examples
+    --------
+    Attempting right (AR) from the start: right with 0.8, down (veering right)
+    with 0.05, and up (veering left, blocked by the edge) or no move with 0.15:
+
+    >>> from rl687.envs.gridworld import AR, START, build_model
+    >>> P, R, terminal = build_model()
+    >>> P.shape
+    (23, 4, 23)
+    >>> {s: round(float(p), 2) for s, p in enumerate(P[START, AR]) if p}
+    {0: 0.15, 1: 0.8, 5: 0.05}
+    >>> R[[20, 22]], terminal.nonzero()[0]  # the water and the goal
+    (array([-10.,  10.]), array([22]))
     """
     return tuple(x.copy() for x in _model())
 
@@ -140,6 +162,16 @@ def format_policy(pi: npt.ArrayLike) -> str:
     str
         Five lines of five characters: an arrow per state, ``#`` for an obstacle and
         ``G`` for the goal.
+
+    Examples
+    --------
+    >>> from rl687.envs.gridworld import AD, AR, CELLS, format_policy
+    >>> print(format_policy([AD if c < 4 else AR for r, c in CELLS]), end="")
+    ↓↓↓↓→
+    ↓↓↓↓→
+    ↓↓#↓→
+    ↓↓#↓→
+    ↓↓↓↓G
     """
     pi = np.asarray(pi)
     if pi.shape != (N_STATES,):
@@ -236,6 +268,30 @@ class GridWorld687Env(gym.Env[int, int]):
     Version History
     ---------------
     v0: the dynamics and rewards of the CMPSCI 687 (Fall 2023) GridWorld.
+
+    Examples
+    --------
+    ``import rl687`` registers the environment with gymnasium. With a seed, the
+    moves it draws are the same on every machine:
+
+    >>> import gymnasium as gym
+    >>> import rl687
+    >>> env = gym.make("rl687/GridWorld687-v0", render_mode="ansi")
+    >>> env.reset(seed=0)
+    (0, {'cell': (0, 0)})
+    >>> env.step(3)  # AR: attempt right
+    (1, 0.0, False, False, {'cell': (0, 1)})
+    >>> env.step(1)  # AD: attempt down
+    (6, 0.0, False, False, {'cell': (1, 1)})
+    >>> print(env.render(), end="")
+      (AD)
+    .....
+    .A...
+    ..#..
+    ..#..
+    ..~.G
+    >>> env.unwrapped.P.shape, env.spec.max_episode_steps
+    ((23, 4, 23), 500)
     """
 
     metadata = {"render_modes": ["ansi"], "render_fps": 4}

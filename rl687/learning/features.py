@@ -84,6 +84,24 @@ class FourierBasis:
         (k + 1) ** d.
     method : str
         ``"phasor"`` or ``"direct"``: how `__call__` evaluates the features.
+
+    Examples
+    --------
+    Order 1 over two dimensions, the second from 0 to 2: four features, one per c.
+
+    >>> import numpy as np
+    >>> from rl687.learning.features import FourierBasis
+    >>> basis = FourierBasis(1, [(0.0, 1.0), (0.0, 2.0)])
+    >>> basis.n_features, basis.C.tolist()
+    (4, [[0, 0], [0, 1], [1, 0], [1, 1]])
+    >>> basis.scale(np.array([0.5, 3.0]))  # x, clipped to [0, 1]
+    array([0.5, 1. ])
+    >>> basis(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))  # cos(π c·x), one row a state
+    array([[ 1.,  1.,  1.,  1.],
+           [ 1.,  1., -1., -1.],
+           [ 1., -1., -1.,  1.]])
+    >>> basis.step_sizes(0.1, scaled=True)  # α / ‖c‖₂, α for c = 0
+    array([0.1       , 0.1       , 0.1       , 0.07071068])
     """
 
     def __init__(self, order: int, bounds) -> None:
@@ -340,6 +358,29 @@ def make_features(config, obs_space: gym.Space):
     Returns an object with ``n_features`` and ``__call__(observations) -> φ`` and,
     for Fourier features, ``step_sizes``. For the GridWorld the Fourier inputs
     are the (row, column) coordinates of each cell.
+
+    Examples
+    --------
+    >>> import gymnasium as gym
+    >>> import numpy as np
+    >>> import rl687
+    >>> from rl687.learning.features import make_features
+    >>> config = rl687.make_config("sarsa", env_id="CartPole-v1", order=3)
+    >>> phi = make_features(config, gym.make("CartPole-v1").observation_space)
+    >>> type(phi).__name__, phi.n_features, phi.method  # (3 + 1) ** 4 features
+    ('FourierBasis', 256, 'phasor')
+
+    On the GridWorld, φ is a table with a row per state: the basis at the state's
+    cell (row, column), each from 0 to 4; here the rows of the start (0, 0) and
+    of the goal (4, 4).
+
+    >>> grid = rl687.make_config("sarsa", env_id="rl687/GridWorld687-v0", order=1)
+    >>> phi = make_features(grid, gym.make(grid.env_id).observation_space)
+    >>> type(phi).__name__, phi.n_features
+    ('TabularFeatures', 4)
+    >>> phi(np.array([0, 22]))
+    array([[ 1.,  1.,  1.,  1.],
+           [ 1., -1., -1.,  1.]])
     """
     if isinstance(obs_space, gym.spaces.Discrete):
         if config.features == "onehot":
