@@ -80,7 +80,8 @@ class DPSolution(NamedTuple):
     >>> import numpy as np
     >>> from rl687.analysis.dp import value_iteration
     >>> P = np.array([[[1.0, 0.0], [0.0, 1.0]], [[0.0, 1.0], [0.0, 1.0]]])
-    >>> v, q, pi, iterations = value_iteration(P, [0.0, 1.0], 0.5, np.array([False, True]))
+    >>> R, terminal = np.array([0.0, 1.0]), np.array([False, True])
+    >>> v, q, pi, iterations = value_iteration(P, R, 0.5, terminal)
     >>> v, pi, iterations
     (array([1., 0.]), array([ 1, -1]), 2)
     """

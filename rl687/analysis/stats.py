@@ -193,8 +193,8 @@ def mean_interval(
     --------
     >>> from rl687.analysis.stats import mean_interval
     >>> interval = mean_interval([1.0, 2.0, 3.0, 4.0, 5.0])
-    >>> interval.estimate, round(interval.low, 4), round(interval.high, 4), interval.n
-    (3.0, 1.0368, 4.9632, 5)
+    >>> [round(x, 4) for x in interval[:3]], interval.n
+    ([3.0, 1.0368, 4.9632], 5)
 
     CartPole's returns reach 500 at most, and so does their interval:
 
@@ -327,7 +327,8 @@ def stratified_bootstrap_interval(
     >>> from rl687.analysis.stats import stratified_bootstrap_interval
     >>> def mean_of_means(groups):
     ...     return np.mean([np.mean(g) for g in groups])
-    >>> stratified_bootstrap_interval([[1.0, 2.0, 3.0], [10.0, 20.0]], mean_of_means, seed=0)[:4]
+    >>> groups = [[1.0, 2.0, 3.0], [10.0, 20.0]]
+    >>> stratified_bootstrap_interval(groups, mean_of_means, seed=0)[:4]
     (8.5, 5.666666666666667, 11.333333333333334, 5)
     """
     arrays = [_values(g, f"groups[{i}]") for i, g in enumerate(groups)]
@@ -369,7 +370,7 @@ def iqm(x: Sequence[float] | np.ndarray, axis: int | None = None) -> float | np.
     Examples
     --------
     >>> from rl687.analysis.stats import iqm
-    >>> iqm([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0])  # the mean of 3, 4, 5 and 6
+    >>> iqm([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 100.0])  # of 3, 4, 5 and 6
     4.5
     >>> iqm([[1.0, 2.0, 3.0, 4.0], [0.0, 0.0, 8.0, 9.0]], axis=1)
     array([2.5, 4. ])
@@ -442,7 +443,8 @@ def probability_of_improvement_interval(
     Examples
     --------
     >>> from rl687.analysis.stats import probability_of_improvement_interval
-    >>> probability_of_improvement_interval([3.0, 4.0, 5.0], [1.0, 3.0, 2.0], seed=0)[:3]
+    >>> x, y = [3.0, 4.0, 5.0], [1.0, 3.0, 2.0]
+    >>> probability_of_improvement_interval(x, y, seed=0)[:3]
     (0.9444444444444444, 0.7777777777777778, 1.0)
     """
     return stratified_bootstrap_interval(
@@ -515,9 +517,12 @@ def difference_interval(
     --------
     >>> from rl687.analysis.stats import difference_interval
     >>> interval = difference_interval([3.0, 4.0, 5.0], [1.0, 2.0, 3.0])
-    >>> interval.estimate, round(interval.low, 3), round(interval.high, 3), interval.method
-    (2.0, -0.267, 4.267, 'welch')
-    >>> difference_interval([3.0, 3.0], [1.0, 1.0])[:3]  # no spread: the difference is exact
+    >>> [round(x, 3) for x in interval[:3]], interval.method
+    ([2.0, -0.267, 4.267], 'welch')
+
+    With no spread in either, the difference is exact:
+
+    >>> difference_interval([3.0, 3.0], [1.0, 1.0])[:3]
     (2.0, 2.0, 2.0)
     """
     a, b = _values(x, "x"), _values(y, "y")
@@ -612,9 +617,12 @@ def curve_stats(
     --------
     >>> import numpy as np
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
-    ...                    "return": [10.0, 20.0, 14.0, np.nan],
-    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> df = pd.DataFrame({
+    ...     "run": [0, 0, 1, 1],
+    ...     "episode": [0, 1, 0, 1],
+    ...     "return": [10.0, 20.0, 14.0, np.nan],
+    ...     "diverged": [False, False, False, True],
+    ... })
     >>> from rl687.analysis.stats import curve_stats
     >>> curve_stats(df).round(2)
        episode  mean    low   high  runs  alive
@@ -647,9 +655,12 @@ def until_divergence(curve: pd.DataFrame) -> tuple[pd.DataFrame, int | None]:
     --------
     >>> import numpy as np
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
-    ...                    "return": [10.0, 20.0, 14.0, np.nan],
-    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> df = pd.DataFrame({
+    ...     "run": [0, 0, 1, 1],
+    ...     "episode": [0, 1, 0, 1],
+    ...     "return": [10.0, 20.0, 14.0, np.nan],
+    ...     "diverged": [False, False, False, True],
+    ... })
     >>> from rl687.analysis.stats import curve_stats, until_divergence
     >>> before, first = until_divergence(curve_stats(df))
     >>> before["episode"].tolist(), first
@@ -683,9 +694,12 @@ def divergence(df: pd.DataFrame, by: str | Sequence[str] | None = None) -> pd.Da
     --------
     >>> import numpy as np
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
-    ...                    "return": [10.0, 20.0, 14.0, np.nan],
-    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> df = pd.DataFrame({
+    ...     "run": [0, 0, 1, 1],
+    ...     "episode": [0, 1, 0, 1],
+    ...     "return": [10.0, 20.0, 14.0, np.nan],
+    ...     "diverged": [False, False, False, True],
+    ... })
     >>> from rl687.analysis.stats import divergence
     >>> divergence(df)
        runs  diverged  first  last
@@ -722,9 +736,12 @@ def cumsum_per_run(df: pd.DataFrame, column: str) -> pd.Series:
     --------
     >>> import numpy as np
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
-    ...                    "return": [10.0, 20.0, 14.0, np.nan],
-    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> df = pd.DataFrame({
+    ...     "run": [0, 0, 1, 1],
+    ...     "episode": [0, 1, 0, 1],
+    ...     "return": [10.0, 20.0, 14.0, np.nan],
+    ...     "diverged": [False, False, False, True],
+    ... })
     >>> from rl687.analysis.stats import cumsum_per_run
     >>> cumsum_per_run(df, "return").tolist()
     [10.0, 30.0, 14.0, nan]
@@ -754,9 +771,12 @@ def trailing_mean_per_run(df: pd.DataFrame, column: str, window: int) -> pd.Seri
     --------
     >>> import numpy as np
     >>> import pandas as pd
-    >>> df = pd.DataFrame({"run": [0, 0, 1, 1], "episode": [0, 1, 0, 1],
-    ...                    "return": [10.0, 20.0, 14.0, np.nan],
-    ...                    "diverged": [False, False, False, True]})  # run 1 diverged
+    >>> df = pd.DataFrame({
+    ...     "run": [0, 0, 1, 1],
+    ...     "episode": [0, 1, 0, 1],
+    ...     "return": [10.0, 20.0, 14.0, np.nan],
+    ...     "diverged": [False, False, False, True],
+    ... })
     >>> from rl687.analysis.stats import trailing_mean_per_run
     >>> trailing_mean_per_run(df, "return", window=2).tolist()
     [10.0, 15.0, 14.0, nan]
@@ -807,10 +827,13 @@ def sensitivity(
     >>> import numpy as np
     >>> import pandas as pd
     >>> from rl687.analysis.stats import sensitivity
-    >>> df = pd.DataFrame({"alpha": [0.1] * 4 + [0.2] * 4, "run": [0, 0, 1, 1] * 2,
-    ...                    "episode": [0, 1] * 4,
-    ...                    "return": [10.0, 20.0, 12.0, 22.0, 30.0, 40.0, 30.0, np.nan],
-    ...                    "diverged": [False] * 7 + [True]})
+    >>> df = pd.DataFrame({
+    ...     "alpha": [0.1] * 4 + [0.2] * 4,
+    ...     "run": [0, 0, 1, 1] * 2,
+    ...     "episode": [0, 1] * 4,
+    ...     "return": [10.0, 20.0, 12.0, 22.0, 30.0, 40.0, 30.0, np.nan],
+    ...     "diverged": [False] * 7 + [True],
+    ... })
     >>> sensitivity(df, "alpha", first_n=2).round(2)
        alpha  mean   low   high  runs  diverged
     0    0.1  16.0  3.29  28.71     2         0

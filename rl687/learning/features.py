@@ -96,7 +96,7 @@ class FourierBasis:
     (4, [[0, 0], [0, 1], [1, 0], [1, 1]])
     >>> basis.scale(np.array([0.5, 3.0]))  # x, clipped to [0, 1]
     array([0.5, 1. ])
-    >>> basis(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))  # cos(π c·x), one row a state
+    >>> basis(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]))  # cos(π c·x)
     array([[ 1.,  1.,  1.,  1.],
            [ 1.,  1., -1., -1.],
            [ 1., -1., -1.,  1.]])
@@ -367,14 +367,14 @@ def make_features(config, obs_space: gym.Space):
     >>> from rl687.learning.features import make_features
     >>> config = rl687.make_config("sarsa", env_id="CartPole-v1", order=3)
     >>> phi = make_features(config, gym.make("CartPole-v1").observation_space)
-    >>> type(phi).__name__, phi.n_features, phi.method  # (3 + 1) ** 4 features
+    >>> type(phi).__name__, phi.n_features, phi.method  # (3 + 1) ** 4
     ('FourierBasis', 256, 'phasor')
 
     On the GridWorld, φ is a table with a row per state: the basis at the state's
     cell (row, column), each from 0 to 4; here the rows of the start (0, 0) and
     of the goal (4, 4).
 
-    >>> grid = rl687.make_config("sarsa", env_id="rl687/GridWorld687-v0", order=1)
+    >>> grid = rl687.make_config("sarsa", env_id=rl687.GRIDWORLD_ID, order=1)
     >>> phi = make_features(grid, gym.make(grid.env_id).observation_space)
     >>> type(phi).__name__, phi.n_features
     ('TabularFeatures', 4)

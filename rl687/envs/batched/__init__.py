@@ -79,7 +79,10 @@ def make_batched(env_id: str, env_seeds: list[int]) -> BatchedEnv:
     (3, 4)
     >>> env
     BatchedCartPole('CartPole-v1', n_lanes=3, closed)
-    >>> fallback = make_batched("MountainCar-v0", [0, 1])  # not native: gymnasium's vector API
+
+    Any other environment runs through gymnasium's vector API:
+
+    >>> fallback = make_batched("MountainCar-v0", [0, 1])
     >>> fallback
     BatchedGymVector('MountainCar-v0', n_lanes=2)
     >>> fallback.close()
