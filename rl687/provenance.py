@@ -3,7 +3,9 @@
 A learning run's numbers are decided by its algorithm's folder, the engine, the
 environments, the features, the book's formulas, the random streams, the
 configuration's checks, and how the loops are compiled (numba's options and the
-vector intrinsics). Those files are `RESULT_CODE`. Their `digest` names the
+vector intrinsics). Those folders are `RESULT_CODE`; an algorithm's ``page.py``,
+what its report page shows of it, lives in its folder but decides nothing
+(`PRESENTATION`). Their `digest` names the
 compiled-code cache (`rl687.numerics.jit`) and enters every results-cache key
 (`rl687.running.keys`); so editing a kernel compiles afresh and recomputes, and
 editing a plot, the command line or the report does neither.
@@ -21,12 +23,20 @@ from pathlib import Path
 #: compiled numerics up to the algorithms.
 RESULT_CODE = ("numerics", "envs", "learning")
 
+#: The file name, in an algorithm's folder, of what its report page shows of it.
+PRESENTATION = "page.py"
+
 _PACKAGE = Path(__file__).parent
 
 
 def result_files() -> list[Path]:
-    """Every Python file of `RESULT_CODE`, in a fixed order."""
-    return [f for folder in RESULT_CODE for f in sorted((_PACKAGE / folder).rglob("*.py"))]
+    """Every Python file of `RESULT_CODE` but its pages' (`PRESENTATION`), in a fixed order."""
+    return [
+        f
+        for folder in RESULT_CODE
+        for f in sorted((_PACKAGE / folder).rglob("*.py"))
+        if f.name != PRESENTATION
+    ]
 
 
 @functools.cache

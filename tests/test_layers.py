@@ -8,6 +8,7 @@ from __future__ import annotations
 import importlib
 import json
 import pkgutil
+import re
 import subprocess
 import sys
 import tomllib
@@ -142,7 +143,35 @@ def test_the_import_contracts_are_kept():
         cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "2 kept, 0 broken" in proc.stdout
+    assert re.search(r"Contracts: [1-9]\d* kept, 0 broken", proc.stdout), proc.stdout
+
+
+def _contracts() -> list[dict]:
+    with open(ROOT / "pyproject.toml", "rb") as f:
+        return tomllib.load(f)["tool"]["importlinter"]["contracts"]
+
+
+def test_no_import_is_ignored_and_every_folder_has_its_layers():
+    """Each package of rl687 lists every module of its own in a layers contract, so a new
+    module cannot sit outside the layers; an algorithm's folder is one module of them."""
+    contracts = _contracts()
+    assert not any(c.get("ignore_imports") for c in contracts)
+    layered = {
+        name.strip()
+        for c in contracts
+        if c["type"] == "layers"
+        for line in c["layers"]
+        for name in re.split(r"[|:]", line)
+    }
+    graph = grimp.build_graph("rl687")
+    packages = [
+        m
+        for m in graph.modules
+        if graph.find_children(m) and not m.startswith("rl687.learning.algorithms.")
+    ]
+    assert "rl687.report.pages" in packages  # the check below is not vacuous
+    for package in packages:
+        assert graph.find_children(package) <= layered, package
 
 
 def test_configurations_and_errors_never_import_the_package_root():

@@ -37,14 +37,16 @@ def package_copy(tmp_path):
     [
         "report/figures.py",
         "report/tables.py",
-        "cli/main.py",
+        "cli/commands.py",
         "report/build.py",
+        "learning/algorithms/sarsa/page.py",
         "report/pages/common.py",
         "study/judging.py",
         "report/pages/audit.py",
     ],
 )
 def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):
+    assert (package_copy / "rl687" / name).is_file()
     before = _digest_of(package_copy)
     with open(package_copy / "rl687" / name, "a") as f:
         f.write("\n# a comment\n")
@@ -59,9 +61,12 @@ def test_editing_what_only_shows_results_keeps_the_digest(package_copy, name):
         "numerics/simd.py",
         "learning/features.py",
         "learning/engine/lanes.py",
+        "learning/algorithms/sarsa/lanes.py",
+        "envs/batched/cartpole.py",
     ],
 )
 def test_editing_what_decides_results_changes_the_digest(package_copy, name):
+    assert (package_copy / "rl687" / name).is_file()
     before = _digest_of(package_copy)
     with open(package_copy / "rl687" / name, "a") as f:
         f.write("\n# a comment\n")

@@ -98,7 +98,7 @@ def worth_dropping(dead, lanes):
     """Whether a batch of ``lanes`` lanes drops its ``dead`` ones: some, and a quarter or more.
 
     Fewer are not worth the copying; `LaneBatch.compact` and the floor of
-    `rl687.bench.workloads`, which drops its lanes as the engine does, both ask this.
+    `rl687.bench.bound`, which drops its lanes as the engine does, both ask this.
     """
     return dead > 0 and dead >= lanes // 4
 
