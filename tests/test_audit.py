@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rl687.analysis import stats
+from rl687.analysis import intervals
 from rl687.errors import ConfigError
 from rl687.study import claims as audit_claims
 from rl687.study import judging
@@ -109,7 +109,7 @@ def test_bad_claims_are_clear_errors(tmp_path: Path, text: str, message: str) ->
 
 def test_scalar_rules_follow_the_interval() -> None:
     def i(lo, hi):
-        return stats.Interval((lo + hi) / 2, lo, hi, 5, "t")
+        return intervals.Interval((lo + hi) / 2, lo, hi, 5, "t")
 
     assert judging.scalar_verdict(i(320, 380), {"between": [300, 400]}) == "holds"
     assert judging.scalar_verdict(i(180, 240), {"between": [300, 400]}) == "does not hold"
@@ -117,7 +117,7 @@ def test_scalar_rules_follow_the_interval() -> None:
     assert judging.scalar_verdict(i(460, 500), {"at_least": 450}) == "holds"
     assert judging.scalar_verdict(i(0.48, 1.0), {"at_least": 0.5}) == "undecided"
     assert judging.scalar_verdict(i(0.88, 1.0), {"at_least": 0.5}) == "holds"
-    exact = stats.Interval(1.0, 1.0, 1.0, 0, "exact")
+    exact = intervals.Interval(1.0, 1.0, 1.0, 0, "exact")
     assert judging.scalar_verdict(exact, {"equals": -1}) == "does not hold"
     assert judging.scalar_verdict(exact, {"equals": 1}) == "holds"
 

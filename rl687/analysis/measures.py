@@ -3,7 +3,7 @@ r"""What a learning run did, as one number per run: the measures the audit judge
 Each function takes the episodes of one setting — an array of returns of shape
 ``(runs, episodes)``, with NaN from a run's divergence on (as
 `rl687.run` reports it), and where needed the episode lengths — and returns one
-value per run. `rl687.analysis.stats` turns those values into an estimate with an interval.
+value per run. `rl687.analysis.intervals` turns those values into an estimate with an interval.
 
 Episodes are numbered from 1. A run that never reaches what is asked is given
 ``episodes + 1``: the truth is "later than the last episode", so the value is a

@@ -3,7 +3,7 @@ r"""The report's figures: learning curves with 95% intervals, sensitivity, GridW
 Every curve takes the tidy DataFrame of `rl687.run` / `rl687.sweep` (one row per
 episode: the setting's hyperparameters, ``run``, ``episode``, ``return``,
 ``length``, ``diverged``) and draws the mean over runs at each episode with a
-shaded 95% Student-t interval (`rl687.analysis.stats.curve_stats`),
+shaded 95% Student-t interval (`rl687.analysis.curves.curve_stats`),
 
 .. math::
 
@@ -14,7 +14,7 @@ shaded 95% Student-t interval (`rl687.analysis.stats.curve_stats`),
 A run that diverged has no return from its divergence episode on. A mean over the
 surviving runs alone would be biased towards the runs that happened to survive,
 so a curve stops at the first episode on which any of its runs diverged
-(`rl687.analysis.stats.until_divergence`); the episode is marked with an ``x`` and the
+(`rl687.analysis.curves.until_divergence`); the episode is marked with an ``x`` and the
 legend says how many runs diverged and by when. Episodes are numbered from 1 in
 every figure.
 """
@@ -28,8 +28,7 @@ import matplotlib.transforms as mtransforms
 import numpy as np
 import pandas as pd
 
-from rl687.analysis.measures import return_range
-from rl687.analysis.stats import (
+from rl687.analysis.curves import (
     by_columns,
     cumsum_per_run,
     curve_stats,
@@ -39,6 +38,7 @@ from rl687.analysis.stats import (
     trailing_mean_per_run,
     until_divergence,
 )
+from rl687.analysis.measures import return_range
 from rl687.report.names import param_text, setting_name
 
 __all__ = [

@@ -4,7 +4,7 @@
 return over the first and last episodes with 95% intervals, divergence, when a
 target return is first reached and where the curve converges to it);
 `format_table` writes it as strings, `describe` says it in Markdown.
-`sensitivity_grid` lays out a sweep's `rl687.analysis.stats.sensitivity` as a grid, and
+`sensitivity_grid` lays out a sweep's `rl687.analysis.curves.sensitivity` as a grid, and
 `compare_last` sets two algorithms' last episodes side by side.
 """
 
@@ -15,23 +15,25 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from rl687.analysis.curves import (
+    by_columns,
+    curve_stats,
+    divergence,
+    groups,
+    sensitivity,
+    until_divergence,
+)
+from rl687.analysis.intervals import (
+    difference_interval,
+    mean_interval,
+    probability_of_improvement,
+)
 from rl687.analysis.measures import (
     converged_episode,
     final_mean,
     first_reaching,
     matrices,
     return_range,
-)
-from rl687.analysis.stats import (
-    by_columns,
-    curve_stats,
-    difference_interval,
-    divergence,
-    groups,
-    mean_interval,
-    probability_of_improvement,
-    sensitivity,
-    until_divergence,
 )
 from rl687.report.names import (
     algo_abbreviation,
@@ -375,11 +377,12 @@ def compare_last(
 ) -> tuple[pd.DataFrame, str]:
     r"""Compare two settings by each run's mean return over its last ``last`` episodes.
 
-    Per setting, the mean over runs with its 95% t-interval (`rl687.analysis.stats.mean_interval`);
-    then the difference of the two means with Welch's interval
-    (`rl687.analysis.stats.difference_interval`) and the probability that a run of the first
-    ends higher than a run of the second (`rl687.analysis.stats.probability_of_improvement`,
-    Agarwal et al., 2021). A difference whose interval excludes 0 is stated as one.
+    Per setting, the mean over runs with its 95% t-interval
+    (`rl687.analysis.intervals.mean_interval`); then the difference of the two means with
+    Welch's interval (`rl687.analysis.intervals.difference_interval`) and the probability that
+    a run of the first ends higher than a run of the second
+    (`rl687.analysis.intervals.probability_of_improvement`, Agarwal et al., 2021). A
+    difference whose interval excludes 0 is stated as one.
 
     Parameters
     ----------

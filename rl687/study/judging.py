@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from rl687.analysis import stats
+from rl687.analysis import intervals
 from rl687.study import settings as study
 from rl687.study.claims import SWEEPS, Claim, Part, as_change, changes_of
 from rl687.study.facts import fact
@@ -79,7 +79,7 @@ def combine(verdicts: list[str]) -> str:
     return "undecided"
 
 
-def scalar_verdict(interval: stats.Interval, rule: dict) -> str:
+def scalar_verdict(interval: intervals.Interval, rule: dict) -> str:
     """Judge an interval against a rule on one value (equals, between, at_least, at_most)."""
     name, value = next(iter(rule.items()))
     lo, hi = interval.low, interval.high
@@ -126,15 +126,17 @@ def _setting_name(change: dict, sweep: str, symbol: Symbol = str) -> str:
     )
 
 
-def _advantage(x: Values, y: Values, better: str) -> stats.Interval:
+def _advantage(x: Values, y: Values, better: str) -> intervals.Interval:
     """Interval of how much better x is than y (> 0: x better), by Welch's t."""
     a, b = x.values, y.values
     return (
-        stats.difference_interval(a, b) if better == "higher" else stats.difference_interval(b, a)
+        intervals.difference_interval(a, b)
+        if better == "higher"
+        else intervals.difference_interval(b, a)
     )
 
 
-def _pair_verdict(adv: stats.Interval) -> str:
+def _pair_verdict(adv: intervals.Interval) -> str:
     if adv.method == "exact" and adv.estimate == 0:
         return "does not hold"
     if adv.low > 0:
@@ -174,7 +176,7 @@ def judge_part(
     """
     if part.fact is not None:
         value, how = fact(part.fact)
-        interval = stats.Interval(value, value, value, 0, "exact")
+        interval = intervals.Interval(value, value, value, 0, "exact")
         verdict = scalar_verdict(interval, part.rule)
         return Finding(verdict, f"{part.label}: {value:g} ({how}; exact); {rule_text(part.rule)}")
     env_id = study.setting_keys(folder)[part.setting][1]
@@ -223,9 +225,9 @@ def judge_part(
         for x in firsts:
             for y in seconds:
                 adv = (
-                    stats.difference_interval(found[y].values, found[x].values)
+                    intervals.difference_interval(found[y].values, found[x].values)
                     if direction == "lower"
-                    else stats.difference_interval(found[x].values, found[y].values)
+                    else intervals.difference_interval(found[x].values, found[y].values)
                 )
                 pairs.append((_pair_verdict(adv), x, y))
     if name == "best":

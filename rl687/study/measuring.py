@@ -3,7 +3,7 @@
 Each measure of `MEASURES` is one of `rl687.analysis.measures`, with the range its
 value can take (`Measure.kind`), which way is better, and how it is written.
 `measure_setting` measures one setting's runs and puts an interval on the values
-(`rl687.analysis.stats`), clipped to that range; `interval_text` writes it.
+(`rl687.analysis.intervals`), clipped to that range; `interval_text` writes it.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from rl687.analysis import measures, stats
+from rl687.analysis import intervals, measures
 
 __all__ = ["MEASURES", "Measure", "Values", "interval_text", "measure_setting", "resolved_args"]
 
@@ -145,7 +145,7 @@ def _fmt(x: float, kind: str) -> str:
     return f"{x:,.{digits}f}"
 
 
-def interval_text(i: stats.Interval, kind: str) -> str:
+def interval_text(i: intervals.Interval, kind: str) -> str:
     """``estimate [low, high]``, as the audit writes a number."""
     if i.n == 0 and i.method != "exact":
         return "diverged in every run"
@@ -161,7 +161,7 @@ class Values:
     """One setting's per-run values of a measure, and their interval."""
 
     values: np.ndarray
-    interval: stats.Interval
+    interval: intervals.Interval
     note: str
     args: dict
 
@@ -192,7 +192,7 @@ def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> 
     values = np.asarray(m.function(g, n, args), dtype=float)
     notes = []
     if m.kind == "divergence":
-        interval = stats.proportion_interval(int(values.sum()), len(values))
+        interval = intervals.proportion_interval(int(values.sum()), len(values))
         when = measures.divergence_episode(g)
         when = when[np.isfinite(when)]
         if len(when):
@@ -205,7 +205,7 @@ def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> 
         finite = values[np.isfinite(values)]
         if len(finite) < len(values):
             notes.append(f"{len(values) - len(finite)} diverged run(s) left out")
-        interval = stats.mean_interval(finite, bounds=_bounds(m.kind, env_id, episodes))
+        interval = intervals.mean_interval(finite, bounds=_bounds(m.kind, env_id, episodes))
         if interval.clipped:
             notes.append("interval clipped to the possible range")
         if m.kind == "episode":

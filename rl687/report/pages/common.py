@@ -445,7 +445,7 @@ def cap_note(df, by=None) -> str:
     import gymnasium as gym
     import numpy as np
 
-    from rl687.analysis import measures, stats
+    from rl687.analysis import intervals, measures
     from rl687.report.names import setting_name
 
     env_id = df["env_id"].iloc[0]
@@ -457,7 +457,7 @@ def cap_note(df, by=None) -> str:
         values = values if isinstance(values, tuple) else (values,)
         name = setting_name(keys, values) if keys else "This setting"
         g, n = measures.matrices(sub)
-        frac = stats.mean_interval(measures.truncated_fraction(n, cap), bounds=(0.0, 1.0))
+        frac = intervals.mean_interval(measures.truncated_fraction(n, cap), bounds=(0.0, 1.0))
         cut = (n >= cap) & np.isfinite(g)
         done = (n > 0) & (n < cap) & np.isfinite(g)
         total = int(cut.sum())

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from rl687.analysis import stats
+from rl687.analysis import intervals
 from rl687.bench.scaling import scaling_with_features, scaling_with_lanes
 from rl687.bench.table import measure
 from rl687.bench.timing import default_cores
@@ -120,7 +120,7 @@ def workloads_table(quick: bool):
 def lanes_figure(lane_counts: list[int], repeats: int) -> None:
     """Cost per step against lanes, each point the mean of ``repeats`` measurements.
 
-    A log-log figure with 95% t-intervals (`rl687.analysis.stats.mean_interval`, clipped at
+    A log-log figure with 95% t-intervals (`rl687.analysis.intervals.mean_interval`, clipped at
     0), then the same numbers as a table.
     """
     trials = pd.concat(
@@ -133,7 +133,7 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
     summary = []
     for col, label, style in _COSTS:
         cis = [
-            stats.mean_interval(g[col].to_numpy(), bounds=(0, np.inf))
+            intervals.mean_interval(g[col].to_numpy(), bounds=(0, np.inf))
             for _, g in trials.groupby("lanes")
         ]
         mean = np.array([c.estimate for c in cis])

@@ -28,8 +28,8 @@ import matplotlib.transforms as mtransforms
 import numpy as np
 import pandas as pd
 
+from rl687.analysis.intervals import Interval, difference_interval
 from rl687.analysis.measures import final_mean, matrices
-from rl687.analysis.stats import Interval, difference_interval
 from rl687.learning.algorithms import make_config
 from rl687.learning.config import check
 from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
@@ -129,7 +129,7 @@ def versus_sarsa(df: pd.DataFrame) -> dict[str, Interval | None]:
 
     Each run's final mean return is its mean over the last tenth of its episodes
     (`rl687.analysis.measures.final_mean`); the difference of the means over runs comes with
-    a 95% Welch interval (`rl687.analysis.stats.difference_interval`), which does not assume
+    a 95% Welch interval (`rl687.analysis.intervals.difference_interval`), which does not assume
     equal variances.
 
     Parameters
