@@ -1,8 +1,17 @@
-"""The check the equivalence tests share: two runs are the same, bit for bit."""
+"""What the tests share: where the repository is, and the check that two runs are the same.
+
+The tests mirror the package (``tests/<folder>/test_<module>.py``); this module and
+``conftest.py`` sit at the top of ``tests/``, which pytest puts on ``sys.path``.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+
+#: The repository's root, wherever the test that asks is.
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def assert_same_run(a, b) -> None:

@@ -9,7 +9,7 @@ another formula (`softmax_into`, `sample_action`, `discounted_sum`) are
 inlined by numba. So every
 number is computed by the same floating-point operations in the same order,
 whichever loop asks for it: the reference loop and the engine agree by
-construction, and ``tests/test_equivalence.py`` checks that they do.
+construction, and ``tests/learning/test_equivalence.py`` checks that they do.
 
 The book's quantities (Sutton & Barto, 2018): the n-step return
 (`n_step_return`), the TD error (`td_error`), the ε-greedy and softmax choices

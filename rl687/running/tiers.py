@@ -3,7 +3,7 @@
 Compiling the batched engine for a new (algorithm, environment) takes numba
 6–9 s (``rl687 bench --cold``, on two cores); a short run needs far less than
 that in the single-run reference loops of `rl687.learning.algorithms`, which give the
-same numbers bit for bit (``tests/test_equivalence.py``). So a run whose engine
+same numbers bit for bit (``tests/learning/test_equivalence.py``). So a run whose engine
 is not yet on disk starts it compiling in a process of its own
 (`rl687.running.warmup.BackgroundCompile`) and runs its lanes, one by one, in the
 reference loops, until the engine is ready; the lanes left then go to the

@@ -2,7 +2,7 @@
 
 CartPole-v1, Acrobot-v1 and the 687-GridWorld are re-expressed as compiled
 array code whose arithmetic is gymnasium's own, operation for operation
-(``tests/test_batched_envs.py`` steps them side by side with gymnasium from the
+(``tests/envs/test_batched.py`` steps them side by side with gymnasium from the
 same states with the same actions), one module each; any other environment with
 ``Discrete`` actions runs through gymnasium's vector API (`BatchedGymVector`).
 Their interface, and the functions the compiled loops step them by, are in

@@ -5,7 +5,7 @@ wrapped to [−π, π], velocities bounded by 4π and 9π; reward −1, 0 on rea
 −cos θ₁ − cos(θ₁ + θ₂) > 1 (terminated); truncated after 500 steps.
 Observations are (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂) in float32. The
 arithmetic of `step` is gymnasium's ``AcrobotEnv.step``, operation for operation
-(``tests/test_batched_envs.py`` steps both side by side).
+(``tests/envs/test_batched.py`` steps both side by side).
 """
 
 from __future__ import annotations

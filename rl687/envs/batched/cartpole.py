@@ -4,7 +4,7 @@ Euler integration with τ = 0.02 s; reward +1 on every step, the terminating one
 included; terminated when |x| > 2.4 or |θ| > 12°; truncated after 500 steps.
 Observations are float32, as gymnasium returns them; the state (x, ẋ, θ, θ̇) is
 float64. The arithmetic of `step` is gymnasium's ``CartPoleEnv.step``, operation
-for operation (``tests/test_batched_envs.py`` steps both side by side).
+for operation (``tests/envs/test_batched.py`` steps both side by side).
 """
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ actor-critic:
 
 # Not the study's: Sarsa(λ) with accumulating traces (Sutton & Barto §12.7), which the study
 # did not run, at n-step SARSA's setting of each environment above with n replaced by λ
-# (tests/test_sarsa_lambda.py keeps the two the same). Its page sweeps λ over `lams`.
+# (tests/learning/test_sarsa_lambda.py keeps the two the same). Its page sweeps λ over `lams`.
 sarsa-lambda:
   CartPole-v1:
     key: sarsa_lambda_cartpole

@@ -16,6 +16,7 @@ from pathlib import Path
 import nbformat
 import pytest
 import yaml
+from checks import ROOT
 
 from rl687.report.freshness import (
     fingerprint,
@@ -31,8 +32,6 @@ from rl687.report.plan import (
     notebook_parameters,
     parse_overrides,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture

@@ -20,6 +20,7 @@ from pathlib import Path
 import nbformat
 import pytest
 import yaml
+from checks import ROOT
 
 from rl687.errors import ConfigError
 from rl687.report.pages.common import engine_options
@@ -30,7 +31,6 @@ from rl687.report.plan import (
     parse_overrides,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 GENERATED = ROOT / "book" / "_generated"
 SANITIZE = ROOT / "nbval.cfg"

@@ -1,10 +1,9 @@
 """Sarsa(λ): its configuration, λ = 0 as one-step SARSA, and steps worked out by hand."""
 
-from pathlib import Path
-
 import gymnasium
 import numpy as np
 import pytest
+from checks import ROOT
 
 import rl687
 from rl687.learning.algorithms import run_lanes
@@ -171,7 +170,7 @@ def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
     import papermill
     from papermill.exceptions import PapermillExecutionError
 
-    root = Path(__file__).resolve().parents[1]
+    root = ROOT
     with pytest.raises(PapermillExecutionError) as err:
         papermill.execute_notebook(
             str(root / "notebooks" / "sarsa_lambda.ipynb"),

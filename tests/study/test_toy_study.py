@@ -1,4 +1,4 @@
-"""A second, toy study (tests/data/toy_study/): data files and a notebook, nothing in Python.
+"""A second, toy study (tests/study/toy_study/): data files and a notebook, nothing in Python.
 
 It has one page, n-step SARSA on CartPole-v1, and two claims on it. The same library
 code that builds and judges the CMPSCI 687 study reads its folder: its settings and
@@ -20,7 +20,7 @@ from rl687.report import execution, plan
 from rl687.study import settings as study
 from rl687.study.claims import check_claims, load_claims, paragraph_of
 
-TOY = Path(__file__).parent / "data" / "toy_study"
+TOY = Path(__file__).parent / "toy_study"
 
 
 def _outputs(nb) -> str:

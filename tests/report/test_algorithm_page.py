@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -11,6 +9,7 @@ matplotlib.use("Agg")
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from checks import ROOT  # noqa: E402
 
 from rl687.errors import ConfigError  # noqa: E402
 from rl687.learning import algorithms as registry  # noqa: E402
@@ -20,7 +19,6 @@ from rl687.report.pages import common as pages  # noqa: E402
 from rl687.report.pages.algorithm import AlgorithmPage, greedy_returns  # noqa: E402
 from rl687.report.plan import notebook_parameters  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = {"sarsa": "sarsa.ipynb", "actor-critic": "actor_critic.ipynb"}
 OFF = {"cache": False, "workers": 1}
 

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import nbformat
 import pytest
+from checks import ROOT
 
 from rl687.errors import ConfigError
 from rl687.report.pages.page import Page, fold_parameters
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 class _Page(Page):

@@ -7,12 +7,11 @@ from pathlib import Path
 
 import pytest
 import yaml
+from checks import ROOT
 
 from rl687.errors import ConfigError
 from rl687.study import settings as study
 from rl687.study.claims import claims_file, load_claims, paragraph_of, paragraphs
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_setting_keys_are_the_studys_data() -> None:

@@ -1,6 +1,6 @@
 """A fourth algorithm with a report page, added through the registry and its own folder alone.
 
-``tests/toy_algorithm/`` is n-step SARSA under a new name: its configuration,
+``tests/report/toy_algorithm/`` is n-step SARSA under a new name: its configuration,
 reference loop and lanes are SARSA's, its page's `PageSpec` its own. Its page
 notebook runs as the report runs every page, from an execution entry of a
 ``report.yml`` in a scratch copy: nothing of the package is told of it.
@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import nbformat  # noqa: E402
 import pytest  # noqa: E402
 import toy_algorithm  # noqa: E402
+from checks import ROOT  # noqa: E402
 
 from rl687.learning import algorithms as registry  # noqa: E402
 from rl687.report import checks, execution, plan  # noqa: E402
@@ -58,7 +59,7 @@ def _scratch(tmp_path: Path, parameters: dict) -> Path:
 
 def _run(root: Path, monkeypatch) -> list:
     # the kernel finds the toy's folder as the report's kernels find the package
-    path = os.pathsep.join([str(HERE), str(HERE.parent), os.environ.get("PYTHONPATH", "")])
+    path = os.pathsep.join([str(HERE), str(ROOT), os.environ.get("PYTHONPATH", "")])
     monkeypatch.setenv("PYTHONPATH", path)
     monkeypatch.setenv("RL687_CACHE_DIR", str(root / ".cache"))
     executions = plan.load_report(root)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import matplotlib
@@ -12,6 +11,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from checks import ROOT  # noqa: E402
 from scipy import stats as scipy_stats  # noqa: E402
 
 from rl687.errors import ConfigError  # noqa: E402
@@ -30,7 +30,6 @@ from rl687.report.pages.sarsa_lambda import (  # noqa: E402
 from rl687.report.plan import notebook_parameters  # noqa: E402
 from rl687.report.tables import summarize  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 OFF = {"cache": False, "workers": 1}
 
 
