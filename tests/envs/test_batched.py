@@ -8,8 +8,8 @@ from numba import njit
 
 import rl687
 from rl687.envs.batched import BatchedGymVector, NativeBatch, make_batched
+from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
-from rl687.learning.engine import run_lanes
 from rl687.numerics.rng import lane_seeds, next_uniform, pcg64_states
 
 ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
