@@ -1,4 +1,4 @@
-"""Shared fixtures: the report site, built once per test session."""
+"""Shared fixtures: a results cache of each test's own, and the report site, built once."""
 
 from __future__ import annotations
 
@@ -134,6 +134,13 @@ def built_site() -> BuiltSite:
         output=build.stdout,
         pages=tuple(toc_pages()),
     )
+
+
+@pytest.fixture
+def cache_path(tmp_path, monkeypatch):
+    """A results cache of the test's own (``RL687_CACHE_DIR``), empty at the start."""
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:

@@ -93,3 +93,11 @@ def test_groups_yield_each_setting_in_order() -> None:
     assert [(v, len(s)) for v, s in curves.groups(df, "n")] == [((1,), 1), ((4,), 2)]
     assert [(v, len(s)) for v, s in curves.groups(df, None)] == [((), 3)]
     assert curves.by_columns(("n", "alpha")) == ["n", "alpha"]
+
+
+def test_every_public_function_shows_an_example() -> None:
+    """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
+    public = [name for name in curves.__all__ if callable(getattr(curves, name))]
+    assert len(public) == 8
+    for name in public:
+        assert "Examples\n    --------\n" in getattr(curves, name).__doc__, name

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from rl687.analysis import curves, intervals
+from rl687.analysis import intervals
 
 
 def test_t_interval_matches_the_formula_and_scipy() -> None:
@@ -156,8 +156,7 @@ def test_quantiles_and_iqm_are_scipy_stats_bit_for_bit() -> None:
 
 def test_every_public_function_and_class_shows_an_example() -> None:
     """Each has an ``Examples`` section that pytest runs (``--doctest-modules``)."""
-    for module, count in ((intervals, 10), (curves, 8)):
-        public = [name for name in module.__all__ if callable(getattr(module, name))]
-        assert len(public) == count, module.__name__
-        for name in public:
-            assert "Examples\n    --------\n" in getattr(module, name).__doc__, name
+    public = [name for name in intervals.__all__ if callable(getattr(intervals, name))]
+    assert len(public) == 10
+    for name in public:
+        assert "Examples\n    --------\n" in getattr(intervals, name).__doc__, name

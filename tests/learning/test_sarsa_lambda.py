@@ -3,7 +3,6 @@
 import gymnasium
 import numpy as np
 import pytest
-from checks import ROOT
 
 import rl687
 from rl687.learning.algorithms import run_lanes
@@ -160,25 +159,3 @@ def test_the_study_file_runs_sarsa_lambda_at_sarsas_setting(env_id):
     assert mine["target"] == sarsa["target"] and mine["runs"] == sarsa["runs"]
     rl687.make_config("sarsa-lambda", env_id=env_id, **mine["setting"])
     assert all(0 <= lam <= 1 for lam in mine["sweeps"]["lams"])
-
-
-@pytest.mark.parametrize(
-    "parameters,message",
-    [({"lams": [0.5, 1.5]}, "lam must be a number in [0, 1]"), ({"envs": []}, "envs must be")],
-)
-def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
-    import papermill
-    from papermill.exceptions import PapermillExecutionError
-
-    root = ROOT
-    with pytest.raises(PapermillExecutionError) as err:
-        papermill.execute_notebook(
-            str(root / "notebooks" / "sarsa_lambda.ipynb"),
-            str(tmp_path / "sarsa_lambda.ipynb"),
-            parameters=parameters,
-            kernel_name="python3",
-            cwd=str(root),
-            progress_bar=False,
-        )
-    assert err.value.ename == "ConfigError"
-    assert message in err.value.evalue

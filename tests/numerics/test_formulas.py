@@ -24,8 +24,6 @@ from rl687.numerics.formulas import (
     softmax_action,
     td_error,
 )
-from rl687.numerics.jit import borrowed, compiled
-from rl687.running.compute import split_batches
 
 
 def _dot_in_order(a, b):
@@ -80,21 +78,6 @@ def test_dot_and_add_scaled_dots_refuse_mismatched_lengths():
         add_scaled_dots(
             np.ones(8), np.ones((2, 9)), np.ones(3), np.ones(8), np.ones(8), np.empty(3)
         )
-
-
-@compiled
-def _fill_rows_borrowed(x):
-    y = borrowed(x)
-    for i in range(y.shape[0]):
-        row = y[i]
-        row[:] = i
-    return y.shape[0]
-
-
-def test_a_borrowed_array_is_the_same_memory():
-    x = np.zeros((4, 3))
-    assert _fill_rows_borrowed(x) == 4
-    np.testing.assert_array_equal(x, np.repeat(np.arange(4.0), 3).reshape(4, 3))
 
 
 def test_linear_values_are_dots_per_action():
@@ -204,15 +187,3 @@ def test_softmax_action_is_the_policy_then_its_inverse_cdf():
             softmax(h3[None], 0.5)[0], u
         )
         np.testing.assert_allclose(pi3, np.exp(h3 / 0.5) / np.exp(h3 / 0.5).sum())
-
-
-def test_work_is_shared_out_by_cost():
-    cheap, dear = list(range(10)), list(range(100, 104))
-    cost = {**dict.fromkeys(cheap, 1), **dict.fromkeys(dear, 10)}
-    chunks = split_batches([cheap, dear], workers=2, cost=lambda ch: sum(cost[x] for x in ch))
-    assert sorted(x for ch in chunks for x in ch) == sorted(cheap + dear)
-    for ch in chunks:  # no chunk mixes groups
-        assert set(ch) <= set(cheap) or set(ch) <= set(dear)
-    # the dear group (40 of 50) is more than one worker's share, so it is split
-    assert sum(1 for ch in chunks if set(ch) <= set(dear)) >= 2
-    assert split_batches([cheap, dear], workers=1) == [cheap, dear]

@@ -1,10 +1,15 @@
-"""Where numba keeps compiled code: NUMBA_CACHE_DIR is followed; an unusable one is not fatal."""
+"""rl687.numerics.jit: where numba keeps compiled code (NUMBA_CACHE_DIR is followed, an unusable
+one is not fatal), and a borrowed array is the same memory."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+
+import numpy as np
+
+from rl687.numerics.jit import borrowed, compiled
 
 CODE = "import rl687, rl687.numerics.jit as j; print(j.CACHE_DIR); print(j.JIT['cache'])"
 
@@ -32,3 +37,18 @@ def test_an_unusable_numba_cache_dir_falls_back_to_a_writable_place(tmp_path):
     where, cached = _cache_dir_with({"NUMBA_CACHE_DIR": str(blocker)})
     assert where and not where.startswith(str(blocker)) and cached == "True"
     assert os.access(where, os.W_OK)
+
+
+@compiled
+def _fill_rows_borrowed(x):
+    y = borrowed(x)
+    for i in range(y.shape[0]):
+        row = y[i]
+        row[:] = i
+    return y.shape[0]
+
+
+def test_a_borrowed_array_is_the_same_memory():
+    x = np.zeros((4, 3))
+    assert _fill_rows_borrowed(x) == 4
+    np.testing.assert_array_equal(x, np.repeat(np.arange(4.0), 3).reshape(4, 3))

@@ -211,3 +211,25 @@ def test_a_page_needs_every_parameter() -> None:
     del params["smooth"]
     with pytest.raises(ConfigError, match="params must be a dict with envs, lams"):
         LambdaPage(params, engine=OFF)
+
+
+@pytest.mark.parametrize(
+    "parameters,message",
+    [({"lams": [0.5, 1.5]}, "lam must be a number in [0, 1]"), ({"envs": []}, "envs must be")],
+)
+def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    root = ROOT
+    with pytest.raises(PapermillExecutionError) as err:
+        papermill.execute_notebook(
+            str(root / "notebooks" / "sarsa_lambda.ipynb"),
+            str(tmp_path / "sarsa_lambda.ipynb"),
+            parameters=parameters,
+            kernel_name="python3",
+            cwd=str(root),
+            progress_bar=False,
+        )
+    assert err.value.ename == "ConfigError"
+    assert message in err.value.evalue

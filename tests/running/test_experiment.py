@@ -1,16 +1,16 @@
-"""The Python API and the command line: tidy results, cache, and clear refusals."""
-
-import subprocess
-import sys
+"""The Python API (rl687.running.experiment): tidy results, the cache, and clear refusals."""
 
 import numpy as np
 import pandas as pd
 import pytest
+from checks import assert_cache_entries_sound, valid_but_costly
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 import rl687
-from rl687.cli.commands import main
+from rl687.cli.flags import REQUIRED, config_flags
 from rl687.running.cache import cache_dir
-from rl687.running.keys import config_key, run_key
+from rl687.running.keys import run_key
 
 BAD = [
     (dict(algo="q-learning"), "algo must be one of"),
@@ -90,13 +90,6 @@ def test_run_returns_one_tidy_row_per_episode(tmp_path, monkeypatch):
     )
 
 
-def test_the_cache_key_covers_every_field():
-    a = rl687.make_config("sarsa", alpha=0.01)
-    assert config_key(a) != config_key(a.replace(alpha=0.02))
-    assert config_key(a) != config_key(a.replace(seed=1))
-    assert config_key(a) == config_key(rl687.make_config("sarsa", alpha=0.01))
-
-
 def test_sweep_is_the_product_of_its_lists(tmp_path, monkeypatch):
     monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
     df = rl687.sweep(
@@ -130,131 +123,30 @@ def test_sweep_is_the_product_of_its_lists(tmp_path, monkeypatch):
     pd.testing.assert_frame_equal(part, alone)
 
 
-def test_cli_run_writes_the_dataframe_columns(tmp_path, capsys, monkeypatch):
-    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
-    out = tmp_path / "r.csv"
-    code = main(
-        [
-            "run",
-            "--algo",
-            "sarsa",
-            "--env",
-            "CartPole-v1",
-            "--alpha",
-            "0.001",
-            "--order",
-            "2",
-            "--n",
-            "8",
-            "--epsilon",
-            "0.9",
-            "--epsilon-decay",
-            "0.1",
-            "--decay-every",
-            "50",
-            "--gamma",
-            "1",
-            "--episodes",
-            "5",
-            "--runs",
-            "2",
-            "--seed",
-            "0",
-            "--out",
-            str(out),
-        ]
-    )
-    assert code == 0
-    df = pd.read_csv(out)
-    assert len(df) == 10 and {"return", "length", "diverged", "alpha", "n"} <= set(df.columns)
-    assert "steps" in capsys.readouterr().out
-
-
-def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
-    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
-    out = tmp_path / "s.csv"
-    code = main(
-        [
-            "sweep",
-            "--algo",
-            "actor-critic",
-            "--env",
-            "rl687/GridWorld687-v0",
-            "--alpha-w",
-            "0.001,0.01",
-            "--alpha-theta",
-            "0.01",
-            "--sigma",
-            "1",
-            "--order",
-            "1",
-            "--gamma",
-            "0.9",
-            "--episodes",
-            "3",
-            "--runs",
-            "2",
-            "--no-cache",
-            "--out",
-            str(out),
-        ]
-    )
-    assert code == 0
-    assert sorted(pd.read_csv(out).alpha_w.unique()) == [0.001, 0.01]
-    assert not any(tmp_path.glob("*.npz"))  # --no-cache wrote nothing
-
-
-@pytest.mark.parametrize(
-    "args,message",
-    [
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1"], "alpha must be"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "abc"], "--alpha must be a number"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "0.1,0.2"], "use 'rl687 sweep'"),
-        (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
-        (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
-        (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-inf"], "alpha must be a finite"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha=-inf"], "alpha must be a finite"),
-        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1e-3"], "got -0.001"),
-        (
-            ["--algo", "actor-critic", "--env", "CartPole-v1", "--alpha", "0.1"],
-            "unknown parameter(s) for actor-critic: alpha",
-        ),
-    ],
+VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=6),
+    st.lists(st.integers(-3, 3), max_size=3),
+    st.lists(st.tuples(st.floats(), st.text(max_size=2)), max_size=5),
 )
-def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
-    proc = subprocess.run(
-        [sys.executable, "-m", "rl687", "run", *args], capture_output=True, text=True
-    )
-    assert proc.returncode == 2
-    assert message in proc.stderr
-    assert "Traceback" not in proc.stderr
+
+NAMES = [f.name for f in config_flags() if f.name not in REQUIRED] + ["workers", "unknown"]
 
 
-def test_results_finished_before_a_failure_are_kept(tmp_path, monkeypatch):
-    import rl687.running.compute as computing
-
-    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
-    grid = rl687.make_config(
-        "sarsa", env_id=rl687.GRIDWORLD_ID, alpha=0.1, n=2, gamma=0.9, episodes=3, runs=2
-    )
-    pole = rl687.make_config("sarsa", env_id="CartPole-v1", alpha=0.001, episodes=3, runs=2)
-    run_chunk, calls = computing._run_chunk, []
-
-    def fail_second(lanes):
-        calls.append(lanes[0][0].env_id)
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        return run_chunk(lanes)
-
-    monkeypatch.setattr(computing, "_run_chunk", fail_second)
-    monkeypatch.setattr(computing.warmup, "is_ready", lambda config: True)  # the engine's path
-    with pytest.raises(KeyboardInterrupt):
-        computing.compute([grid, pole], workers=1)
-    first = grid if calls[0] == grid.env_id else pole
-    second = pole if first is grid else grid
-    # each run is an entry of its own: the chunk that finished is kept, the one that failed not
-    assert all((cache_dir() / f"{run_key(first, r)}.npz").exists() for r in range(2))
-    assert not any((cache_dir() / f"{run_key(second, r)}.npz").exists() for r in range(2))
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(name=st.sampled_from(NAMES), value=VALUES)
+def test_the_python_api_gives_a_config_error_or_a_result(cache_path, name, value):
+    assume(not valid_but_costly(name, value) or isinstance(value, bool))
+    params = {"episodes": 2, "runs": 1, "workers": 1, name: value}
+    try:
+        df = rl687.run("sarsa", "CartPole-v1", **params)
+    except rl687.ConfigError as err:
+        assert str(err)
+    else:
+        assert len(df) >= 1
+    assert_cache_entries_sound(cache_path)

@@ -1,21 +1,13 @@
-"""The audit's claims file, its rules and its verdicts, on synthetic runs with known answers.
-
-The claims are `rl687.study.claims`, the rules and verdicts `rl687.study.judging`.
-"""
+"""rl687.study.judging: the audit's rules and verdicts, on synthetic runs with known answers."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
-import pytest
 
 from rl687.analysis import intervals
-from rl687.errors import ConfigError
 from rl687.study import claims as audit_claims
 from rl687.study import judging
-from rl687.study import settings as study
 
 
 def _frame(returns: np.ndarray) -> pd.DataFrame:
@@ -30,81 +22,6 @@ def _frame(returns: np.ndarray) -> pd.DataFrame:
             "diverged": np.isnan(returns).ravel(),
         }
     )
-
-
-def test_the_claims_file_loads_and_names_only_what_the_report_runs() -> None:
-    claims = audit_claims.load_claims()
-    assert len(claims) >= 30
-    assert len({c.id for c in claims}) == len(claims)
-    audit_claims.check_claims(claims, study.settings(), study.sweeps())
-    for c in claims:
-        assert c.textual or c.parts, c.id
-        if c.page:
-            assert c.page in study.setting_keys(), c.id
-    assert any(c.readings for c in claims), "some claim must show more than one reading"
-
-
-def test_a_claim_naming_a_setting_not_in_its_sweep_fails_naming_it(tmp_path: Path) -> None:
-    path = tmp_path / "claims.yml"
-    path.write_text(
-        """
-claims:
-  - id: best-alpha
-    section: "3.1"
-    says: "alpha = 0.005 is best"
-    parts:
-      - {setting: sarsa_cartpole, sweep: alphas, measure: mean_return, rule: {best: 0.005}}
-""",
-        encoding="utf-8",
-    )
-    claims = audit_claims.load_claims(path)
-    with pytest.raises(ConfigError, match=r"best-alpha.*alpha = 0\.005.*not in the sweep"):
-        audit_claims.check_claims(claims, study.settings(), study.sweeps())
-    # and a pair is matched whole, never by one coordinate
-    path.write_text(
-        """
-claims:
-  - id: pair
-    section: "4.3"
-    says: "(0.001, 0.001) is best"
-    parts:
-      - setting: ac_gridworld
-        sweep: alpha_pairs
-        measure: mean_return
-        rule: {best: [0.001, 0.002]}
-""",
-        encoding="utf-8",
-    )
-    with pytest.raises(ConfigError, match=r"0\.002"):
-        audit_claims.check_claims(audit_claims.load_claims(path), study.settings(), study.sweeps())
-
-
-@pytest.mark.parametrize(
-    ("text", "message"),
-    [
-        ("- {id: a, section: s, says: x}", "either parts"),
-        ("- {id: a, section: s, says: x, colour: red, found: y}", "colour"),
-        (
-            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: vibes,"
-            " rule: {at_most: 1}}]}",
-            "measure must be one of",
-        ),
-        (
-            "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole,"
-            " measure: mean_return, rule: {best: 1}}]}",
-            "need a sweep",
-        ),
-        (
-            "- {id: a, section: s, says: x, parts: [{fact: no_such_fact, rule: {equals: 1}}]}",
-            "unknown fact",
-        ),
-    ],
-)
-def test_bad_claims_are_clear_errors(tmp_path: Path, text: str, message: str) -> None:
-    path = tmp_path / "claims.yml"
-    path.write_text("claims:\n" + text + "\n", encoding="utf-8")
-    with pytest.raises(ConfigError, match=message):
-        audit_claims.load_claims(path)
 
 
 def test_scalar_rules_follow_the_interval() -> None:

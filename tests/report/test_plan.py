@@ -1,0 +1,20 @@
+"""rl687.report.plan: ``rl687 report --set`` gives overrides, or a ConfigError naming --set."""
+
+from __future__ import annotations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rl687
+from rl687.report.plan import parse_overrides
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.text(max_size=12), max_size=3))
+def test_report_set_gives_a_config_error_or_overrides(texts):
+    try:
+        overrides = parse_overrides(texts)
+    except rl687.ConfigError as err:
+        assert "--set" in str(err)
+    else:
+        assert isinstance(overrides, dict)
