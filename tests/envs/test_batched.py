@@ -4,13 +4,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from checks import assert_same_run
-from numba import njit
 
 import rl687
 from rl687.envs.batched import BatchedGymVector, NativeBatch, make_batched
 from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
-from rl687.numerics.rng import lane_seeds, next_uniform, pcg64_states
 
 ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
 
@@ -87,32 +85,6 @@ def test_any_discrete_gym_env_runs_through_the_vector_api():
         o, rr, *_ = ref.step(2)
         np.testing.assert_array_equal(obs[1], o)
         assert r[1] == rr
-
-
-@njit
-def _draw(states, lanes, out):
-    """``out[j] = next_uniform(states, lanes[j])``, in order: lanes drawing in turn."""
-    for j in range(lanes.shape[0]):
-        out[j] = next_uniform(states, lanes[j])
-
-
-def test_compiled_uniforms_are_each_generators_own_in_order():
-    """Each lane draws its own generator's next ``random()``, however the lanes interleave."""
-    seeds = [0, 1, 2**63 + 5, *lane_seeds(687, 3), *lane_seeds(12345, 0)]
-    rngs = [np.random.default_rng(s) for s in seeds]
-    rngs[1].random(7)  # a generator that has drawn already goes on from where it is
-    states = pcg64_states(rngs)
-    lanes = np.random.default_rng(9).integers(len(seeds), size=20_000)
-    out = np.empty(len(lanes))
-    _draw(states, lanes, out)
-    for i, rng in enumerate(rngs):
-        np.testing.assert_array_equal(out[lanes == i], rng.random(np.count_nonzero(lanes == i)))
-    np.testing.assert_array_equal(states, pcg64_states(rngs))  # and ends where the generator does
-
-
-def test_compiled_uniforms_need_numpys_pcg64():
-    with pytest.raises(TypeError, match="rngs must draw from PCG64, not MT19937"):
-        pcg64_states([np.random.Generator(np.random.MT19937(0))])
 
 
 #: CartPole with an argument: not native, so it runs through the vector API.

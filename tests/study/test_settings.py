@@ -80,3 +80,12 @@ def test_the_algorithm_notebooks_write_no_study_text(name: str) -> None:
     for paragraph in study.paragraphs(name.removesuffix(".ipynb").replace("_", "-")).values():
         for text in paragraph.values():
             assert text[:40] not in source
+
+
+def test_an_unknown_page_is_a_config_error_naming_it() -> None:
+    assert ("sarsa", "CartPole-v1") in study.pages()
+    assert study.page("sarsa", "CartPole-v1")["runs"] == 5
+    with pytest.raises(ConfigError, match=r"algo must be one of .*sarsa.*; got 'q-learning'"):
+        study.page("q-learning", "CartPole-v1")
+    with pytest.raises(ConfigError, match=r"no setting of sarsa on 'MountainCar-v0'; it ran "):
+        study.page("sarsa", "MountainCar-v0")
