@@ -8,9 +8,11 @@ notebook runs as the report runs every page, from an execution entry of a
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import shutil
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -19,28 +21,39 @@ matplotlib.use("Agg")
 
 import nbformat  # noqa: E402
 import pytest  # noqa: E402
-import toy_algorithm  # noqa: E402
 from checks import ROOT  # noqa: E402
 
 from rl687.learning import algorithms as registry  # noqa: E402
 from rl687.report import checks, execution, plan  # noqa: E402
 from rl687.report.pages.algorithm import AlgorithmPage  # noqa: E402
 
+pytestmark = pytest.mark.notebook
+
 HERE = Path(__file__).resolve().parent
 OFF = {"cache": False, "workers": 1}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def toy():
+    """The toy, registered for the tests of this module alone (the others see the package's)."""
+    module = importlib.import_module("toy_algorithm")  # importing it registers it
+    yield module
+    registry.ALGORITHMS.pop(module.NAME, None)
+    for name in [n for n in sys.modules if n.split(".")[0] == "toy_algorithm"]:
+        del sys.modules[name]
 
 
 def _defaults() -> dict:
     return plan.notebook_parameters(HERE / "toy_algorithm" / "toy.ipynb")
 
 
-def test_the_toy_is_registered_with_its_page() -> None:
-    entry = registry.get(toy_algorithm.NAME)
+def test_the_toy_is_registered_with_its_page(toy) -> None:
+    entry = registry.get(toy.NAME)
     assert entry.title == "toy SARSA" and entry.slug == "toy-sarsa"
     assert list(entry.page_spec.parameters) == list(_defaults())
-    config = registry.make_config(toy_algorithm.NAME, episodes=2)
+    config = registry.make_config(toy.NAME, episodes=2)
     assert config.algo == "toy-sarsa" and type(config).__name__ == "ToySarsaConfig"
-    page = AlgorithmPage(toy_algorithm.NAME, _defaults(), claims={}, engine=OFF)
+    page = AlgorithmPage(toy.NAME, _defaults(), claims={}, engine=OFF)
     assert page.title == "toy SARSA on CartPole-v1" and page.slug == "toy-sarsa-cartpole"
     assert [c.alpha for c in page.configs()] == [0.001, 0.001, 0.01]
     with pytest.raises(ValueError, match="section must be base or one of alpha"):
