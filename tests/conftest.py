@@ -13,6 +13,10 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The toy algorithm is a folder its page's test imports, which registers it; were
+# --doctest-modules to import its modules as well, every test would see it.
+collect_ignore = ["report/toy_algorithm"]
 # The console scripts of the interpreter running pytest (normally .venv/bin).
 BIN = Path(sys.executable).parent
 HTML = ROOT / "_build" / "html"
