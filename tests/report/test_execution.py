@@ -19,6 +19,8 @@ from rl687.report.execution import failures_notice, kept_failures
 from rl687.report.freshness import METADATA_KEY, fingerprint
 from rl687.report.plan import failed_path, load_report
 
+pytestmark = pytest.mark.notebook
+
 NOTEBOOK = [
     ("fail = False  # raise, to make a failed execution", ["parameters"]),
     (

@@ -31,6 +31,8 @@ from rl687.report.plan import (
     parse_overrides,
 )
 
+pytestmark = pytest.mark.notebook
+
 BIN = Path(sys.executable).parent
 GENERATED = ROOT / "book" / "_generated"
 SANITIZE = ROOT / "nbval.cfg"

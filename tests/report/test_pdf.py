@@ -24,6 +24,8 @@ from pypdf.generic import ContentStream
 from rl687.cli import commands as cli
 from rl687.report.pdf import CHROMIUM, PDF_NAME, PdfError, build_pdf, print_to_pdf
 
+pytestmark = pytest.mark.site
+
 if TYPE_CHECKING:
     from conftest import BuiltSite
 

@@ -217,6 +217,7 @@ def test_a_page_needs_every_parameter() -> None:
     "parameters,message",
     [({"lams": [0.5, 1.5]}, "lam must be a number in [0, 1]"), ({"envs": []}, "envs must be")],
 )
+@pytest.mark.notebook
 def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
     import papermill
     from papermill.exceptions import PapermillExecutionError

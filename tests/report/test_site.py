@@ -12,6 +12,8 @@ import pytest
 
 from rl687.report.pdf import CHROMIUM, CHROMIUM_ARGS
 
+pytestmark = pytest.mark.site
+
 if TYPE_CHECKING:
     from conftest import BuiltSite
 

@@ -20,6 +20,8 @@ from rl687.report import execution, plan
 from rl687.study import settings as study
 from rl687.study.claims import check_claims, load_claims, paragraph_of
 
+pytestmark = pytest.mark.notebook
+
 TOY = Path(__file__).parent / "toy_study"
 
 
