@@ -1,4 +1,4 @@
-"""Shared fixtures: the report site, built once per test session."""
+"""Shared fixtures: a results cache of each test's own, and the report site, built once."""
 
 from __future__ import annotations
 
@@ -13,6 +13,10 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The toy algorithm is a folder its page's test imports, which registers it; were
+# --doctest-modules to import its modules as well, every test would see it.
+collect_ignore = ["report/toy_algorithm"]
 # The console scripts of the interpreter running pytest (normally .venv/bin).
 BIN = Path(sys.executable).parent
 HTML = ROOT / "_build" / "html"
@@ -134,6 +138,13 @@ def built_site() -> BuiltSite:
         output=build.stdout,
         pages=tuple(toc_pages()),
     )
+
+
+@pytest.fixture
+def cache_path(tmp_path, monkeypatch):
+    """A results cache of the test's own (``RL687_CACHE_DIR``), empty at the start."""
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    return tmp_path / "cache"
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import matplotlib
@@ -12,6 +11,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from checks import ROOT  # noqa: E402
 from scipy import stats as scipy_stats  # noqa: E402
 
 from rl687.errors import ConfigError  # noqa: E402
@@ -30,7 +30,6 @@ from rl687.report.pages.sarsa_lambda import (  # noqa: E402
 from rl687.report.plan import notebook_parameters  # noqa: E402
 from rl687.report.tables import summarize  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 OFF = {"cache": False, "workers": 1}
 
 
@@ -212,3 +211,26 @@ def test_a_page_needs_every_parameter() -> None:
     del params["smooth"]
     with pytest.raises(ConfigError, match="params must be a dict with envs, lams"):
         LambdaPage(params, engine=OFF)
+
+
+@pytest.mark.parametrize(
+    "parameters,message",
+    [({"lams": [0.5, 1.5]}, "lam must be a number in [0, 1]"), ({"envs": []}, "envs must be")],
+)
+@pytest.mark.notebook
+def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    root = ROOT
+    with pytest.raises(PapermillExecutionError) as err:
+        papermill.execute_notebook(
+            str(root / "notebooks" / "sarsa_lambda.ipynb"),
+            str(tmp_path / "sarsa_lambda.ipynb"),
+            parameters=parameters,
+            kernel_name="python3",
+            cwd=str(root),
+            progress_bar=False,
+        )
+    assert err.value.ename == "ConfigError"
+    assert message in err.value.evalue

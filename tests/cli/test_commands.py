@@ -1,0 +1,183 @@
+"""The command line (rl687.cli.commands): runs and sweeps, bad input at every flag, the version."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from checks import assert_cache_entries_sound, run_cli, valid_but_costly
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import rl687
+from rl687.cli.commands import main
+from rl687.cli.flags import REQUIRED, config_flags
+
+
+def test_a_missing_optional_package_is_one_line(tmp_path):
+    proc = run_cli(
+        "run", "--algo", "sarsa", "--env", "LunarLander-v3", env={"RL687_CACHE_DIR": str(tmp_path)}
+    )
+    if proc.returncode == 0:
+        pytest.skip("box2d is installed")
+    assert proc.returncode == 2
+    assert (
+        proc.stderr.count("\n") == 1 and "not installed" in proc.stderr and "box2d" in proc.stderr
+    )
+
+
+# --- bad input, generated ---------------------------------------------------------------
+
+#: Texts that look like numbers, lists and words, and numbers of every size.
+TEXTS = st.one_of(
+    st.text(max_size=8),
+    st.sampled_from(
+        ["nan", "inf", "-inf", "1e400", "0", "-0", "1,2", ",", " ", "0x10", "1_0", "٣"]
+    ),
+    st.integers(-(10**20), 10**20).map(str),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+)
+#: The generated flags that take a value (every field's but --env, which every call gives).
+VALUE_FLAGS = [f for f in config_flags() if f.kind is not bool and f.name not in REQUIRED]
+
+
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(param=st.sampled_from(VALUE_FLAGS), text=TEXTS, command=st.sampled_from(["run", "sweep"]))
+def test_the_cli_gives_a_clear_error_or_a_result_never_a_traceback(
+    cache_path, param, text, command
+):
+    flag, name = param.option, param.name
+    assume(not valid_but_costly(name, text.split(",")[0] if command == "sweep" else text))
+    budget = [] if flag in ("--episodes", "--runs") else ["--episodes", "2", "--runs", "1"]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.csv"
+        argv = [command, "--algo", "sarsa", "--env", "CartPole-v1", *budget, f"{flag}={text}"]
+        try:
+            code = main([*argv, "--out", str(out), "--workers", "1"])
+        except SystemExit as exit_:  # argparse's own refusals
+            code = exit_.code
+        assert code in (0, 2)
+        if code == 0:
+            assert len(pd.read_csv(out)) >= 1
+        else:
+            assert not out.exists()
+    assert_cache_entries_sound(cache_path)
+
+
+# --- flags generated from the registered configurations ----------------------------
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.strip() == f"rl687 {rl687.__version__}"
+
+
+def test_cli_run_writes_the_dataframe_columns(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "r.csv"
+    code = main(
+        [
+            "run",
+            "--algo",
+            "sarsa",
+            "--env",
+            "CartPole-v1",
+            "--alpha",
+            "0.001",
+            "--order",
+            "2",
+            "--n",
+            "8",
+            "--epsilon",
+            "0.9",
+            "--epsilon-decay",
+            "0.1",
+            "--decay-every",
+            "50",
+            "--gamma",
+            "1",
+            "--episodes",
+            "5",
+            "--runs",
+            "2",
+            "--seed",
+            "0",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 0
+    df = pd.read_csv(out)
+    assert len(df) == 10 and {"return", "length", "diverged", "alpha", "n"} <= set(df.columns)
+    assert "steps" in capsys.readouterr().out
+
+
+def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    out = tmp_path / "s.csv"
+    code = main(
+        [
+            "sweep",
+            "--algo",
+            "actor-critic",
+            "--env",
+            "rl687/GridWorld687-v0",
+            "--alpha-w",
+            "0.001,0.01",
+            "--alpha-theta",
+            "0.01",
+            "--sigma",
+            "1",
+            "--order",
+            "1",
+            "--gamma",
+            "0.9",
+            "--episodes",
+            "3",
+            "--runs",
+            "2",
+            "--no-cache",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 0
+    assert sorted(pd.read_csv(out).alpha_w.unique()) == [0.001, 0.01]
+    assert not any(tmp_path.glob("*.npz"))  # --no-cache wrote nothing
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1"], "alpha must be"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "abc"], "--alpha must be a number"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "0.1,0.2"], "use 'rl687 sweep'"),
+        (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
+        (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
+        (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-inf"], "alpha must be a finite"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha=-inf"], "alpha must be a finite"),
+        (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1e-3"], "got -0.001"),
+        (
+            ["--algo", "actor-critic", "--env", "CartPole-v1", "--alpha", "0.1"],
+            "unknown parameter(s) for actor-critic: alpha",
+        ),
+    ],
+)
+def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl687", "run", *args], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert message in proc.stderr
+    assert "Traceback" not in proc.stderr
