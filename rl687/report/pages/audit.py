@@ -19,6 +19,7 @@ from typing import Any
 from rl687.errors import ConfigError
 from rl687.report import names
 from rl687.report.pages.common import engine_options, figure_label
+from rl687.report.pages.page import Page
 from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
 from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
@@ -139,21 +140,18 @@ def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None
         raise ConfigError(f"episodes must be None or an integer >= 1; got {episodes!r}")
 
 
-class AuditPage:
+class AuditPage(Page):
     """The audit of a study's claims, judged at two numbers of runs, from the page's parameters.
 
     Parameters
     ----------
-    runs : int or None
-        Runs per setting of the first judgement (None: the study's).
-    more_runs : int
-        Runs per setting of the second judgement; runs 1 to ``runs`` are the same runs.
-    seed : int
-        Base seed: run r of every setting uses the stream of (seed, r).
-    episodes : int or None
-        Episodes per run of every setting (None: each setting's own).
-    study : path, optional
-        The study folder (`rl687.study.settings`; None: the CMPSCI 687 study).
+    params : dict
+        The page's parameters (`PARAMETERS`): ``runs``, runs per setting of the first
+        judgement (None: the study's); ``more_runs``, runs per setting of the second
+        judgement (runs 1 to ``runs`` are the same runs); ``seed``, the base seed (run
+        r of every setting uses the stream of (seed, r)); ``episodes``, episodes per
+        run of every setting (None: each setting's own); ``study``, the study's folder
+        (`rl687.study.settings`; None: the CMPSCI 687 study).
     engine : dict, optional
         ``cache`` and ``workers`` of `rl687.run` (by default `engine_options`).
 
@@ -164,22 +162,17 @@ class AuditPage:
         not run, before any run starts.
     """
 
-    def __init__(
-        self,
-        runs: int | None,
-        more_runs: int,
-        seed: int,
-        episodes: int | None,
-        study: Path | str | None = None,
-        engine: dict | None = None,
-    ):
+    PARAMETERS = ("runs", "more_runs", "seed", "episodes", "study")
+
+    def __init__(self, params: dict[str, Any], engine: dict | None = None):
         from myst_nb import glue
 
         from rl687.running.compute import compute
 
-        folder = self.folder = study
-        runs = study_data.runs(folder) if runs is None else runs
-        check_budget(runs=runs, more_runs=more_runs, seed=seed, episodes=episodes)
+        super().__init__(params)
+        p = self.params
+        folder = self.folder = p["study"]
+        runs, more_runs, seed, episodes = p["runs"], p["more_runs"], p["seed"], p["episodes"]
         settings = study_data.settings(folder)
         if episodes is not None:
             settings = {key: {**s, "episodes": episodes} for key, s in settings.items()}
@@ -218,6 +211,16 @@ class AuditPage:
         glue("more_runs", more_runs, display=False)
         glue("claims", len(self.claims), display=False)
         glue("changed", len(self.changed), display=False)
+
+    def check(self, params: dict[str, Any]) -> dict[str, Any]:
+        """The study's runs filled in, and the budget of both judgements (`check_budget`)."""
+        p = dict(params)
+        if p["runs"] is None:
+            p["runs"] = study_data.runs(p["study"])
+        check_budget(
+            runs=p["runs"], more_runs=p["more_runs"], seed=p["seed"], episodes=p["episodes"]
+        )
+        return p
 
     def verdicts(self) -> None:
         """Show how many claims got each verdict at each number of runs, then the table."""
