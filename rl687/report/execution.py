@@ -27,7 +27,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from rl687.report.freshness import fingerprint, record_fingerprint, stale_reasons
+from rl687.report.freshness import fingerprint, set_fingerprint, stale_reasons
 from rl687.report.pages.common import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
 from rl687.report.plan import FAILED_DIR, Execution, failed_path, output_dir, partial_path
 
@@ -98,15 +98,22 @@ def failures_notice(root: Path) -> str | None:
     )
 
 
-def _fold_parameters(path: Path) -> None:
-    """One parameters cell on the page, holding the values used (`rl687.report.pages.page`)."""
+def _finish(path: Path, inputs: dict[str, Any] | None) -> None:
+    """Finish an executed notebook: its one parameters cell, and its inputs' fingerprint.
+
+    One read and one write: the values used folded into the parameters cell
+    (`rl687.report.pages.page.fold_parameters`), and ``inputs`` in its metadata
+    (`rl687.report.freshness.set_fingerprint`).
+    """
     import nbformat
 
     from rl687.report.pages.page import fold_parameters
 
     nb = nbformat.read(path, as_version=4)
-    if fold_parameters(nb):
-        nbformat.write(nb, path)
+    fold_parameters(nb)
+    if inputs is not None:
+        set_fingerprint(nb, inputs)
+    nbformat.write(nb, path)
 
 
 def execute_one(
@@ -171,9 +178,7 @@ def execute_one(
             return failed(f"RuntimeError: {err}")
         except Exception as err:  # reported; the other notebooks go on
             return failed(f"{type(err).__name__}: {err}")
-        _fold_parameters(partial)
-        if inputs is not None:
-            record_fingerprint(partial, inputs)
+        _finish(partial, inputs)
         os.replace(partial, final)
         failed_path(final).unlink(missing_ok=True)
         return name, True, time.perf_counter() - start, ""

@@ -196,12 +196,17 @@ def recorded_fingerprint(output: Path) -> dict[str, Any] | None:
     return recorded if isinstance(recorded, dict) else None
 
 
+def set_fingerprint(nb, recorded: dict[str, Any]) -> None:
+    """Put ``recorded`` into the metadata of an executed notebook ``nb`` (in memory)."""
+    nb.metadata.setdefault(METADATA_KEY, {})["fingerprint"] = recorded
+
+
 def record_fingerprint(output: Path, recorded: dict[str, Any]) -> None:
     """Write ``recorded`` into the metadata of the executed notebook ``output``."""
     import nbformat
 
     nb = nbformat.read(output, as_version=4)
-    nb.metadata.setdefault(METADATA_KEY, {})["fingerprint"] = recorded
+    set_fingerprint(nb, recorded)
     nbformat.write(nb, output)
 
 

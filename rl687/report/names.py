@@ -51,32 +51,30 @@ def symbols(text: str) -> str:
     return text.format_map({k: param_text(k) for k in re.findall(r"{(\w+)}", text)})
 
 
-def _entry(algo: str):
-    return registry.ALGORITHMS.get(algo)
+def _name(algo: str, kind: str) -> str:
+    """The registry entry's name of ``kind`` for ``algo`` (``algo`` itself if unregistered)."""
+    entry = registry.ALGORITHMS.get(algo)
+    return getattr(entry, kind) if entry else algo
 
 
 def algo_title(algo: str) -> str:
     """How headings and captions name an algorithm, e.g. ``one-step actor-critic``."""
-    entry = _entry(algo)
-    return entry.title if entry else algo
+    return _name(algo, "title")
 
 
 def algo_label(algo: str) -> str:
     """How legends and tables name an algorithm, e.g. ``actor-critic`` (else ``algo`` itself)."""
-    entry = _entry(algo)
-    return entry.label if entry else algo
+    return _name(algo, "label")
 
 
 def algo_abbreviation(algo: str) -> str:
     """How a table's narrow columns name an algorithm, e.g. ``AC``."""
-    entry = _entry(algo)
-    return entry.abbreviation if entry else algo
+    return _name(algo, "abbreviation")
 
 
 def algo_subject(algo: str) -> str:
     """How a sentence names an algorithm as its subject, e.g. ``the actor-critic``."""
-    entry = _entry(algo)
-    return entry.subject if entry else algo
+    return _name(algo, "subject")
 
 
 def format_value(value) -> str:

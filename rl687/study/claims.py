@@ -230,6 +230,7 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
     if not isinstance(data, dict) or not isinstance(data.get("claims"), list):
         raise ConfigError(f"{path} must be a mapping with a list 'claims'")
     claims: list[Claim] = []
+    marked: dict[str, str] | None = None  # the paragraphs' marked words, read when quoted
     for i, entry in enumerate(data["claims"]):
         where = f"{path.name}, claim {i + 1}"
         if not isinstance(entry, dict):
@@ -284,7 +285,7 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             )
         says, quote = entry["says"], _QUOTE.fullmatch(entry["says"])
         if quote:
-            marked = _marked_words(folder)
+            marked = _marked_words(folder) if marked is None else marked
             if quote.group(1) not in marked:
                 raise ConfigError(f"{where}: says quotes {says}, which no paragraph marks")
             says = marked[quote.group(1)]
