@@ -6,9 +6,11 @@ Each function takes the episodes of one setting — an array of returns of shape
 value per run. `rl687.analysis.intervals` turns those values into an estimate with an interval.
 
 Episodes are numbered from 1. A run that never reaches what is asked is given
-``episodes + 1``: the truth is "later than the last episode", so the value is a
-lower bound, and a mean over runs that includes one is a lower bound too
-(`censored` counts them).
+``episodes + 1`` by the episode measures, and ``inf`` by `steps_to_reach`: a mark
+for "later than the run's end", not a value. Such a time is censored: it is never
+averaged; `rl687.analysis.survival` turns the marks into ``inf`` and gives the
+fraction of runs that reached the target and the Kaplan–Meier median time
+(`censored` counts the marks). A diverged run never reaches anything.
 
 The measures and the claims they answer:
 
@@ -199,8 +201,9 @@ def steps_to_reach(returns, lengths, target: float) -> np.ndarray:
     """The actions taken up to and including the first episode reaching ``target``, per run.
 
     On a learning curve (episodes against actions) this is where the run first
-    completes an episode of return ``target``; a run that never does gets its total
-    number of actions plus one (a lower bound).
+    completes an episode of return ``target``. A run that never does gets ``inf``:
+    not its total actions plus one, which would make a run that diverged in its first
+    episode, having taken almost no actions, look the fastest.
     """
     g = _returns(returns)
     n = np.nan_to_num(np.asarray(lengths, dtype=float))
@@ -208,12 +211,12 @@ def steps_to_reach(returns, lengths, target: float) -> np.ndarray:
     total = np.cumsum(n, axis=1)
     out = np.empty(len(g))
     for i, e in enumerate(first):
-        out[i] = total[i, e - 1] if e <= g.shape[1] else total[i, -1] + 1
+        out[i] = total[i, e - 1] if e <= g.shape[1] else np.inf
     return out
 
 
 def censored(values, episodes: int) -> int:
-    """How many of ``values`` (from `first_reaching` and the like) mean "never"."""
+    """How many of ``values`` (from `first_reaching` and the like) mean "never" (> episodes)."""
     return int(np.sum(np.asarray(values) > episodes))
 
 

@@ -3,7 +3,9 @@
 A claim's part that names a ``fact`` (`rl687.study.claims`) is judged on the value
 of `FACTS` of that name, exact, with no runs: the size of an observation, a
 reward, a threshold or a time limit, read from the gymnasium environment or from
-a few episodes of a fixed policy on it.
+a few episodes of a fixed policy on it; and one time, how much longer the work
+of a learning step takes at a higher Fourier order. A value read from the
+environment keeps its dtype: a float32 bound is judged at float32 precision.
 """
 
 from __future__ import annotations
@@ -115,7 +117,53 @@ def _acrobot_internal_state_size():
     return size, "the simulator's state vector (θ₁, θ₂, θ̇₁, θ̇₂)"
 
 
-#: Facts of the environments: name -> () -> (value, how it was read).
+def _acrobot_order3_time_ratio(states: int = 2000, repeats: int = 7):
+    """How many times longer the work of a learning step takes at order 3 than at order 1.
+
+    A step of n-step SARSA or actor-critic on Acrobot-v1 evaluates the Fourier
+    features of the observation and the values of its three actions; this times that
+    work for ``states`` observations of the swinging policy, at order 1 and order 3
+    (`rl687.learning.features.FourierBasis`), and divides the least of ``repeats``
+    timings of each (the least is the one least disturbed by other work on the machine).
+    """
+    import time
+
+    from rl687.learning.features import FourierBasis, default_bounds
+
+    space = gym.make("Acrobot-v1").observation_space
+    bounds = default_bounds("Acrobot-v1", space)
+    env = gym.make("Acrobot-v1")
+    obs = []
+    o, _ = env.reset(seed=0)
+    while len(obs) < states:
+        o, _, term, trunc, _ = env.step(2 if o[5] > 0 else 0)
+        obs.append(o)
+        if term or trunc:
+            o, _ = env.reset(seed=len(obs))
+    env.close()
+    s = np.asarray(obs, dtype=float)
+    least = {}
+    for order in (1, 3):
+        basis = FourierBasis(order, bounds)
+        w = np.zeros((3, basis.n_features))
+        basis(s[:10]) @ w.T  # the first call may compile
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            basis(s) @ w.T
+            times.append(time.perf_counter() - start)
+        least[order] = min(times)
+    ratio = least[3] / least[1]
+    return ratio, (
+        f"the least of {repeats} timings of the features and the 3 action values of "
+        f"{states} observations: {least[3] * 1e3:.1f} ms at order 3 "
+        f"(4^6 = 4096 features), {least[1] * 1e3:.2f} ms at order 1 (2^6 = 64); "
+        "a wall-clock time, which varies from machine to machine"
+    )
+
+
+#: Facts of the environments: name -> () -> (value, how it was read). A value keeps the
+#: environment's own dtype (CartPole's bounds are float32), which sets its precision.
 FACTS: dict[str, Callable[[], tuple[float, str]]] = {
     "acrobot_observation_size": lambda: (
         float(gym.make("Acrobot-v1").observation_space.shape[0]),
@@ -145,19 +193,16 @@ FACTS: dict[str, Callable[[], tuple[float, str]]] = {
         "the registered time limit",
     ),
     "cartpole_x_bound": lambda: (
-        float(gym.make("CartPole-v1").observation_space.high[0]),
+        gym.make("CartPole-v1").observation_space.high[0],
         "the observation space",
     ),
     "cartpole_theta_bound": lambda: (
-        float(gym.make("CartPole-v1").observation_space.high[2]),
+        gym.make("CartPole-v1").observation_space.high[2],
         "the observation space",
     ),
     "cartpole_max_speed": _cartpole_max(1),
     "cartpole_max_angular_speed": _cartpole_max(3),
-    "acrobot_order3_feature_ratio": lambda: (
-        float((3 + 1) ** 6 / (1 + 1) ** 6),
-        "(k + 1)^6 features for k = 3 and k = 1",
-    ),
+    "acrobot_order3_time_ratio": _acrobot_order3_time_ratio,
 }
 
 

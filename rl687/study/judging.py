@@ -25,8 +25,10 @@ import numpy as np
 import pandas as pd
 
 from rl687.analysis import intervals
+from rl687.study import comparing
 from rl687.study import settings as study
-from rl687.study.claims import SWEEPS, Claim, Part, as_change, changes_of
+from rl687.study.claims import Claim, Part
+from rl687.study.comparing import combine
 from rl687.study.facts import fact
 from rl687.study.measuring import MEASURES, Values, interval_text, measure_setting
 
@@ -42,6 +44,7 @@ __all__ = [
     "judge_part",
     "rule_text",
     "scalar_verdict",
+    "undecidable",
 ]
 
 #: The verdicts, in the order the table counts them.
@@ -54,38 +57,33 @@ Symbol = Callable[[str], str]
 
 @dataclass
 class Finding:
-    """A verdict and what it rests on, in words (numbers with intervals and runs)."""
+    """A verdict and what it rests on, in words (numbers with intervals and runs).
+
+    ``number`` is the number that decides the verdict, short, with its interval and
+    runs (the verdict table prints it); ``caveat`` says why the runs cannot decide the
+    rule whatever they show, where that is so.
+    """
 
     verdict: str
     text: str
+    number: str = ""
+    caveat: str = ""
 
 
-def combine(verdicts: list[str]) -> str:
-    """The verdict of a claim (or a rule over pairs) from the verdicts of its parts.
+def scalar_verdict(interval: intervals.Interval, rule: dict, *, dtype=None) -> str:
+    """Judge an interval against a rule on one value (equals, between, at_least, at_most).
 
-    Holds when every part holds; partly when some hold and some do not; does not
-    hold when one does not and none holds; undecided otherwise.
+    ``dtype`` is the precision of an exact value read off an environment: with
+    ``float32`` the rule's numbers are rounded to float32 and compared exactly, so that
+    CartPole's bound 4.8000002 (float32 4.8) equals the study's 4.8. Otherwise ends
+    within a relative 1e-9 count as equal. An infinite end (a median time the runs do
+    not show) is allowed; a NaN estimate (every run diverged) does not hold.
     """
-    if not verdicts:
-        raise ValueError("combine needs at least one verdict")
-    if all(v == "holds" for v in verdicts):
-        return "holds"
-    if "holds" in verdicts and ("does not hold" in verdicts or "partly" in verdicts):
-        return "partly"
-    if "partly" in verdicts:
-        return "partly"
-    if "does not hold" in verdicts:
-        return "does not hold"
-    return "undecided"
-
-
-def scalar_verdict(interval: intervals.Interval, rule: dict) -> str:
-    """Judge an interval against a rule on one value (equals, between, at_least, at_most)."""
     name, value = next(iter(rule.items()))
     lo, hi = interval.low, interval.high
-    if not (np.isfinite(interval.estimate)):
+    if np.isnan(interval.estimate):
         return "does not hold"
-    if not (np.isfinite(lo) and np.isfinite(hi)):
+    if np.isnan(lo) or np.isnan(hi):
         return "undecided"
     if name == "equals":
         a = b = float(value)
@@ -97,7 +95,12 @@ def scalar_verdict(interval: intervals.Interval, rule: dict) -> str:
         a, b = -math.inf, float(value)
     else:
         raise ValueError(f"{name} is not a rule on one value")
-    close = 1e-9 * max(1.0, abs(a) if np.isfinite(a) else 1.0, abs(b) if np.isfinite(b) else 1.0)
+    if dtype is not None and np.dtype(dtype) == np.float32:
+        a, b = float(np.float32(a)), float(np.float32(b))
+        close = 0.0
+    else:
+        finite = [abs(x) for x in (a, b) if np.isfinite(x)]
+        close = 1e-9 * max([1.0, *finite])
     if lo >= a - close and hi <= b + close:
         return "holds"
     if hi < a - close or lo > b + close:
@@ -105,45 +108,40 @@ def scalar_verdict(interval: intervals.Interval, rule: dict) -> str:
     return "undecided"
 
 
+def undecidable(rule: dict, runs: int) -> str:
+    """Why a rule on a fraction of ``runs`` runs cannot hold whatever they do; else empty.
+
+    A fraction of runs has a Clopper–Pearson interval, and with few runs even the
+    most extreme outcome leaves it wide: 5 of 5 runs gives [0.48, 1], so 5 runs
+    cannot show that most runs do a thing.
+    """
+    name, value = next(iter(rule.items()))
+    best_low = intervals.proportion_interval(runs, runs).low
+    best_high = intervals.proportion_interval(0, runs).high
+    a, b = {
+        "at_least": (value, 1.0),
+        "at_most": (0.0, value),
+        "between": tuple(value) if name == "between" else (0, 1),
+        "equals": (value, value),
+    }.get(name, (0.0, 1.0))
+    if a > 0 and best_low < a:
+        return (
+            f"{runs} runs cannot show a fraction of at least {a:g}: "
+            f"{runs} of {runs} gives [{best_low:.2f}, 1]"
+        )
+    if b < 1 and best_high > b:
+        return (
+            f"{runs} runs cannot show a fraction of at most {b:g}: "
+            f"0 of {runs} gives [0, {best_high:.2f}]"
+        )
+    return ""
+
+
 def _text_of(part: Part, v: Values, runs: int) -> str:
     m = MEASURES[part.measure]
     note = f"; {v.note}" if v.note else ""
     text = m.text.format(**v.args)
     return f"{text}: {interval_text(v.interval, m.kind)} ({runs} runs{note})"
-
-
-def _setting_name(change: dict, sweep: str, symbol: Symbol = str) -> str:
-    names = SWEEPS[sweep]
-    vals = [change[k] for k in names]
-    if len(names) == 1:
-        return f"{symbol(names[0])} = {vals[0]:g}"
-    return (
-        "("
-        + ", ".join(symbol(k) for k in names)
-        + ") = ("
-        + ", ".join(f"{x:g}" for x in vals)
-        + ")"
-    )
-
-
-def _advantage(x: Values, y: Values, better: str) -> intervals.Interval:
-    """Interval of how much better x is than y (> 0: x better), by Welch's t."""
-    a, b = x.values, y.values
-    return (
-        intervals.difference_interval(a, b)
-        if better == "higher"
-        else intervals.difference_interval(b, a)
-    )
-
-
-def _pair_verdict(adv: intervals.Interval) -> str:
-    if adv.method == "exact" and adv.estimate == 0:
-        return "does not hold"
-    if adv.low > 0:
-        return "holds"
-    if adv.high < 0:
-        return "does not hold"
-    return "undecided"
 
 
 def rule_text(rule: dict) -> str:
@@ -160,6 +158,34 @@ def rule_text(rule: dict) -> str:
     raise ValueError(f"{name} is not a rule on one value")
 
 
+def _fact_value(value) -> tuple[str, object]:
+    """How a fact's value is written, at its own precision, and its dtype (float32 or None)."""
+    if isinstance(value, np.floating) and value.dtype == np.float32:
+        return f"{float(value):.8g}", np.float32
+    return f"{float(value):g}", None
+
+
+def _judge_fact(part: Part) -> Finding:
+    value, how = fact(part.fact)
+    interval = intervals.Interval(float(value), float(value), float(value), 0, "exact")
+    shown, dtype = _fact_value(value)
+    verdict = scalar_verdict(interval, part.rule, dtype=dtype)
+    precision = ""
+    if dtype is not None:
+        name, said = next(iter(part.rule.items()))
+        said = said if isinstance(said, list) else [said]
+        as32 = ", ".join(f"{float(np.float32(x)):.8g}" for x in said)
+        precision = (
+            f"; float32, compared at float32 precision: the study's "
+            f"{', '.join(f'{x:g}' for x in said)} is {as32} in float32"
+        )
+    return Finding(
+        verdict,
+        f"{part.label}: {shown} ({how}; exact{precision}); {rule_text(part.rule)}",
+        f"{shown} (exact)",
+    )
+
+
 def judge_part(
     part: Part,
     fetch: Callable[[str, dict], pd.DataFrame],
@@ -172,94 +198,30 @@ def judge_part(
     """Judge one part of a claim; ``fetch(setting, change)`` returns that setting's runs.
 
     ``symbol`` writes a hyperparameter's name in the finding's text; ``folder`` is the
-    study whose settings the part names (None: the CMPSCI 687 study).
+    study whose settings (and margins, `rl687.study.margins`) the part names (None: the
+    CMPSCI 687 study).
     """
     if part.fact is not None:
-        value, how = fact(part.fact)
-        interval = intervals.Interval(value, value, value, 0, "exact")
-        verdict = scalar_verdict(interval, part.rule)
-        return Finding(verdict, f"{part.label}: {value:g} ({how}; exact); {rule_text(part.rule)}")
+        return _judge_fact(part)
     env_id = study.setting_keys(folder)[part.setting][1]
     m = MEASURES[part.measure]
     if part.sweep is None:
         v = measure_setting(fetch(part.setting, dict(part.change)), part.measure, part.args, env_id)
+        caveat = undecidable(part.rule, runs) if m.kind == "divergence" else ""
+        number = f"{interval_text(v.interval, m.kind)}, {runs} runs"
+        if v.reached is not None:
+            number += f"; {v.censoring}"
         return Finding(
             scalar_verdict(v.interval, part.rule),
-            f"{part.label}: {_text_of(part, v, runs)}; {rule_text(part.rule)}",
+            f"{part.label}: {_text_of(part, v, runs)}; {rule_text(part.rule)}"
+            + (f" — {caveat}" if caveat else ""),
+            number,
+            caveat,
         )
-    changes = changes_of(part, sweeps)
-    found = {
-        _setting_name(c, part.sweep, symbol): measure_setting(
-            fetch(part.setting, c), part.measure, part.args, env_id
-        )
-        for c in changes
-    }
-    name, named = next(iter(part.rule.items()))
-
-    def label(value) -> str:
-        return _setting_name(as_change(part.sweep, value), part.sweep, symbol)
-
-    def ok(v: Values) -> bool:
-        return bool(np.isfinite(v.values).all())
-
-    listing = "; ".join(f"{k}: {interval_text(v.interval, m.kind)}" for k, v in found.items())
-    first = next(iter(found.values()))
-    head = f"{part.label}, {m.text.format(**first.args)} ({runs} runs each): {listing}"
-    pairs: list[tuple[str, str, str]] = []  # (verdict, x, y)
-    if name == "best":
-        x = label(named)
-        others = [k for k in found if k != x]
-        for y in others:
-            if not ok(found[x]):
-                pairs.append(("does not hold", x, y))
-            elif not ok(found[y]):
-                pairs.append(("holds", x, y))
-            else:
-                adv = _advantage(found[x], found[y], m.better)
-                pairs.append((_pair_verdict(adv), x, y))
-    else:
-        firsts = [label(v) for v in named]
-        seconds = [label(v) for v in part.rule["than"]]
-        # less: the first list's values are lower; for a lower-is-better measure that is "better"
-        direction = "lower" if name == "less" else "higher"
-        for x in firsts:
-            for y in seconds:
-                adv = (
-                    intervals.difference_interval(found[y].values, found[x].values)
-                    if direction == "lower"
-                    else intervals.difference_interval(found[x].values, found[y].values)
-                )
-                pairs.append((_pair_verdict(adv), x, y))
-    if name == "best":
-        # best is one statement, not one per rival: it fails on any rival it does not beat
-        verdicts = {p[0] for p in pairs}
-        verdict = (
-            "does not hold"
-            if "does not hold" in verdicts
-            else "undecided"
-            if "undecided" in verdicts
-            else "holds"
-        )
-    else:
-        verdict = combine([p[0] for p in pairs])
-    beaten = [f"{y}" for v, x, y in pairs if v == "holds"]
-    lost = [f"{y}" for v, x, y in pairs if v == "does not hold"]
-    tied = [f"{y}" for v, x, y in pairs if v == "undecided"]
-    if name == "best":
-        why = []
-        if beaten:
-            why.append(f"better than {', '.join(beaten)}")
-        if lost:
-            why.append(f"not better than {', '.join(lost)}")
-        if tied:
-            why.append(f"not told apart from {', '.join(tied)}")
-        tail = (
-            f" — {label(named)} is " + "; ".join(why) + " (95% Welch intervals of the differences)"
-        )
-    else:
-        word = "below" if name == "less" else "above"
-        tail = " — " + "; ".join(f"{x} {word} {y}: {v}" for v, x, y in pairs)
-    return Finding(verdict, head + tail)
+    verdict, text, number = comparing.judge_sweep(
+        part, fetch, sweeps, runs, env_id, symbol=symbol, folder=folder
+    )
+    return Finding(verdict, text, number)
 
 
 @dataclass

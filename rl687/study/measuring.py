@@ -4,6 +4,13 @@ Each measure of `MEASURES` is one of `rl687.analysis.measures`, with the range i
 value can take (`Measure.kind`), which way is better, and how it is written.
 `measure_setting` measures one setting's runs and puts an interval on the values
 (`rl687.analysis.intervals`), clipped to that range; `interval_text` writes it.
+
+A time to a target (kinds ``episode`` and ``steps``) is censored data: a run that
+never reaches the target has no time, only "later than its end". Its values are
+the per-run times with ``inf`` for never (`rl687.analysis.survival.times`), its
+interval the Kaplan–Meier median's, and beside it the fraction of runs that
+reached the target with its Clopper–Pearson interval (`Values.reached`). No
+stand-in for a never-reached time is averaged.
 """
 
 from __future__ import annotations
@@ -16,9 +23,20 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-from rl687.analysis import intervals, measures
+from rl687.analysis import intervals, measures, survival
 
-__all__ = ["MEASURES", "Measure", "Values", "interval_text", "measure_setting", "resolved_args"]
+__all__ = [
+    "MEASURES",
+    "TIMES",
+    "Measure",
+    "Values",
+    "interval_text",
+    "measure_setting",
+    "resolved_args",
+]
+
+#: The kinds of measure that are times to a target: censored where a run never gets there.
+TIMES = ("episode", "steps")
 
 
 @dataclass(frozen=True)
@@ -146,7 +164,18 @@ def _fmt(x: float, kind: str) -> str:
 
 
 def interval_text(i: intervals.Interval, kind: str) -> str:
-    """``estimate [low, high]``, as the audit writes a number."""
+    """``estimate [low, high]``, as the audit writes a number.
+
+    A Kaplan–Meier median is written ``median m [low, high]``; an undefined one (more
+    than half the runs never reached the target) ``no median (over half never
+    reached)``, and an upper end the runs do not show as ``later``.
+    """
+    if i.method == "kaplan-meier":
+        if not np.isfinite(i.estimate):
+            low = f", at least {_fmt(i.low, kind)}" if np.isfinite(i.low) else ""
+            return f"no median (over half never reached{low})"
+        high = _fmt(i.high, kind) if np.isfinite(i.high) else "later"
+        return f"median {_fmt(i.estimate, kind)} [{_fmt(i.low, kind)}, {high}]"
     if i.n == 0 and i.method != "exact":
         return "diverged in every run"
     if i.method == "exact":
@@ -164,6 +193,18 @@ class Values:
     interval: intervals.Interval
     note: str
     args: dict
+    #: for a time to a target: the fraction of runs that reached it (Clopper–Pearson)
+    reached: intervals.Interval | None = None
+
+    @property
+    def censoring(self) -> str:
+        """For a time: ``k of m reached`` (and how many never did); else empty."""
+        if self.reached is None:
+            return ""
+        m = self.reached.n
+        k = round(self.reached.estimate * m)
+        lo, hi = self.reached.low, self.reached.high
+        return f"{k} of {m} reached it ({lo:.2f}–{hi:.2f}), {m - k} never"
 
 
 def resolved_args(measure: str, args: dict, episodes: int, env_id: str) -> dict:
@@ -201,6 +242,21 @@ def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> 
                 if when.min() == when.max()
                 else f"diverged between episodes {int(when.min())} and {int(when.max())}"
             )
+    elif m.kind in TIMES:
+        never = {"episode": episodes, "steps": math.inf}[m.kind]
+        values = survival.times(values, never)
+        interval = survival.median_time(values)
+        reached = survival.reached(values)
+        k = int(np.isfinite(values).sum())
+        lost = int(((measures.diverged(g) > 0) & ~np.isfinite(values)).sum())
+        notes.append(
+            f"{k} of {len(values)} runs reached it (fraction {reached.estimate:.2f} "
+            f"[{reached.low:.2f}, {reached.high:.2f}]); {len(values) - k} never did"
+            + (f", {lost} of them diverged" if lost else "")
+        )
+        if "target" in args:
+            args["floor"] = args["target"] - args.get("tolerance", 0.0)
+        return Values(values, interval, "; ".join(notes), args, reached)
     else:
         finite = values[np.isfinite(values)]
         if len(finite) < len(values):
@@ -208,10 +264,6 @@ def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> 
         interval = intervals.mean_interval(finite, bounds=_bounds(m.kind, env_id, episodes))
         if interval.clipped:
             notes.append("interval clipped to the possible range")
-        if m.kind == "episode":
-            never = measures.censored(values, episodes)
-            if never:
-                notes.append(f"{never} run(s) never got there, counted as episode {episodes + 1}")
     if "target" in args:
         args["floor"] = args["target"] - args.get("tolerance", 0.0)
     return Values(values, interval, "; ".join(notes), args)

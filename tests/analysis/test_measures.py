@@ -67,7 +67,15 @@ def test_final_initial_improvement_spread() -> None:
 def test_steps_to_reach_is_the_learning_curves_x() -> None:
     g = np.array([[10.0, 20.0, 500.0, 500.0], [1.0, 1.0, 1.0, 1.0]])
     n = np.array([[10.0, 20.0, 500.0, 500.0], [3.0, 3.0, 3.0, 3.0]])
-    assert measures.steps_to_reach(g, n, 500).tolist() == [530.0, 13.0]
+    assert measures.steps_to_reach(g, n, 500).tolist() == [530.0, np.inf]  # never: no value
+
+
+def test_a_run_diverged_in_its_first_episode_never_reaches_and_is_not_fastest() -> None:
+    g = np.array([[10.0, 500.0, 500.0], [np.nan, np.nan, np.nan], [500.0, 500.0, 500.0]])
+    n = np.array([[10.0, 500.0, 500.0], [2.0, 0.0, 0.0], [500.0, 500.0, 500.0]])
+    steps = measures.steps_to_reach(g, n, 500)
+    assert steps.tolist() == [510.0, np.inf, 500.0]
+    assert np.argmin(steps) == 2  # the diverged run, with 2 actions taken, is last, not first
 
 
 def test_fractions_of_episodes() -> None:

@@ -39,6 +39,28 @@ def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None
     assert "{ref}`n-step SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
 
 
+def test_each_verdict_has_its_deciding_number_and_the_table_takes_more_columns() -> None:
+    claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
+    five = Finding(
+        "undecided",
+        "α = 1: fraction of runs diverged: 1.00 [0.48, 1.00] (5 runs)",
+        "1.00 [0.48, 1.00], 5 runs",
+        "5 runs cannot show a fraction of at least 0.5: 5 of 5 gives [0.48, 1]",
+    )
+    thirty = Finding("holds", "α = 1: ...", "1.00 [0.88, 1.00], 30 runs")
+    few = {"c": Judgement("undecided", [("", "undecided", [five])], None)}
+    many = {"c": Judgement("holds", [("", "holds", [thirty])], None)}
+    assert audit.deciding(few["c"]) == (
+        "1.00 [0.48, 1.00], 5 runs (5 runs cannot show a fraction of at least 0.5: "
+        "5 of 5 gives [0.48, 1])"
+    )
+    seeds = audit.Column("another seed", lambda i, c: "same")
+    text = audit.table([claim], few, many, (5, 30), extra=[seeds])
+    header, _, row = text.splitlines()
+    assert header.endswith("| another seed | runs shown in |")
+    assert "{bdg-success}`holds` **changed** 1.00 [0.88, 1.00], 30 runs | same | – |" in row
+
+
 def test_details_give_every_reading_and_finding() -> None:
     claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
     j = Judgement("partly", [("one way", "holds", [Finding("holds", "it held")])], 0)
@@ -69,7 +91,8 @@ def test_a_finding_writes_the_reports_symbols() -> None:
     j = judge(claim, fetch, sweeps, 5, symbol=names.param_text)
     text = j.readings[0][2][0].text
     assert j.verdict == "holds"
-    assert "(α_w, α_θ) = (0.001, 0.001)" in text and "(α_w, α_θ) = (0.01, 0.01) is better" in text
+    assert "(α_w, α_θ) = (0.01, 0.01) vs (α_w, α_θ) = (0.001, 0.001): advantage +" in text
+    assert text.endswith(": better")
 
 
 @pytest.mark.parametrize(

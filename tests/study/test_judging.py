@@ -39,6 +39,54 @@ def test_scalar_rules_follow_the_interval() -> None:
     assert judging.scalar_verdict(exact, {"equals": 1}) == "holds"
 
 
+def test_each_scalar_rule_returns_each_of_its_verdicts() -> None:
+    def i(lo, hi):
+        return intervals.Interval((lo + hi) / 2, lo, hi, 5, "t")
+
+    cases = {
+        "between": ([300, 400], (310, 390), (410, 450), (290, 350)),
+        "at_least": (450, (451, 500), (300, 440), (440, 460)),
+        "at_most": (0, (-5, -1), (1, 5), (-1, 1)),
+        "equals": (2, (2, 2), (3, 3), (1, 3)),
+    }
+    for name, (value, holds, fails, open_) in cases.items():
+        rule = {name: value}
+        assert judging.scalar_verdict(i(*holds), rule) == "holds", name
+        assert judging.scalar_verdict(i(*fails), rule) == "does not hold", name
+        assert judging.scalar_verdict(i(*open_), rule) == "undecided", name
+
+
+def test_a_float32_bound_is_judged_at_float32_precision() -> None:
+    x_bound = np.float32(4.8)  # CartPole's observation_space.high[0]
+    exact = intervals.Interval(float(x_bound), float(x_bound), float(x_bound), 0, "exact")
+    assert float(x_bound) != 4.8
+    assert judging.scalar_verdict(exact, {"equals": 4.8}) == "does not hold"  # as float64
+    assert judging.scalar_verdict(exact, {"equals": 4.8}, dtype=np.float32) == "holds"
+    assert judging.scalar_verdict(exact, {"equals": 4.81}, dtype=np.float32) == "does not hold"
+    part = audit_claims.Part("x", fact="cartpole_x_bound", rule={"equals": 4.8})
+    found = judging.judge_part(part, None, {}, 5)
+    assert found.verdict == "holds"
+    assert "4.8000002" in found.text and "the study's 4.8 is 4.8000002 in float32" in found.text
+
+
+def test_a_fraction_five_runs_cannot_decide_says_so() -> None:
+    data = {(("alpha", 1.0),): np.full((30, 10), np.nan)}
+    part = audit_claims.Part(
+        "α = 1",
+        setting="sarsa_cartpole",
+        change={"alpha": 1.0},
+        measure="diverged",
+        rule={"at_least": 0.5},
+    )
+    five = _judge(part, {k: v[:5] for k, v in data.items()}, 5)
+    assert five.verdict == "undecided"
+    assert five.caveat == "5 runs cannot show a fraction of at least 0.5: 5 of 5 gives [0.48, 1]"
+    assert _judge(part, data, 30).caveat == ""
+    assert _judge(part, data, 30).verdict == "holds"
+    assert judging.undecidable({"at_most": 0.5}, 5).endswith("0 of 5 gives [0, 0.52]")
+    assert judging.undecidable({"at_most": 0.5}, 30) == ""
+
+
 def test_compound_claims_split_into_partly() -> None:
     assert judging.combine(["holds", "holds"]) == "holds"
     assert judging.combine(["holds", "does not hold"]) == "partly"
@@ -84,7 +132,7 @@ def test_best_needs_every_rival_beaten_and_says_tied_when_it_cannot_tell() -> No
         (("alpha", 0.001),): np.full((5, 20), -500.0),
         (("alpha", 0.01),): np.full((5, 20), -500.0),
     }
-    assert _judge(part, equal).verdict == "does not hold"  # equal is not best
+    assert _judge(part, equal).verdict == "partly"  # equal: tied for best, within the margin
     diverged = {
         (("alpha", 0.001),): np.full((5, 20), 100.0) + rng.normal(0, 1, (5, 20)),
         (("alpha", 0.01),): np.full((5, 20), np.nan),
@@ -126,3 +174,101 @@ def test_convergence_claim_judged_on_convergence_not_first_hit() -> None:
     by_label = {label: verdict for label, verdict, _ in j.readings}
     assert by_label["first episode with return 500"] == "does not hold"  # 212
     assert j.verdict == "holds"  # converged at 361: around 350
+
+
+def test_a_tie_within_the_margin_is_partly_best() -> None:
+    # SARSA on CartPole: alpha = 0.0001 and 0.001 end alike and differ by about 4.6 in mean
+    # return, well inside the margin of 10 (2% of 500); the runs share seeds, so they pair
+    rng = np.random.default_rng(2)
+    seed_effect = rng.normal(0, 40, (5, 1))
+    data = {
+        (("alpha", 0.0001),): 266.0 + seed_effect + rng.normal(0, 1, (5, 50)),
+        (("alpha", 0.001),): 270.6 + seed_effect + rng.normal(0, 1, (5, 50)),
+    }
+    part = audit_claims.Part(
+        "best",
+        setting="sarsa_cartpole",
+        sweep="alphas",
+        measure="mean_return",
+        rule={"best": 0.001},
+    )
+    found = _judge(part, data)
+    assert found.verdict == "partly"
+    assert "margin ±10): tied" in found.text and "paired over 5 runs" in found.text
+    assert "margin ±10, 5 runs" in found.number
+
+
+def _order_part(rule: dict, measure: str = "mean_return") -> audit_claims.Part:
+    return audit_claims.Part(
+        "order", setting="sarsa_cartpole", sweep="alphas", measure=measure, rule=rule
+    )
+
+
+def test_each_order_rule_returns_each_of_its_verdicts() -> None:
+    rng = np.random.default_rng(4)
+
+    def setting(mean: float, sd: float = 1.0) -> np.ndarray:
+        return mean + rng.normal(0, sd, (5, 20))
+
+    greater = _order_part({"greater": [0.01], "than": [0.001]})
+    less = _order_part({"less": [0.01], "than": [0.001]})
+    apart = {(("alpha", 0.01),): setting(400), (("alpha", 0.001),): setting(300)}
+    assert _judge(greater, apart).verdict == "holds"
+    assert _judge(less, apart).verdict == "does not hold"
+    tied = {(("alpha", 0.01),): setting(301), (("alpha", 0.001),): setting(300)}
+    assert _judge(greater, tied).verdict == "does not hold"  # a tie is not "above"
+    noisy = {(("alpha", 0.01),): setting(320, 80), (("alpha", 0.001),): setting(300, 80)}
+    assert _judge(greater, noisy).verdict == "undecided"
+    three = {
+        (("alpha", 0.01),): setting(400),
+        (("alpha", 0.001),): setting(300),
+        (("alpha", 0.1),): setting(500),
+    }
+    split = _order_part({"greater": [0.01], "than": [0.001, 0.1]})
+    assert _judge(split, three).verdict == "partly"
+
+
+def test_times_are_compared_as_censored_and_a_diverged_setting_is_not_fastest() -> None:
+    # order 3 reaches 500 around episode 10; order 1 diverges in its first episode
+    quick = np.full((5, 40), 100.0)
+    for run in range(5):
+        quick[run, 9 + run :] = 500.0
+    diverged = np.full((5, 40), np.nan)
+    data = {(("alpha", 0.01),): quick, (("alpha", 0.001),): diverged}
+    for measure in ("first_reaching", "steps_to_reach"):
+        less = _order_part({"less": [0.001], "than": [0.01]}, measure)
+        part = audit_claims.Part(**{**less.__dict__, "args": {"target": 500}})
+        found = _judge(part, data)
+        assert found.verdict == "does not hold", measure
+        assert "0 of 5 reached it" in found.text and "5 of 5 reached it" in found.text
+        reverse = audit_claims.Part(**{**part.__dict__, "rule": {"less": [0.01], "than": [0.001]}})
+        assert _judge(reverse, data).verdict == "holds", measure
+    one = audit_claims.Part(
+        "t",
+        setting="sarsa_cartpole",
+        change={"alpha": 0.01},
+        measure="first_reaching",
+        args={"target": 500},
+        rule={"between": [5, 20]},
+    )
+    found = _judge(one, data)
+    assert found.verdict == "holds" and found.number.startswith("median 12 [")
+    assert "5 of 5 reached it" in found.number
+
+
+def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:
+    g = np.full((5, 40), 100.0)
+    g[0, 30:] = 500.0
+    g[1, 35:] = 500.0
+    part = audit_claims.Part(
+        "t",
+        setting="sarsa_cartpole",
+        change={"alpha": 0.01},
+        measure="first_reaching",
+        args={"target": 500},
+        rule={"between": [5, 20]},
+    )
+    found = _judge(part, {(("alpha", 0.01),): g})
+    assert "no median (over half never reached" in found.text
+    assert "2 of 5 runs reached it" in found.text and "3 never did" in found.text
+    assert found.verdict == "does not hold"  # the median is later than episode 31 > 20

@@ -13,6 +13,8 @@ Algorithm, environment and hyperparameter names come from `rl687.report.names`.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +26,17 @@ from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
 from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
 
-__all__ = ["BADGES", "AuditPage", "badge", "check_budget", "details", "table"]
+__all__ = [
+    "BADGES",
+    "AuditPage",
+    "Column",
+    "badge",
+    "check_budget",
+    "columns",
+    "deciding",
+    "details",
+    "table",
+]
 
 #: How each verdict is shown (a sphinx-design badge).
 BADGES = {
@@ -55,27 +67,90 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
+def deciding(j: Judgement) -> str:
+    """The number that decides a judgement: each part's, with its interval and runs.
+
+    For a comparison it is the closest pair's difference with its margin, for a time
+    the median with how many runs never reached it; where the runs cannot decide the
+    rule whatever they show, the reason follows.
+    """
+    if j.judged is None and not j.readings:
+        return ""
+    label, _, findings = j.readings[j.judged or 0]
+    several = len(findings) > 1
+    out = []
+    for f in findings:
+        text = f.number or "–"
+        if f.caveat and f.verdict == "undecided":
+            text += f" ({f.caveat})"
+        out.append(f"{f.text.split(':')[0]}: {text}" if several else text)
+    return "; ".join(out)
+
+
+@dataclass(frozen=True)
+class Column:
+    """A column of the verdict table: its header, its alignment and its cell of a claim.
+
+    ``cell(i, claim)`` gets the claim's row number (from 1) and the claim.
+    """
+
+    header: str
+    cell: Callable[[int, Claim], str]
+    align: str = ":---"
+
+
+def columns(
+    few: dict[str, Judgement],
+    many: dict[str, Judgement],
+    runs: tuple[int, int],
+    folder: Path | str | None = None,
+) -> list[Column]:
+    """The verdict table's columns: the claim, each verdict with its deciding number, the runs."""
+    r1, r2 = runs
+
+    def verdict(judged: dict[str, Judgement], flag: bool) -> Callable[[int, Claim], str]:
+        def cell(i: int, c: Claim) -> str:
+            j = judged[c.id]
+            changed = " **changed**" if flag and few[c.id].verdict != many[c.id].verdict else ""
+            number = deciding(j)
+            return f"{badge(j.verdict)}{changed}" + (f" {_cell(number)}" if number else "")
+
+        return cell
+
+    def where(i: int, c: Claim) -> str:
+        return _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
+
+    return [
+        Column("#", lambda i, c: f"[{i}](#audit-{c.id})", "---:"),
+        Column("section", lambda i, c: _cell(c.section)),
+        Column("the study says", lambda i, c: _cell(c.says)),
+        Column(f"at {r1} runs: verdict, deciding number", verdict(few, False)),
+        Column(f"at {r2} runs: verdict, deciding number", verdict(many, True)),
+        Column("runs shown in", where),
+    ]
+
+
 def table(
     claims: list[Claim],
     few: dict[str, Judgement],
     many: dict[str, Judgement],
     runs: tuple[int, int],
     folder: Path | str | None = None,
+    extra: Sequence[Column] = (),
 ) -> str:
-    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs."""
-    r1, r2 = runs
+    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs.
+
+    Each verdict has beside it the number that decides it (`deciding`); ``extra``
+    columns are added after the verdicts, before the link.
+    """
+    cols = columns(few, many, runs, folder)
+    cols = [*cols[:-1], *extra, cols[-1]]
     lines = [
-        f"| # | section | the study says | at {r1} runs | at {r2} runs | runs shown in |",
-        "|---:|:---|:---|:---|:---|:---|",
+        "| " + " | ".join(c.header for c in cols) + " |",
+        "|" + "|".join(c.align for c in cols) + "|",
     ]
-    for i, c in enumerate(claims, 1):
-        a, b = few[c.id].verdict, many[c.id].verdict
-        flag = " **changed**" if a != b else ""
-        where = _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
-        lines.append(
-            f"| [{i}](#audit-{c.id}) | {_cell(c.section)} | {_cell(c.says)} | {badge(a)} | "
-            f"{badge(b)}{flag} | {where} |"
-        )
+    for i, claim in enumerate(claims, 1):
+        lines.append("| " + " | ".join(c.cell(i, claim) for c in cols) + " |")
     return "\n".join(lines)
 
 

@@ -34,14 +34,30 @@
 #               {between: [lo, hi]}    the interval lies inside [lo, hi]
 #               {at_least: x}          the interval lies at or above x
 #               {at_most: x}           the interval lies at or below x
-#               {best: value}          the value's setting is better than every other one of
-#                                      the sweep (each difference's interval excludes 0)
+#               {best: value}          the value's setting beats every other one of the sweep
+#                                      by more than the margin (partly: it ties the best
+#                                      within the margin; does not hold: a rival beats it
+#                                      by more than the margin)
 #               {less: [values], than: [values]}, {greater: ...}
 #                                      each setting of the first list is below (above) each
-#                                      one of the second
+#                                      one of the second by more than the margin
 #             A rule holds when the interval supports it, does not hold when the interval
-#             contradicts it, and is undecided when the interval allows both.
+#             contradicts it, and is undecided when the interval allows both. A time to a
+#             target is judged on its Kaplan–Meier median (a run that never reaches it is
+#             censored, never averaged); a comparison of times on the difference of the
+#             medians, a comparison of other measures on the paired per-run differences.
 #   label     how the part is written in the table
+#
+# margins: for each environment, the margin of practical equivalence of each kind of
+# measure (rl687.study.measuring.Measure.kind): two settings whose difference lies within
+# ± the margin are tied. Returns: 2% of the return range (500 on CartPole and Acrobot;
+# 20, from −10 to +10, on the GridWorld); times: 10 episodes, or on CartPole 10 episodes
+# of 500 actions; spreads as returns; fractions 0.05.
+
+margins:
+  CartPole-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 5000, fraction: 0.05, divergence: 0.05}
+  Acrobot-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 5000, fraction: 0.05, divergence: 0.05}
+  rl687/GridWorld687-v0: {return: 0.4, difference: 0.4, spread: 0.4, episode: 10, steps: 500, fraction: 0.05, divergence: 0.05}
 
 claims:
   # -- the environments ------------------------------------------------------------------
@@ -110,10 +126,12 @@ claims:
     section: "4.2 Acrobot"
     says: "order 3 takes a lot longer to run than order 1: it has 4^6 features"
     parts:
-      - {fact: acrobot_order3_feature_ratio, rule: {at_least: 2}, label: "features per action, order 3 over order 1"}
+      - {fact: acrobot_order3_time_ratio, rule: {at_least: 2}, label: "time of a step's features and action values, order 3 over order 1"}
     why: >-
-      A learning step costs time in proportion to the features (the performance page
-      measures it); the audit counts them, which is exact and the same on every machine.
+      The sentence is about run time, so the audit times it: the work of a learning
+      step (the Fourier features of an observation and the three actions' values), at
+      order 3 and at order 1, on the same observations. "A lot longer" is read as at
+      least twice as long.
 
   # -- the study's text against itself --------------------------------------------------
 

@@ -1,0 +1,236 @@
+"""Judging a study's comparisons: settings of a sweep against each other, within a margin.
+
+A part with a sweep (`rl687.study.claims.Part.sweep`) says that one setting is the
+best (``best``) or that some are below or above others (``less``, ``greater``). Each
+pair is judged on the interval of one setting's advantage over the other and the
+margin of its kind of measure on its environment (`rl687.study.margins`):
+
+- a return, a spread or a fraction: the paired t interval of the per-run
+  differences (`rl687.analysis.paired`), since run r of every setting starts from
+  the same streams; a setting with a diverged run ranks below one without;
+- a time to a target: the bootstrap interval of the difference of the Kaplan–Meier
+  median times, resampling the runs in pairs (`rl687.analysis.survival`); a run
+  that never reaches (a diverged one included) is later than every one that does.
+
+"X is best" holds when X beats every rival by more than the margin, is *partly*
+true when X ties the best within the margin, and does not hold when a rival beats
+X by more than the margin; else it is undecided. "X below Y" holds for a pair when
+X is below by more than the margin, and does not hold when they are tied within it
+or Y is below.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rl687.analysis import intervals, paired, survival
+from rl687.study.claims import SWEEPS, Part, as_change, changes_of
+from rl687.study.margins import margin_of, pair_verdict
+from rl687.study.measuring import MEASURES, TIMES, Values, interval_text, measure_setting
+
+__all__ = ["Pair", "advantage", "best_verdict", "combine", "judge_sweep", "setting_name"]
+
+#: How a finding writes a hyperparameter: its name's symbol.
+Symbol = Callable[[str], str]
+
+
+def setting_name(change: dict, sweep: str, symbol: Symbol = str) -> str:
+    """A sweep's setting as the audit writes it, e.g. ``α = 0.001`` or ``(α^w, α^θ) = (…)``."""
+    names = SWEEPS[sweep]
+    vals = [change[k] for k in names]
+    if len(names) == 1:
+        return f"{symbol(names[0])} = {vals[0]:g}"
+    return (
+        "("
+        + ", ".join(symbol(k) for k in names)
+        + ") = ("
+        + ", ".join(f"{x:g}" for x in vals)
+        + ")"
+    )
+
+
+class Pair:
+    """One setting against another: x's advantage over y, its margin and its verdict."""
+
+    def __init__(self, x: str, y: str, interval: intervals.Interval, how: str, verdict: str):
+        self.x, self.y, self.interval, self.how, self.verdict = x, y, interval, how, verdict
+
+    def text(self, kind: str, margin: float) -> str:
+        """``x − y: d [lo, hi] (how; margin ±m): verdict``."""
+        i = self.interval
+        if i.method == "diverged":
+            return f"{self.x} vs {self.y}: {self.how}: {self.verdict}"
+        return (
+            f"{self.x} vs {self.y}: advantage {_signed(i, kind)} ({self.how}; "
+            f"margin ±{margin:,g}): {self.verdict}"
+        )
+
+
+def _num(x: float, kind: str) -> str:
+    if x == np.inf:
+        return "∞"
+    if x == -np.inf:
+        return "−∞"
+    if np.isnan(x):
+        return "?"
+    digits = {"episode": 0, "steps": 0, "fraction": 2, "divergence": 2}.get(kind, 1)
+    return f"{x:+,.{digits}f}".replace("-", "−")
+
+
+def _signed(i: intervals.Interval, kind: str) -> str:
+    if i.method == "exact":
+        return f"{_num(i.estimate, kind)} (exact)"
+    return f"{_num(i.estimate, kind)} [{_num(i.low, kind)}, {_num(i.high, kind)}]"
+
+
+def advantage(x: Values, y: Values, kind: str, lower_is_better: bool) -> tuple:
+    """The interval of x's advantage over y (> 0: x better), and how it was computed.
+
+    Returns ``(interval, how)``; a ``diverged`` interval (method) for a comparison
+    of returns decided by divergence alone, whose estimate is +1 (x better) or -1.
+    """
+    if kind in TIMES:
+        a, b = (y.values, x.values) if lower_is_better else (x.values, y.values)
+        same = len(a) == len(b)
+        c = survival.median_difference(a, b, paired=same)
+        p = "" if np.isnan(c.logrank_p) else f", log-rank p = {c.logrank_p:.2g}"
+        how = (
+            f"difference of Kaplan–Meier medians, {'paired ' if same else ''}bootstrap over "
+            f"{len(a)} runs; {x.censoring} for the first, {y.censoring} for the second{p}"
+        )
+        return c.interval, how
+    ok_x, ok_y = bool(np.isfinite(x.values).all()), bool(np.isfinite(y.values).all())
+    if not (ok_x and ok_y):
+        if ok_x != ok_y:
+            sign = 1.0 if ok_x else -1.0
+            who = "the second" if ok_x else "the first"
+            return intervals.Interval(sign, sign, sign, 0, "diverged"), (
+                f"{who} has diverged runs and ranks below"
+            )
+        nan = float("nan")
+        return intervals.Interval(nan, nan, nan, 0, "diverged"), "both have diverged runs"
+    a, b = (y.values, x.values) if lower_is_better else (x.values, y.values)
+    i = paired.paired_difference_interval(a, b)
+    how = f"{'paired' if i.method != 'welch' else 'Welch'} over {i.n} runs"
+    return i, how
+
+
+def _verdict_of(i: intervals.Interval, margin: float) -> str:
+    if i.method == "diverged":
+        return {1.0: "better", -1.0: "worse"}.get(i.estimate, "undecided")
+    return pair_verdict(i, margin)
+
+
+def combine(verdicts: list[str]) -> str:
+    """The verdict of a claim (or a rule over pairs) from the verdicts of its parts.
+
+    Holds when every part holds; partly when some hold and some do not; does not
+    hold when one does not and none holds; undecided otherwise.
+    """
+    if not verdicts:
+        raise ValueError("combine needs at least one verdict")
+    if all(v == "holds" for v in verdicts):
+        return "holds"
+    if "holds" in verdicts and ("does not hold" in verdicts or "partly" in verdicts):
+        return "partly"
+    if "partly" in verdicts:
+        return "partly"
+    if "does not hold" in verdicts:
+        return "does not hold"
+    return "undecided"
+
+
+def best_verdict(pairs: list[str]) -> str:
+    """The verdict of "X is best" from its pairs' verdicts (`rl687.study.margins.pair_verdict`).
+
+    Does not hold if a rival is better; undecided if one cannot be told apart; partly if
+    X ties a rival within the margin (and beats the rest); holds if it beats every one.
+    """
+    if "worse" in pairs:
+        return "does not hold"
+    if "undecided" in pairs:
+        return "undecided"
+    if "tied" in pairs:
+        return "partly"
+    return "holds"
+
+
+#: A pair of an order rule ("x below y") as a verdict: a tie within the margin is not "below".
+_ORDER = {"better": "holds", "worse": "does not hold", "tied": "does not hold"}
+
+
+def judge_sweep(
+    part: Part,
+    fetch: Callable[[str, dict], pd.DataFrame],
+    sweeps: dict,
+    runs: int,
+    env_id: str,
+    *,
+    symbol: Symbol = str,
+    folder: Path | str | None = None,
+) -> tuple[str, str, str]:
+    """Judge a part with a sweep: ``(verdict, text, deciding number)``.
+
+    ``text`` lists every setting's value and every pair's difference interval with
+    its margin; the deciding number is the closest pair's (the least advantage).
+    """
+    m = MEASURES[part.measure]
+    margin = margin_of(env_id, m.kind, folder)
+    found = {
+        setting_name(c, part.sweep, symbol): measure_setting(
+            fetch(part.setting, c), part.measure, part.args, env_id
+        )
+        for c in changes_of(part, sweeps)
+    }
+    name, named = next(iter(part.rule.items()))
+
+    def label(value) -> str:
+        return setting_name(as_change(part.sweep, value), part.sweep, symbol)
+
+    def listed(k: str, v: Values) -> str:
+        extra = f" ({v.censoring})" if v.reached is not None else ""
+        return f"{k}: {interval_text(v.interval, m.kind)}{extra}"
+
+    listing = "; ".join(listed(k, v) for k, v in found.items())
+    first = next(iter(found.values()))
+    head = f"{part.label}, {m.text.format(**first.args)} ({runs} runs each): {listing}"
+    pairs: list[Pair] = []
+    if name == "best":
+        x = label(named)
+        for y in (k for k in found if k != x):
+            i, how = advantage(found[x], found[y], m.kind, m.better == "lower")
+            pairs.append(Pair(x, y, i, how, _verdict_of(i, margin)))
+        verdict = best_verdict([p.verdict for p in pairs])
+        word = "advantage of the named setting over each rival"
+    else:
+        # less: the first list's values are lower (earlier, for a time); greater: higher
+        lower = name == "less"
+        for x in (label(v) for v in named):
+            for y in (label(v) for v in part.rule["than"]):
+                i, how = advantage(found[x], found[y], m.kind, lower)
+                pairs.append(Pair(x, y, i, how, _verdict_of(i, margin)))
+        verdict = combine([_ORDER.get(p.verdict, "undecided") for p in pairs])
+        word = f"how far each is {'below' if lower else 'above'} the other"
+    tail = f" — {word}, 95% intervals: " + "; ".join(p.text(m.kind, margin) for p in pairs)
+    closest = min(pairs, key=lambda p: _low(p.interval))
+    number = (
+        f"{closest.x} vs {closest.y}: {closest.how}"
+        if closest.interval.method == "diverged"
+        else f"{closest.x} vs {closest.y}: {_signed(closest.interval, m.kind)}, "
+        f"margin ±{margin:,g}, {runs} runs"
+    )
+    if m.kind in TIMES:
+        number += "; " + ", ".join(
+            f"{k}: {found[k].censoring.split(' (')[0]}" for k in (closest.x, closest.y)
+        )
+    return verdict, head + tail, number
+
+
+def _low(i: intervals.Interval) -> float:
+    if i.method == "diverged":
+        return -np.inf if np.isnan(i.estimate) else i.estimate * np.inf
+    return -np.inf if np.isnan(i.low) else i.low
