@@ -64,6 +64,11 @@ class Pair:
         i = self.interval
         if i.method == "diverged":
             return f"{self.x} vs {self.y}: {self.how}: {self.verdict}"
+        if i.method == "bootstrap" and np.isnan(i.estimate):
+            return (
+                f"{self.x} vs {self.y}: neither has a median time (over half of each never "
+                f"reached it), so the runs cannot order them ({self.how}): {self.verdict}"
+            )
         return (
             f"{self.x} vs {self.y}: advantage {_signed(i, kind)} ({self.how}; "
             f"margin ±{margin:,g}): {self.verdict}"
@@ -78,6 +83,7 @@ def _num(x: float, kind: str) -> str:
     if np.isnan(x):
         return "?"
     digits = {"episode": 0, "steps": 0, "fraction": 2, "divergence": 2}.get(kind, 1)
+    x = 0.0 if round(x, digits) == 0 else x  # no "−0.0"
     return f"{x:+,.{digits}f}".replace("-", "−")
 
 
@@ -217,9 +223,12 @@ def judge_sweep(
         word = f"how far each is {'below' if lower else 'above'} the other"
     tail = f" — {word}, 95% intervals: " + "; ".join(p.text(m.kind, margin) for p in pairs)
     closest = min(pairs, key=lambda p: _low(p.interval))
+    neither = closest.interval.method == "bootstrap" and np.isnan(closest.interval.estimate)
     number = (
         f"{closest.x} vs {closest.y}: {closest.how}"
         if closest.interval.method == "diverged"
+        else f"{closest.x} vs {closest.y}: neither has a median time, {runs} runs"
+        if neither
         else f"{closest.x} vs {closest.y}: {_signed(closest.interval, m.kind)}, "
         f"margin ±{margin:,g}, {runs} runs"
     )

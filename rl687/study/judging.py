@@ -68,6 +68,7 @@ class Finding:
     text: str
     number: str = ""
     caveat: str = ""
+    label: str = ""
 
 
 def scalar_verdict(interval: intervals.Interval, rule: dict, *, dtype=None) -> str:
@@ -109,31 +110,32 @@ def scalar_verdict(interval: intervals.Interval, rule: dict, *, dtype=None) -> s
 
 
 def undecidable(rule: dict, runs: int) -> str:
-    """Why a rule on a fraction of ``runs`` runs cannot hold whatever they do; else empty.
+    """Why a rule on a fraction of ``runs`` runs cannot be decided whatever they do; else empty.
 
     A fraction of runs has a Clopper–Pearson interval, and with few runs even the
-    most extreme outcome leaves it wide: 5 of 5 runs gives [0.48, 1], so 5 runs
-    cannot show that most runs do a thing.
+    most extreme outcome leaves it wide: 5 of 5 runs gives [0.48, 1] and 0 of 5 gives
+    [0, 0.52], so 5 runs can neither show nor refute that most runs do a thing.
     """
     name, value = next(iter(rule.items()))
-    best_low = intervals.proportion_interval(runs, runs).low
-    best_high = intervals.proportion_interval(0, runs).high
+    all_low = intervals.proportion_interval(runs, runs).low
+    none_high = intervals.proportion_interval(0, runs).high
     a, b = {
         "at_least": (value, 1.0),
         "at_most": (0.0, value),
-        "between": tuple(value) if name == "between" else (0, 1),
+        "between": tuple(value) if name == "between" else (0.0, 1.0),
         "equals": (value, value),
     }.get(name, (0.0, 1.0))
-    if a > 0 and best_low < a:
-        return (
-            f"{runs} runs cannot show a fraction of at least {a:g}: "
-            f"{runs} of {runs} gives [{best_low:.2f}, 1]"
-        )
-    if b < 1 and best_high > b:
-        return (
-            f"{runs} runs cannot show a fraction of at most {b:g}: "
-            f"0 of {runs} gives [0, {best_high:.2f}]"
-        )
+    every = f"{runs} of {runs} gives [{all_low:.2f}, 1]"
+    none = f"0 of {runs} gives [0, {none_high:.2f}]"
+    # can the interval lie inside [a, b] (holds), and can it lie outside (does not hold)?
+    holds = (a <= 0 or all_low >= a) and (b >= 1 or none_high <= b)
+    fails = (a > 0 and none_high < a) or (b < 1 and all_low > b)
+    threshold = f"{a:g}" if b >= 1 else f"{b:g}" if a <= 0 else f"[{a:g}, {b:g}]"
+    if not holds and not fails:
+        return f"{runs} runs cannot decide a fraction against {threshold}: {every}, {none}"
+    if not holds:
+        side = f"at least {a:g}: {every}" if a > 0 and all_low < a else f"at most {b:g}: {none}"
+        return f"{runs} runs cannot show a fraction of {side}"
     return ""
 
 
@@ -183,6 +185,7 @@ def _judge_fact(part: Part) -> Finding:
         verdict,
         f"{part.label}: {shown} ({how}; exact{precision}); {rule_text(part.rule)}",
         f"{shown} (exact)",
+        label=part.label,
     )
 
 
@@ -217,11 +220,12 @@ def judge_part(
             + (f" — {caveat}" if caveat else ""),
             number,
             caveat,
+            part.label,
         )
     verdict, text, number = comparing.judge_sweep(
         part, fetch, sweeps, runs, env_id, symbol=symbol, folder=folder
     )
-    return Finding(verdict, text, number)
+    return Finding(verdict, text, number, label=part.label)
 
 
 @dataclass

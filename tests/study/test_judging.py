@@ -80,10 +80,16 @@ def test_a_fraction_five_runs_cannot_decide_says_so() -> None:
     )
     five = _judge(part, {k: v[:5] for k, v in data.items()}, 5)
     assert five.verdict == "undecided"
-    assert five.caveat == "5 runs cannot show a fraction of at least 0.5: 5 of 5 gives [0.48, 1]"
+    assert five.caveat.startswith("5 runs cannot decide a fraction against 0.5: 5 of 5 gives [0.48")
     assert _judge(part, data, 30).caveat == ""
     assert _judge(part, data, 30).verdict == "holds"
-    assert judging.undecidable({"at_most": 0.5}, 5).endswith("0 of 5 gives [0, 0.52]")
+    assert judging.undecidable({"at_most": 0.5}, 5) == (
+        "5 runs cannot decide a fraction against 0.5: "
+        "5 of 5 gives [0.48, 1], 0 of 5 gives [0, 0.52]"
+    )
+    assert judging.undecidable({"at_least": 0.6}, 5) == (
+        "5 runs cannot show a fraction of at least 0.6: 5 of 5 gives [0.48, 1]"
+    )
     assert judging.undecidable({"at_most": 0.5}, 30) == ""
 
 
@@ -272,3 +278,19 @@ def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:
     assert "no median (over half never reached" in found.text
     assert "2 of 5 runs reached it" in found.text and "3 never did" in found.text
     assert found.verdict == "does not hold"  # the median is later than episode 31 > 20
+
+
+def test_two_settings_that_never_reach_cannot_be_ordered() -> None:
+    never = np.full((5, 40), 100.0)
+    data = {(("alpha", 0.01),): never, (("alpha", 0.001),): never + 1}
+    part = audit_claims.Part(
+        "later",
+        setting="sarsa_cartpole",
+        sweep="alphas",
+        measure="first_reaching",
+        args={"target": 500},
+        rule={"greater": [0.01], "than": [0.001]},
+    )
+    found = _judge(part, data)
+    assert found.verdict == "undecided"
+    assert "neither has a median time" in found.text and "neither has a median" in found.number

@@ -83,7 +83,7 @@ def deciding(j: Judgement) -> str:
         text = f.number or "–"
         if f.caveat and f.verdict == "undecided":
             text += f" ({f.caveat})"
-        out.append(f"{f.text.split(':')[0]}: {text}" if several else text)
+        out.append(f"{f.label}: {text}" if several and f.label else text)
     return "; ".join(out)
 
 

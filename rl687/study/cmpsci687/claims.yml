@@ -51,13 +51,13 @@
 # margins: for each environment, the margin of practical equivalence of each kind of
 # measure (rl687.study.measuring.Measure.kind): two settings whose difference lies within
 # ± the margin are tied. Returns: 2% of the return range (500 on CartPole and Acrobot;
-# 20, from −10 to +10, on the GridWorld); times: 10 episodes, or on CartPole 10 episodes
-# of 500 actions; spreads as returns; fractions 0.05.
+# 20, from −10 to +10, on the GridWorld); times: 10 episodes, or 100 actions (50 on the
+# GridWorld), a fifth of a full CartPole episode; spreads as returns; fractions 0.05.
 
 margins:
-  CartPole-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 5000, fraction: 0.05, divergence: 0.05}
-  Acrobot-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 5000, fraction: 0.05, divergence: 0.05}
-  rl687/GridWorld687-v0: {return: 0.4, difference: 0.4, spread: 0.4, episode: 10, steps: 500, fraction: 0.05, divergence: 0.05}
+  CartPole-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 100, fraction: 0.05, divergence: 0.05}
+  Acrobot-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 100, fraction: 0.05, divergence: 0.05}
+  rl687/GridWorld687-v0: {return: 0.4, difference: 0.4, spread: 0.4, episode: 10, steps: 50, fraction: 0.05, divergence: 0.05}
 
 claims:
   # -- the environments ------------------------------------------------------------------
