@@ -17,7 +17,11 @@ from functools import cache
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["FACTS", "fact"]
+__all__ = ["FACTS", "TIMED", "fact"]
+
+#: The facts that are wall-clock timings: measured, not exact, and not the same on every
+#: machine or every build.
+TIMED = frozenset({"acrobot_order3_time_ratio"})
 
 
 @cache

@@ -29,7 +29,7 @@ from rl687.study import comparing
 from rl687.study import settings as study
 from rl687.study.claims import Claim, Part
 from rl687.study.comparing import combine
-from rl687.study.facts import fact
+from rl687.study.facts import TIMED, fact
 from rl687.study.measuring import MEASURES, Values, interval_text, measure_setting
 
 __all__ = [
@@ -181,10 +181,11 @@ def _judge_fact(part: Part) -> Finding:
             f"; float32, compared at float32 precision: the study's "
             f"{', '.join(f'{x:g}' for x in said)} is {as32} in float32"
         )
+    exact = "timed, not exact" if part.fact in TIMED else "exact"
     return Finding(
         verdict,
-        f"{part.label}: {shown} ({how}; exact{precision}); {rule_text(part.rule)}",
-        f"{shown} (exact)",
+        f"{part.label}: {shown} ({how}; {exact}{precision}); {rule_text(part.rule)}",
+        f"{shown} ({exact})",
         label=part.label,
     )
 

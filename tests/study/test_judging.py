@@ -69,6 +69,15 @@ def test_a_float32_bound_is_judged_at_float32_precision() -> None:
     assert "4.8000002" in found.text and "the study's 4.8 is 4.8000002 in float32" in found.text
 
 
+def test_the_cost_claim_measures_time() -> None:
+    part = audit_claims.Part("ratio", fact="acrobot_order3_time_ratio", rule={"at_least": 2})
+    found = judging.judge_part(part, None, {}, 5)
+    assert found.number.endswith("(timed, not exact)") and "ms at order 3" in found.text
+    assert found.verdict in ("holds", "does not hold")
+    never = audit_claims.Part("ratio", fact="acrobot_order3_time_ratio", rule={"at_least": 1e6})
+    assert judging.judge_part(never, None, {}, 5).verdict == "does not hold"  # it can fail
+
+
 def test_a_fraction_five_runs_cannot_decide_says_so() -> None:
     data = {(("alpha", 1.0),): np.full((30, 10), np.nan)}
     part = audit_claims.Part(
