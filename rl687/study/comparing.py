@@ -233,9 +233,7 @@ def judge_sweep(
         f"margin ±{margin:,g}, {runs} runs"
     )
     if m.kind in TIMES:
-        number += "; " + ", ".join(
-            f"{k}: {found[k].censoring.split(' (')[0]}" for k in (closest.x, closest.y)
-        )
+        number += "; " + ", ".join(f"{found[k].never} ({k})" for k in (closest.x, closest.y))
     return verdict, head + tail, number
 
 

@@ -214,7 +214,7 @@ def judge_part(
         caveat = undecidable(part.rule, runs) if m.kind == "divergence" else ""
         number = f"{interval_text(v.interval, m.kind)}, {runs} runs"
         if v.reached is not None:
-            number += f"; {v.censoring}"
+            number += f", {v.never}"
         return Finding(
             scalar_verdict(v.interval, part.rule),
             f"{part.label}: {_text_of(part, v, runs)}; {rule_text(part.rule)}"

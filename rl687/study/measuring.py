@@ -206,6 +206,14 @@ class Values:
         lo, hi = self.reached.low, self.reached.high
         return f"{k} of {m} reached it ({lo:.2f}–{hi:.2f}), {m - k} never"
 
+    @property
+    def never(self) -> str:
+        """For a time: ``n of m never reached`` (the censoring count, short); else empty."""
+        if self.reached is None:
+            return ""
+        m = self.reached.n
+        return f"{m - round(self.reached.estimate * m)} of {m} never reached"
+
 
 def resolved_args(measure: str, args: dict, episodes: int, env_id: str) -> dict:
     """The arguments ``args`` of the measure ``measure`` with the defaults filled in.

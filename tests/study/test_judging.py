@@ -256,6 +256,7 @@ def test_times_are_compared_as_censored_and_a_diverged_setting_is_not_fastest() 
         found = _judge(part, data)
         assert found.verdict == "does not hold", measure
         assert "0 of 5 reached it" in found.text and "5 of 5 reached it" in found.text
+        assert "5 of 5 never reached (alpha = 0.001)" in found.number
         reverse = audit_claims.Part(**{**part.__dict__, "rule": {"less": [0.01], "than": [0.001]}})
         assert _judge(reverse, data).verdict == "holds", measure
     one = audit_claims.Part(
@@ -268,7 +269,7 @@ def test_times_are_compared_as_censored_and_a_diverged_setting_is_not_fastest() 
     )
     found = _judge(one, data)
     assert found.verdict == "holds" and found.number.startswith("median 12 [")
-    assert "5 of 5 reached it" in found.number
+    assert found.number.endswith(", 5 runs, 0 of 5 never reached")
 
 
 def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:
