@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from rl687.analysis import survival
 from rl687.analysis.curves import (
     by_columns,
     curve_stats,
@@ -80,13 +81,15 @@ def summarize(
         environment can give; NaN if a run diverged), ``best_mean`` (highest
         mean-over-runs return of any episode before a divergence), ``best`` (highest
         return of any single episode), ``window``; with ``target``: ``reached`` (runs) and
-        ``first_reach`` (median over those runs of the first such episode, 1-based),
-        where the target is the best return there is (CartPole's 500) also
-        ``converged`` (runs whose 10-episode mean return stays at least
-        ``converged_floor``, the target less 1% of the return range, from some
-        episode on) and ``converged_mean``/``_low``/``_high`` (the mean over runs of
-        that episode, `rl687.analysis.measures.converged_episode`, with its 95% interval; a
-        run that never converges counts as one episode after the last).
+        ``first_reach``/``_low``/``_high`` (the Kaplan–Meier median over all the runs of
+        the first such episode, 1-based, with its 95% interval: a run that never reached
+        it is censored, not averaged, `rl687.analysis.survival.median_time`; ``inf`` when
+        more than half never did), where the target is the best return there is
+        (CartPole's 500) also ``converged`` (runs whose 10-episode mean return stays at
+        least ``converged_floor``, the target less 1% of the return range, from some
+        episode on) and ``converged_median``/``_low``/``_high`` (the Kaplan–Meier median
+        of that episode, `rl687.analysis.measures.converged_episode`, censored the same
+        way).
     """
     keys = by_columns(by)
     rows = []
@@ -121,12 +124,12 @@ def summarize(
         row["best"] = float(sub["return"].max()) if sub["return"].notna().any() else np.nan
         if target is not None:
             g, _ = matrices(sub)
-            first = first_reaching(g, target)
-            hits = first[first <= episodes]
-            row["reached"] = len(hits)
-            row["first_reach"] = float(np.median(hits)) if len(hits) else np.nan
+            first = survival.times(first_reaching(g, target), never=episodes)
+            row["reached"] = int(np.isfinite(first).sum())
+            km = survival.median_time(first)
+            row["first_reach"], row["first_reach_low"], row["first_reach_high"] = km[:3]
             row["converged"] = 0
-            row["converged_mean"] = row["converged_low"] = row["converged_high"] = np.nan
+            row["converged_median"] = row["converged_low"] = row["converged_high"] = np.nan
             row["converged_floor"] = np.nan
             if bounds is not None and np.isfinite(bounds).all() and target == bounds[1]:
                 # a target that is the best return there is (CartPole's 500): converged
@@ -135,9 +138,10 @@ def summarize(
                 settled = converged_episode(
                     g, target, window=min(10, episodes), tolerance=tolerance
                 )
-                row["converged"] = int((settled <= episodes).sum())
-                ci = mean_interval(settled, bounds=(1.0, episodes + 1.0))
-                row["converged_mean"], row["converged_low"], row["converged_high"] = ci[:3]
+                settled = survival.times(settled, never=episodes)
+                row["converged"] = int(np.isfinite(settled).sum())
+                km = survival.median_time(settled)
+                row["converged_median"], row["converged_low"], row["converged_high"] = km[:3]
                 row["converged_floor"] = target - tolerance
         rows.append(row)
     return pd.DataFrame(rows)
@@ -179,8 +183,10 @@ def format_table(
         "best",
         "reached",
         "first_reach",
+        "first_reach_low",
+        "first_reach_high",
         "converged",
-        "converged_mean",
+        "converged_median",
         "converged_low",
         "converged_high",
         "converged_floor",
@@ -223,13 +229,19 @@ def format_table(
             f"{k}/{r}" for k, r in zip(summary["reached"], summary["runs"], strict=True)
         ]
         out[f"median first episode ≥ {t}"] = [
-            "–" if not np.isfinite(v) else f"{v:.0f}" for v in summary["first_reach"]
+            median_text(m, lo, hi)
+            for m, lo, hi in zip(
+                summary["first_reach"],
+                summary["first_reach_low"],
+                summary["first_reach_high"],
+                strict=True,
+            )
         ]
     if "converged" in summary and summary["converged_floor"].notna().any():
-        out["converged from episode (runs)"] = [
-            f"{mean_ci_text(m, lo, hi, 0)} ({k}/{r})"
+        out["median converged from episode (runs)"] = [
+            f"{median_text(m, lo, hi)} ({k}/{r})"
             for m, lo, hi, k, r in zip(
-                summary["converged_mean"],
+                summary["converged_median"],
                 summary["converged_low"],
                 summary["converged_high"],
                 summary["converged"],
@@ -238,6 +250,18 @@ def format_table(
             )
         ]
     return out.reset_index(drop=True)
+
+
+def median_text(m: float, lo: float, hi: float) -> str:
+    """A Kaplan–Meier median episode and its 95% interval, e.g. ``31 [20, 45]``.
+
+    ``later`` for an upper end the runs do not show; ``–`` when more than half the runs
+    never got there (the median is undefined).
+    """
+    if not np.isfinite(m):
+        return "–"
+    high = f"{hi:.0f}" if np.isfinite(hi) else "later"
+    return f"{m:.0f} [{lo:.0f}, {high}]"
 
 
 def describe(
@@ -287,22 +311,26 @@ def describe(
         parts.append(f"best single episode {row['best']:.{digits}f}")
         if target is not None and "reached" in row:
             t = format_value(target)
-            if int(row["reached"]):
+            reached = int(row["reached"])
+            if reached:
+                median = median_text(
+                    row["first_reach"], row["first_reach_low"], row["first_reach_high"]
+                )
                 parts.append(
-                    f"{int(row['reached'])}/{runs} runs reached {t}, at a median episode of "
-                    f"{row['first_reach']:.0f}"
+                    f"{reached}/{runs} runs reached {t}, at a median episode of {median}"
+                    + (f" ({runs - reached} never did)" if reached < runs else "")
                 )
             else:
                 parts.append(f"no run reached {t}")
             if int(row["converged"]):
-                since = mean_ci_text(
-                    row["converged_mean"], row["converged_low"], row["converged_high"], 0
+                since = median_text(
+                    row["converged_median"], row["converged_low"], row["converged_high"]
                 )
                 parts.append(
-                    f"the 10-episode mean stays at {row['converged_floor']:g} or more from "
-                    f"episode {since} "
-                    f"on ({int(row['converged'])}/{runs} runs; a run that never does counts as "
-                    f"episode {int(row['episodes']) + 1})"
+                    f"the 10-episode mean stays at {row['converged_floor']:g} or more from a "
+                    f"median episode of {since} "
+                    f"on ({int(row['converged'])}/{runs} runs; a run that never does is "
+                    "censored at the last episode, not counted as a time)"
                 )
         if k:
             parts.append(f"{k}/{runs} runs diverged, the last by episode {int(row['diverged_by'])}")

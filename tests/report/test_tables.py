@@ -42,9 +42,10 @@ def test_summary_gives_convergence_beside_the_first_hit() -> None:
     assert s["first_reach"].iloc[0] == 31
     assert s["converged"].iloc[0] == 4
     # the first 10-episode window without a 20 in it is 61..70: the mean is >= 495 from 70 on
-    assert s["converged_mean"].iloc[0] == 70
+    assert s["converged_median"].iloc[0] == 70
     table = tables.format_table(s, target=500)
-    assert "converged from episode (runs)" in table.columns
+    # four equal runs: the Kaplan-Meier interval is the point itself
+    assert table["median converged from episode (runs)"].tolist() == ["70 [70, 70] (4/4)"]
 
 
 def test_summary_means_and_t_intervals_of_the_first_and_last_episodes() -> None:
@@ -62,17 +63,35 @@ def test_summary_means_and_t_intervals_of_the_first_and_last_episodes() -> None:
     assert s["best_mean"].iloc[0] == pytest.approx(g[:, -1].mean())
 
 
-def test_first_reach_is_the_median_over_the_runs_that_reached_the_target() -> None:
+def test_first_reach_is_the_kaplan_meier_median_over_all_runs_not_over_those_that_reached() -> None:
     g = np.full((3, 50), -500.0)
     g[0, 9:] = -90.0  # episode 10
     g[1, 29:] = -90.0  # episode 30
     s = tables.summarize(_frame(g, env_id="Acrobot-v1"), target=-100)
     assert s["reached"].iloc[0] == 2
-    assert s["first_reach"].iloc[0] == 20.0  # the median of 10 and 30; the third never did
+    # the third run never reached -100: it is later than both, so the median is 30, not the
+    # 20 of the two runs that did; the upper end is later than the runs show
+    assert s["first_reach"].iloc[0] == 30.0
+    assert s["first_reach_high"].iloc[0] == np.inf
     table = tables.format_table(s, target=-100)
     assert table["runs reaching -100"].tolist() == ["2/3"]
-    assert table["median first episode ≥ -100"].tolist() == ["20"]
-    assert "converged from episode (runs)" not in table.columns  # -100 is not the best return
+    assert table["median first episode ≥ -100"].tolist() == ["30 [10, later]"]
+    assert "median converged from episode (runs)" not in table.columns  # not the best return
+    assert "2/3 runs reached -100, at a median episode of 30 [10, later] (1 never did)" in (
+        tables.describe(s, target=-100)
+    )
+
+
+def test_no_median_time_when_more_than_half_the_runs_never_reach_or_diverge() -> None:
+    g = np.full((3, 40), 20.0)
+    g[0, 4:] = 500.0  # reaches 500 on episode 5
+    g[1, 0:] = np.nan  # diverged in episode 1: it never reaches, it is not the fastest
+    s = tables.summarize(_frame(g), target=500)
+    assert s["reached"].iloc[0] == 1
+    assert s["first_reach"].iloc[0] == np.inf and s["converged_median"].iloc[0] == np.inf
+    table = tables.format_table(s, target=500)
+    assert table["median first episode ≥ 500"].tolist() == ["–"]
+    assert table["median converged from episode (runs)"].tolist() == ["– (1/3)"]
 
 
 def test_a_diverged_run_is_written_as_diverged_and_counted() -> None:
