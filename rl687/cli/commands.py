@@ -308,7 +308,7 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
     many = args.command == "sweep"
     params = params_of(args, flags, many)
     configs = settings(args.algo, args.env_id, **params)  # validates everything first
-    if args.out:
+    if args.out is not None:  # an empty --out is refused, not taken as no --out
         check_out(args.out)
     client = None
     if args.scheduler:
@@ -343,7 +343,7 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
         f"{len(df)} episodes, {int(df['length'].sum())} steps in {elapsed:.1f} s{cached}",
         file=report,
     )
-    if args.out:
+    if args.out is not None:
         try:
             write_out(df, args.out)
         except BrokenPipeError:

@@ -43,11 +43,16 @@ def check_out(path: str) -> None:
     Raises
     ------
     ConfigError
-        For an unknown extension, ``.parquet`` without a parquet engine, a
+        For an empty path, an unknown extension, ``.parquet`` without a parquet engine, a
         directory, or a directory that does not exist or is not writable.
     """
     if path == "-":
         return
+    if not path.strip():
+        raise ConfigError(
+            f"--out must be a file path ending in {', '.join(FORMATS)} (or - for CSV on "
+            f"standard output); got {path!r}"
+        )
     fmt = _format(path)
     if fmt is None:
         raise ConfigError(

@@ -1,12 +1,22 @@
 """The checks of every execution's parameters, before any notebook runs (``rl687 report``).
 
-A bad value (``--set runs=0``, a float where the notebook has a list) fails here
-in a second, with the library's message, and not minutes later inside a kernel.
+A bad value (``--set runs=0``, a float where the notebook has a list, an episode count
+whose results could never fit in memory) fails here in a second, with the library's
+message, and not minutes later inside a kernel.
+
+Each page checks its own parameters: a page notebook opens its page,
+``page = SomePage.open(globals(), ...)`` (`rl687.report.pages.page`), and `page_of`
+reads which page and with which arguments from the notebook itself; the page's
+``check`` then runs here, on the values the execution gives, as it will run in the
+kernel. So every page is checked, and a new page is checked as soon as its notebook
+opens it: there is no list of pages to forget one in. A notebook that opens no page
+is refused.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import ast
+import importlib
 from pathlib import Path
 from typing import Any
 
@@ -14,48 +24,81 @@ from rl687.errors import ConfigError
 from rl687.report.plan import REPORT_FILE, Execution, notebook_parameters
 
 
-def _check_comparison(p: dict[str, Any]) -> None:
-    from rl687.report.pages.comparison import comparison_configs
+def _code(path: Path) -> list[ast.Module]:
+    import nbformat
 
-    keys = ("envs", "sarsa", "actor_critic", "runs", "seed", "episodes", "last", "smooth")
-    comparison_configs(**{k: p.get(k) for k in keys})
+    nb = nbformat.read(path, as_version=4)
+    out = []
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        try:
+            out.append(ast.parse(cell.source))
+        except SyntaxError:  # a cell of IPython magics: it opens no page
+            continue
+    return out
 
 
-def _check_audit(p: dict[str, Any]) -> None:
-    from rl687.report.pages.audit import check_budget
-    from rl687.study import settings as study
+def page_of(path: Path) -> tuple[type, tuple]:
+    """The page class a notebook opens and the arguments it opens it with.
 
-    runs = p.get("runs")
-    check_budget(
-        runs=study.runs(p.get("study")) if runs is None else runs,
-        more_runs=p.get("more_runs"),
-        seed=p.get("seed"),
-        episodes=p.get("episodes"),
+    The notebook's call ``Name.open(globals(), *args)``, with ``Name`` imported in
+    the notebook (``from module import Name``) and ``args`` literals.
+
+    Raises
+    ------
+    ConfigError
+        If the notebook opens no page, or opens one in a way that cannot be read.
+    """
+    from rl687.report.pages.page import Page
+
+    trees = _code(path)
+    imported = {
+        alias.asname or alias.name: (node.module, alias.name)
+        for tree in trees
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module
+        for alias in node.names
+    }
+    for tree in trees:
+        for node in ast.walk(tree):
+            if not (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr == "open"
+                and isinstance(node.func.value, ast.Name)
+                and node.func.value.id in imported
+                and node.args
+                and ast.unparse(node.args[0]) == "globals()"
+            ):
+                continue
+            module, name = imported[node.func.value.id]
+            cls = getattr(importlib.import_module(module), name, None)
+            if not (isinstance(cls, type) and issubclass(cls, Page)):
+                continue
+            try:
+                args = tuple(ast.literal_eval(a) for a in node.args[1:])
+            except ValueError:
+                raise ConfigError(
+                    f"{path.name} opens {name} with arguments that are not literals, so its "
+                    f"parameters cannot be checked before it runs: {ast.unparse(node)}"
+                ) from None
+            return cls, args
+    raise ConfigError(
+        f"{path.name} opens no page (page = SomePage.open(globals(), ...), "
+        f"rl687.report.pages.page), so its parameters cannot be checked before it runs"
     )
 
 
-def _check_algorithm(algo: str):
-    def check(p: dict[str, Any]) -> None:
-        from rl687.report.pages.common import check_page
-
-        check_page(algo, p)
-
-    return check
-
-
-#: What checks the parameters of each notebook before it runs (by file name).
-CHECKS: dict[str, Callable[[dict[str, Any]], None]] = {
-    "sarsa.ipynb": _check_algorithm("sarsa"),
-    "actor_critic.ipynb": _check_algorithm("actor-critic"),
-    "audit.ipynb": _check_audit,
-    "comparison.ipynb": _check_comparison,
-}
-
-
 def _same_kind(default: Any, value: Any) -> bool:
-    """Whether an override may replace a default: the same kind of value (an int for a float)."""
-    if default is None or value is None:
+    """Whether an override may replace a default: the same kind of value (an int for a float).
+
+    None replaces only a default of None; any value replaces None (the page then checks it).
+    """
+    if default is None:
         return True
+    if value is None:
+        return False
     if isinstance(default, bool) or isinstance(value, bool):
         return isinstance(default, bool) and isinstance(value, bool)
     if isinstance(default, float):
@@ -63,15 +106,25 @@ def _same_kind(default: Any, value: Any) -> bool:
     return isinstance(value, type(default))
 
 
+def _named(err: ConfigError, keys: list[str]) -> str | None:
+    """The override an error is about: the key its message starts with (``lam`` for ``lams``)."""
+    word = str(err).split(" ", 1)[0]
+    for key in keys:
+        if str(err).startswith(key) or key.startswith(word):
+            return key
+    return keys[0] if len(keys) == 1 else None
+
+
 def check_executions(
     executions: list[Execution], root: Path, overrides: dict[str, Any] | None = None
 ) -> None:
     """Check every execution's parameters, as the notebook would, before any notebook runs.
 
-    Each parameter must be of the kind of its default in the notebook, and the
-    notebooks that run experiments check their settings through the library's
-    configurations (`CHECKS`), so a bad value fails here, in a second, and not
-    minutes later inside a kernel.
+    Each parameter must be of the kind of its default in the notebook, and the page
+    the notebook opens checks them all (`page_of`; its ``check``, which fills in the
+    study's values for those left at None, makes every configuration the page runs,
+    in the range compiled code takes, and checks that their results fit in memory),
+    so a bad value fails here, in a second, and not minutes later inside a kernel.
 
     Raises
     ------
@@ -89,12 +142,20 @@ def check_executions(
                     f"{where} must be {type(defaults[key]).__name__} like the default "
                     f"{defaults[key]!r}; got {value!r}"
                 )
-        check = CHECKS.get(e.notebook.name)
-        if check is None:
-            continue
         try:
-            check(merged)
+            page, args = page_of(root / e.notebook)
         except ConfigError as err:
-            named = [k for k in overrides if k in merged and str(err).startswith(k)]
-            where = f"--set {named[0]}" if named else f"{REPORT_FILE}, execution {e.name}"
+            raise ConfigError(f"{REPORT_FILE}, execution {e.name}: {err}") from None
+        names = page.parameter_names(*args)
+        missing = [k for k in names if k not in merged]
+        if missing:
+            raise ConfigError(
+                f"{REPORT_FILE}, execution {e.name}: the parameters cell of {e.notebook} "
+                f"lacks {', '.join(missing)}"
+            )
+        try:
+            page.check({k: merged[k] for k in names}, *args)
+        except ConfigError as err:
+            named = _named(err, [k for k in overrides if k in names])
+            where = f"--set {named}" if named else f"{REPORT_FILE}, execution {e.name}"
             raise ConfigError(f"{where}: {err}") from None

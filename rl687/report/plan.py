@@ -246,10 +246,14 @@ def _check_acyclic(executions: list[Execution]) -> None:
 def parse_overrides(overrides: list[str]) -> dict[str, Any]:
     """Parse ``KEY=VALUE`` strings; each value is read as YAML (``0.01``, ``[1, 2]``, ``true``).
 
+    An empty value (``--set runs=``) is refused: YAML reads it as null, which would
+    quietly leave every notebook at its default.
+
     Raises
     ------
     ConfigError
-        For a string without ``=``, a key that is not a Python name, or bad YAML.
+        For a string without ``=``, a key that is not a Python name, an empty value,
+        or bad YAML.
     """
     out: dict[str, Any] = {}
     for text in overrides:
@@ -257,6 +261,11 @@ def parse_overrides(overrides: list[str]) -> dict[str, Any]:
         key = key.strip()
         if not sep or not _KEY.match(key):
             raise ConfigError(f"--set must be KEY=VALUE with KEY a parameter name; got {text!r}")
+        if not value.strip():
+            raise ConfigError(
+                f"--set {key}: the value is empty; give one, e.g. --set {key}=10 "
+                f"(null sets None, where the notebook's default is None)"
+            )
         try:
             out[key] = yaml.safe_load(value)
         except yaml.YAMLError as err:

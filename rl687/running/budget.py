@@ -110,3 +110,22 @@ def available_memory() -> int:
     import psutil
 
     return int(psutil.virtual_memory().available)
+
+
+def check_configs(configs: list, dims) -> None:
+    """Refuse, before anything is computed or read, configurations that could never fit.
+
+    What `estimate` gives whatever the cache holds and however the lanes are
+    chunked: the results of every episode and the weights of every run, and the
+    largest single lane (its n-step ring and records). `rl687.running.compute.compute`
+    checks the full estimate again once it knows the runs left to compute; this is
+    what ``rl687 report`` checks for every page before any notebook starts.
+    ``dims(config)`` gives a configuration's (features, actions).
+
+    Raises
+    ------
+    ConfigError
+        As `check_fits`: the parameter that makes the request large, and the estimate.
+    """
+    lanes = [[(c, 0)] for c in configs]
+    check_fits(estimate(configs, lanes, 1, dims), available_memory())

@@ -14,6 +14,11 @@ interrupted sweep keeps the runs it finished and computes only the rest when ask
 again. An entry's key is a hash of the setting's full configuration, the run's
 index, the library version and the source of the modules that compute results
 (`rl687.running.keys`).
+
+Every value is checked before any work: the configuration's fields by their
+configuration and by the range compiled code takes (`rl687.running.ranges`), a −0
+read as 0, and the engine's options by `engine_options`: ``cache`` a bool, ``client``
+a Dask client or a scheduler's address.
 """
 
 from __future__ import annotations
@@ -28,7 +33,53 @@ import pandas as pd
 from rl687.errors import ConfigError
 from rl687.learning.algorithms import make_config
 from rl687.learning.episodes import Episodes
+from rl687.running import budget, ranges
 from rl687.running.compute import compute
+from rl687.running.keys import dims
+
+
+def check_memory(configs: list) -> None:
+    """Refuse configurations whose results could never fit in memory (`budget.check_configs`)."""
+    budget.check_configs(list(configs), dims)
+
+
+def make_checked(algo: str, **params):
+    """`rl687.make_config` of ``params`` (−0 read as 0), then in the range compiled code takes."""
+    return ranges.check(make_config(algo, **ranges.canonical(params)))
+
+
+def engine_options(workers, cache, client) -> dict:
+    """The ``workers``, ``cache`` and ``client`` of `compute`, checked before any work.
+
+    ``client`` is a ``distributed.Client``, or the address of a running Dask
+    scheduler, which is connected to (`rl687.running.distributed.connect`).
+
+    Raises
+    ------
+    ConfigError
+        For a ``cache`` that is not a bool, or a ``client`` that is neither a Dask
+        client nor the address of a scheduler that answers.
+    """
+    if not isinstance(cache, bool):
+        raise ConfigError(f"cache must be True or False; got {cache!r}")
+    what = "client must be a distributed.Client or the address of a running Dask scheduler"
+    if isinstance(client, str):
+        from rl687.running.distributed import connect
+
+        try:
+            client = connect(client)
+        except ConfigError:
+            raise ConfigError(
+                f"{what} (e.g. tcp://127.0.0.1:8786); got {client!r}, where none answers"
+            ) from None
+    elif client is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            Client = None
+        if Client is None or not isinstance(client, Client):
+            raise ConfigError(f"{what}; got {client!r}")
+    return {"workers": workers, "cache": cache, "client": client}
 
 
 def to_frame(config, runs: list[Episodes]) -> pd.DataFrame:
@@ -60,7 +111,7 @@ def settings(algo: str, env_id: str, **params) -> list:
             raise ConfigError(f"{k} must have at least one value; got an empty list")
     names = list(grid)
     return [
-        make_config(algo, env_id=env_id, **dict(zip(names, combo, strict=True)))
+        make_checked(algo, env_id=env_id, **dict(zip(names, combo, strict=True)))
         for combo in itertools.product(*grid.values())
     ]
 
@@ -85,9 +136,10 @@ def run(
         Worker processes (default: all cores). Results do not depend on it.
     cache : bool
         Read and write the results cache (`rl687.running.cache`).
-    client : distributed.Client, optional
-        Run the lanes on this Dask cluster instead of local processes; the same
-        results, bit for bit.
+    client : distributed.Client or str, optional
+        Run the lanes on this Dask cluster (a client, or its scheduler's address such
+        as ``tcp://10.0.0.1:8786``) instead of local processes; the same results, bit
+        for bit.
     **params
         Any field of the algorithm's configuration (`rl687.SarsaConfig`,
         `rl687.ActorCriticConfig`, ...).
@@ -113,8 +165,9 @@ def run(
     >>> df.groupby("run")["return"].sum().tolist()
     [51.0, 59.0]
     """
-    config = make_config(algo, env_id=env_id, **params)
-    return to_frame(config, compute([config], workers=workers, cache=cache, client=client)[0])
+    config = make_checked(algo, env_id=env_id, **params)
+    engine = engine_options(workers, cache, client)
+    return to_frame(config, compute([config], **engine)[0])
 
 
 def sweep(
@@ -151,7 +204,8 @@ def sweep(
     {(1, 0.001): 28.0, (1, 0.01): 15.33, (4, 0.001): 17.0, (4, 0.01): 17.0}
     """
     configs = settings(algo, env_id, **params)
-    results = compute(configs, workers=workers, cache=cache, client=client)
+    engine = engine_options(workers, cache, client)
+    results = compute(configs, **engine)
     return pd.concat(
         [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
     )
@@ -182,5 +236,6 @@ def learned(
     >>> {name: w.shape for name, w in runs[0].weights.items()}
     {'w': (16,), 'theta': (2, 16)}
     """
-    config = make_config(algo, env_id=env_id, **params)
-    return compute([config], workers=workers, cache=cache, client=client)[0]
+    config = make_checked(algo, env_id=env_id, **params)
+    engine = engine_options(workers, cache, client)
+    return compute([config], **engine)[0]

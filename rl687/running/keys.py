@@ -7,6 +7,11 @@ editing that code, or asking for another setting, never reads a stale entry,
 and the first 5 runs of a 30-run request are those of the 5-run one. An entry is
 valid only if it holds the episodes and weights of the shapes `expected_entry`
 gives, from the setting's numbers of features and actions (`dims`).
+
+A field of −0.0 is keyed as 0.0 (`rl687.running.ranges.canonical`): ``--gamma -0`` is
+the run of ``--gamma 0``. A configuration with a field compiled code cannot take
+(`rl687.running.ranges.check`) has no key: asking for one is a `ConfigError`, before
+any work.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from rl687.learning.algorithms import make_config
 from rl687.learning.engine import batch_key
 from rl687.learning.features import make_features
 from rl687.running import cache as store
+from rl687.running import ranges
 
 
 def code_digest() -> str:
@@ -30,9 +36,14 @@ def code_digest() -> str:
     return provenance.digest()
 
 
+def _fields(config) -> dict:
+    """Every field of ``config``, checked (`ranges.check`) and −0 read as 0 (`ranges.canonical`)."""
+    return ranges.canonical(dataclasses.asdict(ranges.check(config)))
+
+
 def config_key(config) -> str:
     """A hash of every field of ``config``, the library version and `code_digest`."""
-    fields = dataclasses.asdict(config)
+    fields = _fields(config)
     text = json.dumps(
         {"version": __version__, "code": code_digest(), **fields}, sort_keys=True, default=str
     )
@@ -46,7 +57,7 @@ def setting_key(config) -> str:
     the same however many runs were asked for: the first 5 runs of a 30-run request
     are the runs of the 5-run one, and are read from the cache, not computed again.
     """
-    fields = {k: v for k, v in dataclasses.asdict(config).items() if k != "runs"}
+    fields = {k: v for k, v in _fields(config).items() if k != "runs"}
     text = json.dumps(
         {"version": __version__, "code": code_digest(), **fields}, sort_keys=True, default=str
     )

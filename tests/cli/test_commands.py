@@ -17,6 +17,9 @@ import rl687
 from rl687.cli.commands import main
 from rl687.cli.flags import REQUIRED, config_flags
 
+#: The start of a CartPole run of n-step SARSA, after the command.
+RUN_ARGS = ("--algo", "sarsa", "--env", "CartPole-v1")
+
 
 def test_a_missing_optional_package_is_one_line(tmp_path):
     proc = run_cli(
@@ -181,3 +184,23 @@ def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("flag", ["--decay-every", "--episodes", "--runs", "--seed", "--n"])
+def test_an_integer_past_int64_is_one_line_and_status_2(flag):
+    proc = run_cli("run", *RUN_ARGS, "--episodes", "3", "--runs", "1", flag, "99999999999999999999")
+    assert proc.returncode == 2, proc.stderr
+    name = flag.removeprefix("--").replace("-", "_")
+    assert proc.stderr.startswith(f"rl687 run: error: {name} must be")
+    assert "99999999999999999999" in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_minus_zero_on_the_command_line_is_the_run_of_zero(tmp_path, monkeypatch, capsys):
+    from rl687.cli.commands import main
+
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    args = ["run", *RUN_ARGS, "--episodes", "2", "--runs", "1", "--workers", "1"]
+    assert main([*args, "--gamma", "0"]) == 0
+    capsys.readouterr()
+    assert main([*args, "--gamma", "-0"]) == 0
+    assert "1 of 1 runs from the cache" in capsys.readouterr().out

@@ -90,3 +90,13 @@ def test_a_full_device_is_one_line_and_keeps_the_runs(tmp_path):
     assert "could not write --out '-'" in proc.stderr and "Traceback" not in proc.stderr
     assert "Exception ignored" not in proc.stderr
     assert len(list(tmp_path.glob("*.npz"))) == 20
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_an_empty_out_is_refused_in_one_line(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    args = [command, "--algo", "sarsa", "--env", "CartPole-v1", "--episodes", "2"]
+    assert main([*args, "--runs", "1", "--out", ""]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"rl687 {command}: error: --out must be") and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

@@ -18,8 +18,9 @@ def test_parameters_are_checked_by_name() -> None:
     page.check_parameters(0.9, 1e-12)
     with pytest.raises(ConfigError, match=r"gamma must be a number in \[0, 1\)"):
         page.check_parameters(1.0, 1e-12)
-    with pytest.raises(ConfigError, match="tol must be a number > 0"):
-        page.check_parameters(0.9, 0)
+    for tol in (0, float("inf"), float("nan")):
+        with pytest.raises(ConfigError, match="tol must be a finite number > 0"):
+            page.check_parameters(0.9, tol)
 
 
 def test_as_grid_places_each_state_and_names_obstacles_and_goal() -> None:

@@ -18,3 +18,12 @@ def test_report_set_gives_a_config_error_or_overrides(texts):
         assert "--set" in str(err)
     else:
         assert isinstance(overrides, dict)
+
+
+def test_an_empty_value_is_refused_naming_its_key():
+    import pytest
+
+    for text in ("runs=", "runs= ", "runs=\t"):
+        with pytest.raises(rl687.ConfigError, match="^--set runs: the value is empty"):
+            parse_overrides([text])
+    assert parse_overrides(["runs=5"]) == {"runs": 5}

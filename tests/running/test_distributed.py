@@ -102,3 +102,9 @@ def test_rl687_sweep_scheduler_equals_the_local_command(client, tmp_path):
     assert here.returncode == 0, here.stderr
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
     assert len(list((tmp_path / "a").glob("*.npz"))) == 6  # cached on the client's side
+
+
+def test_client_takes_the_address_of_a_scheduler(client, local):
+    address = client.scheduler.address
+    df = rl687.sweep("sarsa", "Acrobot-v1", client=address, **SWEEP)
+    pd.testing.assert_frame_equal(df, local)

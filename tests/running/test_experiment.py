@@ -150,3 +150,40 @@ def test_the_python_api_gives_a_config_error_or_a_result(cache_path, name, value
     else:
         assert len(df) >= 1
     assert_cache_entries_sound(cache_path)
+
+
+def test_an_integer_past_int64_is_a_config_error_not_a_compiled_codes_traceback():
+    with pytest.raises(rl687.ConfigError, match="decay_every must be an integer >= 1 and <= "):
+        rl687.run("sarsa", "CartPole-v1", episodes=3, runs=1, decay_every=10**20, cache=False)
+    with pytest.raises(rl687.ConfigError, match="decay_every must be an integer >= 1 and <= "):
+        rl687.sweep("sarsa", "CartPole-v1", episodes=3, runs=1, decay_every=[2, 10**20])
+
+
+def test_minus_zero_runs_the_setting_of_zero(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    df = rl687.run("sarsa", "CartPole-v1", episodes=2, runs=1, gamma=-0.0, workers=1)
+    assert str(df["gamma"].iloc[0]) == "0.0"
+    again = rl687.run("sarsa", "CartPole-v1", episodes=2, runs=1, gamma=0.0, workers=1)
+    assert len(list(tmp_path.rglob("*.npz"))) == 1
+    pd.testing.assert_frame_equal(df, again)
+
+
+@pytest.mark.parametrize("api", [rl687.run, rl687.sweep, rl687.learned])
+@pytest.mark.parametrize("cache", ["no", 0, 1, None, "false"])
+def test_cache_must_be_a_boolean(api, cache):
+    with pytest.raises(rl687.ConfigError, match=f"cache must be True or False; got {cache!r}"):
+        api("sarsa", "CartPole-v1", episodes=2, runs=1, cache=cache)
+
+
+@pytest.mark.parametrize("api", [rl687.run, rl687.sweep, rl687.learned])
+@pytest.mark.parametrize("client", [3, object(), b"tcp://x"])
+def test_client_must_be_a_dask_client_or_an_address(api, client):
+    with pytest.raises(rl687.ConfigError, match="client must be a distributed.Client or"):
+        api("sarsa", "CartPole-v1", episodes=2, runs=1, client=client)
+
+
+def test_a_client_address_with_no_scheduler_is_one_config_error():
+    with pytest.raises(rl687.ConfigError) as err:
+        rl687.run("sarsa", "CartPole-v1", episodes=2, runs=1, client="tcp://x", cache=False)
+    assert str(err.value).startswith("client must be a distributed.Client or the address")
+    assert "'tcp://x'" in str(err.value) and "\n" not in str(err.value)

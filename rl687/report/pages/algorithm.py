@@ -157,7 +157,7 @@ class AlgorithmPage(Page):
         #: the folder of the study whose values fill the parameters left at None
         self.study = study
         #: every parameter, the study's filled in for those left at None
-        super().__init__(params, algo)
+        super().__init__(params, algo, study)
         p = self.params
         self.env_id = p["env_id"]
         #: the keyword arguments of the base setting's configuration
@@ -176,13 +176,14 @@ class AlgorithmPage(Page):
         glue("runs", p["runs"], display=False)
 
     @classmethod
-    def parameter_names(cls, algo: str) -> tuple[str, ...]:
+    def parameter_names(cls, algo: str, study: Path | str | None = None) -> tuple[str, ...]:
         """The names of the parameters cell of ``algo``'s page, from its registry entry."""
         return registry.get(algo).page_spec.parameters
 
-    def check(self, params: dict) -> dict:
+    @classmethod
+    def check(cls, params: dict, algo: str, study: Path | str | None = None) -> dict:
         """The study's values filled in and every setting made (`pages.common.check_page`)."""
-        return pages.check_page(self.algo, params, study=self.study)
+        return pages.check_page(algo, params, study=study)
 
     # -- the runs -----------------------------------------------------------------------------
 

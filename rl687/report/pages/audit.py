@@ -24,7 +24,7 @@ from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
 from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
 
-__all__ = ["BADGES", "AuditPage", "badge", "check_budget", "details", "table"]
+__all__ = ["BADGES", "AuditPage", "audit_configs", "badge", "check_budget", "details", "table"]
 
 #: How each verdict is shown (a sphinx-design badge).
 BADGES = {
@@ -124,20 +124,50 @@ def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None
     ConfigError
         Naming the parameter and what it may be.
     """
+    from rl687.running.ranges import INT64_MAX
 
     def whole(value: Any, low: int) -> bool:
-        return isinstance(value, int) and not isinstance(value, bool) and value >= low
+        return isinstance(value, int) and not isinstance(value, bool) and low <= value <= INT64_MAX
 
     if not whole(runs, 2):
         raise ConfigError(
-            f"runs must be an integer >= 2 (an interval needs two runs); got {runs!r}"
+            f"runs must be an integer >= 2 and <= {INT64_MAX} (an interval needs two runs); "
+            f"got {runs!r}"
         )
     if not whole(more_runs, runs):
-        raise ConfigError(f"more_runs must be an integer >= runs ({runs}); got {more_runs!r}")
+        raise ConfigError(
+            f"more_runs must be an integer >= runs ({runs}) and <= {INT64_MAX}; got {more_runs!r}"
+        )
     if not whole(seed, 0):
-        raise ConfigError(f"seed must be an integer >= 0; got {seed!r}")
+        raise ConfigError(f"seed must be an integer >= 0 and <= {INT64_MAX}; got {seed!r}")
     if episodes is not None and not whole(episodes, 1):
-        raise ConfigError(f"episodes must be None or an integer >= 1; got {episodes!r}")
+        raise ConfigError(
+            f"episodes must be None or an integer >= 1 and <= {INT64_MAX}; got {episodes!r}"
+        )
+
+
+def audit_configs(params: dict[str, Any]) -> dict:
+    """Every configuration the audit runs, at ``more_runs`` runs, keyed as `fetcher` reads them.
+
+    The claims are read and checked against the study's settings and sweeps first
+    (`check_claims`): a claim naming a setting or sweep value the study does not run
+    stops here. Each configuration is in the range compiled code takes.
+    """
+    from rl687.running.ranges import check
+
+    folder, episodes = params["study"], params["episodes"]
+    settings = study_data.settings(folder)
+    if episodes is not None:
+        settings = {key: {**s, "episodes": episodes} for key, s in settings.items()}
+    sweeps = study_data.sweeps(folder)
+    claims = load_claims(folder=folder)
+    check_claims(claims, settings, sweeps)
+    return {
+        (key, tuple(sorted(change.items()))): check(
+            config_of(key, settings, change, params["more_runs"], params["seed"], folder)
+        )
+        for key, change in needed(claims, sweeps)
+    }
 
 
 class AuditPage(Page):
@@ -212,14 +242,21 @@ class AuditPage(Page):
         glue("claims", len(self.claims), display=False)
         glue("changed", len(self.changed), display=False)
 
-    def check(self, params: dict[str, Any]) -> dict[str, Any]:
-        """The study's runs filled in, and the budget of both judgements (`check_budget`)."""
+    @classmethod
+    def check(cls, params: dict[str, Any]) -> dict[str, Any]:
+        """The study's runs, both judgements' budget, every setting and its results' memory.
+
+        `check_budget`, then `audit_configs` and `rl687.running.experiment.check_memory`.
+        """
+        from rl687.running.experiment import check_memory
+
         p = dict(params)
         if p["runs"] is None:
             p["runs"] = study_data.runs(p["study"])
         check_budget(
             runs=p["runs"], more_runs=p["more_runs"], seed=p["seed"], episodes=p["episodes"]
         )
+        check_memory(list(audit_configs(p).values()))
         return p
 
     def verdicts(self) -> None:

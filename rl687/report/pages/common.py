@@ -40,6 +40,7 @@ __all__ = [
     "page_slug",
     "show",
     "sweep_value",
+    "whole",
 ]
 
 #: The environment variable that says a notebook runs for the book.
@@ -329,13 +330,27 @@ def sweep_value(sweep, value) -> dict:
     return dict(zip(sweep.fields, value, strict=True))
 
 
+def whole(name: str, value, low: int) -> None:
+    """Refuse ``value`` unless it is an integer from ``low`` to int64's largest, naming ``name``."""
+    from rl687.running.ranges import INT64_MAX
+
+    _require(
+        isinstance(value, int) and not isinstance(value, bool) and low <= value <= INT64_MAX,
+        name,
+        f"an integer >= {low} and <= {INT64_MAX}",
+        value,
+    )
+
+
 def check_page(algo: str, params: dict, study=None) -> dict:
     """Resolve and check every parameter of an algorithm's page before anything runs.
 
     Parameters left at None take the study's value for ``params["env_id"]``
     (`resolve`); then every setting the page will run (the base, each sweep value,
-    the sensitivity runs) is made into a configuration, so that a bad value stops
-    here with the library's message naming the parameter.
+    the sensitivity runs) is made into a configuration, in the range compiled code
+    takes (`rl687.running.experiment.make_checked`), so that a bad value stops here
+    with the library's message naming the parameter; and their results together must
+    fit in memory (`rl687.running.experiment.check_memory`).
 
     Parameters
     ----------
@@ -356,8 +371,11 @@ def check_page(algo: str, params: dict, study=None) -> dict:
     ConfigError
         Naming the parameter and what it may be.
     """
-    from rl687.learning.algorithms import get, make_config
+    import math
+
+    from rl687.learning.algorithms import get
     from rl687.report.figures import CURVES
+    from rl687.running.experiment import check_memory, make_checked
 
     _require(
         isinstance(params.get("env_id"), str), "env_id", "a gymnasium id", params.get("env_id")
@@ -365,7 +383,7 @@ def check_page(algo: str, params: dict, study=None) -> dict:
     spec = get(algo).page_spec
     p = resolve(algo, params["env_id"], params, study)
     base = {k: p[k] for k in base_fields(algo)}
-    make_config(algo, **base)
+    configs = [make_checked(algo, **base)]
     for sweep in spec.sweeps.values():
         name, values = sweep.parameter, p[sweep.parameter]
         _require(isinstance(values, list), name, "a list (empty to skip the sweep)", values)
@@ -377,23 +395,27 @@ def check_page(algo: str, params: dict, study=None) -> dict:
                     f"a list of [{', '.join(sweep.fields)}] pairs (empty to skip)",
                     values,
                 )
-            make_config(algo, **{**base, **sweep_value(sweep, value)})
+            configs.append(make_checked(algo, **{**base, **sweep_value(sweep, value)}))
     sections = spec.sections
     if spec.sensitivity:
         n_sens = p["sensitivity_episodes"]
-        _require(
-            isinstance(n_sens, int) and not isinstance(n_sens, bool) and n_sens >= 0,
-            "sensitivity_episodes",
-            "an integer >= 0",
-            n_sens,
-        )
+        whole("sensitivity_episodes", n_sens, 0)
         if n_sens:
-            make_config(algo, **{**base, "episodes": n_sens})
+            x, by = (spec.sweeps[k] for k in spec.sensitivity)
+            configs.append(make_checked(algo, **{**base, "episodes": n_sens}))
+            configs += [
+                make_checked(algo, **{**base, x.fields[0]: a, by.fields[0]: m, "episodes": n_sens})
+                for a in p[x.parameter]
+                for m in p[by.parameter]
+            ]
     target = p["target"]
     _require(
-        target is None or isinstance(target, int | float) and not isinstance(target, bool),
+        target is None
+        or isinstance(target, int | float)
+        and not isinstance(target, bool)
+        and math.isfinite(target),
         "target",
-        "a number or None",
+        "a finite number or None",
         target,
     )
     curves = p["curves"]
@@ -404,13 +426,7 @@ def check_page(algo: str, params: dict, study=None) -> dict:
         curves,
     )
     for name, low in (("smooth", 1), ("eval_episodes", 0)):
-        value = p[name]
-        _require(
-            isinstance(value, int) and not isinstance(value, bool) and value >= low,
-            name,
-            f"an integer >= {low}",
-            value,
-        )
+        whole(name, p[name], low)
     figures = p["figures"]
     _require(
         isinstance(figures, dict) and all(str(k).split("_")[0] in sections for k in figures),
@@ -418,6 +434,7 @@ def check_page(algo: str, params: dict, study=None) -> dict:
         f"a mapping of '<section>_<curve>' keys, section one of {', '.join(sections)}",
         figures,
     )
+    check_memory(configs)
     return p
 
 

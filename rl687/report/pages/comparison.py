@@ -11,7 +11,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from rl687.report.pages.common import _require, engine_options, figure, figure_label, page_slug
+from rl687.report.pages.common import (
+    _require,
+    engine_options,
+    figure,
+    figure_label,
+    page_slug,
+    whole,
+)
 from rl687.report.pages.page import Page
 
 __all__ = ["ComparisonPage", "comparison_configs", "comparison_figure"]
@@ -39,15 +46,14 @@ def comparison_configs(
     ConfigError
         Naming the parameter and what it may be.
     """
-    from rl687.learning.algorithms import make_config
+    from rl687.running.experiment import make_checked
     from rl687.study import settings as study
 
     _require(
         isinstance(envs, list) and bool(envs), "envs", "a non-empty list of environment ids", envs
     )
     for name, value in (("last", last), ("smooth", smooth)):
-        ok = isinstance(value, int) and not isinstance(value, bool) and value >= 1
-        _require(ok, name, "an integer >= 1", value)
+        whole(name, value, 1)
     budget = {"runs": study.runs() if runs is None else runs, "seed": seed}
     if episodes is not None:
         budget["episodes"] = episodes
@@ -67,7 +73,7 @@ def comparison_configs(
                 "a mapping of hyperparameters",
                 setting,
             )
-            configs[env_id, algo] = make_config(algo, **{**setting, "env_id": env_id, **budget})
+            configs[env_id, algo] = make_checked(algo, **{**setting, "env_id": env_id, **budget})
     return configs
 
 
@@ -117,6 +123,14 @@ class ComparisonPage(Page):
     """
 
     PARAMETERS = ("envs", "sarsa", "actor_critic", "episodes", "runs", "seed", "last", "smooth")
+
+    @classmethod
+    def check(cls, params: dict[str, Any]) -> dict[str, Any]:
+        """Every setting made (`comparison_configs`), and its results' memory (`check_memory`)."""
+        from rl687.running.experiment import check_memory
+
+        check_memory(list(comparison_configs(**params).values()))
+        return params
 
     def __init__(self, params: dict[str, Any], engine: dict | None = None):
         super().__init__(params)

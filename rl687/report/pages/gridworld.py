@@ -10,6 +10,7 @@ random policy, by policy evaluation, §4.1).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import gymnasium as gym
@@ -69,9 +70,9 @@ def check_parameters(gamma, tol) -> None:
     ok = isinstance(gamma, int | float) and not isinstance(gamma, bool) and 0 <= gamma < 1
     if not ok:
         raise ConfigError(f"gamma must be a number in [0, 1) for value iteration; got {gamma!r}")
-    ok = isinstance(tol, int | float) and not isinstance(tol, bool) and tol > 0
+    ok = isinstance(tol, int | float) and not isinstance(tol, bool) and 0 < tol < math.inf
     if not ok:
-        raise ConfigError(f"tol must be a number > 0; got {tol!r}")
+        raise ConfigError(f"tol must be a finite number > 0; got {tol!r}")
 
 
 def as_grid(values, fmt: str = "{:.4f}") -> pd.DataFrame:
@@ -230,7 +231,8 @@ class GridWorldPage(Page):
         self.model: Model | None = None
         self.solution = None
 
-    def check(self, params: dict) -> dict:
+    @classmethod
+    def check(cls, params: dict) -> dict:
         """γ in [0, 1) and ``tol`` > 0 (`check_parameters`)."""
         check_parameters(params["gamma"], params["tol"])
         return params

@@ -5,7 +5,9 @@ after the parameters opens the page, ``page = SomePage.open(globals(), ...)``:
 `Page.open` sets up the plots (`setup_plots`), takes the values of the page's
 parameters (`Page.parameter_names`) from the notebook, and makes the page, whose
 ``check`` raises a `ConfigError` naming the first bad parameter; so a bad value
-fails in that cell, before anything runs. Each section of the page is then one
+fails in that cell, before anything runs. ``check`` is a class method, which makes
+nothing and runs nothing: ``rl687 report`` calls it on every execution's values
+before any notebook starts (`rl687.report.checks`). Each section of the page is then one
 method call in a cell of its own.
 
 The executed notebook shows one parameters cell, holding the values it ran with:
@@ -56,8 +58,9 @@ class Page:
     """A page of the report: its parameters, checked when it is made, and its sections.
 
     A subclass names its parameters (`PARAMETERS`, or `parameter_names` when they
-    depend on the page's arguments), checks them in `check` and shows each section
-    of its page in a method of its own.
+    depend on the page's arguments), checks them in `check` (a class method, given
+    the page's arguments after the parameters) and shows each section of its page in
+    a method of its own.
 
     Parameters
     ----------
@@ -81,15 +84,22 @@ class Page:
                 f"params must give every parameter of the page; missing: {', '.join(missing)}"
             )
         #: every parameter, checked (a page may fill in those left at None)
-        self.params: dict[str, Any] = self.check({k: params[k] for k in names})
+        self.params: dict[str, Any] = self.check({k: params[k] for k in names}, *args)
 
     @classmethod
     def parameter_names(cls, *args: Any) -> tuple[str, ...]:
         """The names of the page's parameters cell (`PARAMETERS`)."""
         return cls.PARAMETERS
 
-    def check(self, params: dict[str, Any]) -> dict[str, Any]:
-        """Check every parameter; return them, any filled in. Raises `ConfigError`."""
+    @classmethod
+    def check(cls, params: dict[str, Any], *args: Any) -> dict[str, Any]:
+        """Check every parameter; return them, any filled in. Raises `ConfigError`.
+
+        It makes nothing and runs nothing, so that ``rl687 report`` can check every
+        page before any notebook starts; a page's own check also makes every
+        configuration it will run (`rl687.running.experiment.make_checked`) and checks
+        that their results fit in memory (`rl687.running.budget.check_configs`).
+        """
         return params
 
     @classmethod

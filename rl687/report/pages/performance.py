@@ -71,12 +71,8 @@ def check_parameters(*, quick, lane_counts, orders, scaling_episodes, repeats) -
         raise ConfigError(f"quick must be True or False; got {quick!r}")
     _integers("lane_counts", lane_counts, 1, 4096)
     _integers("orders", orders, 0, 4)
-    if not (isinstance(repeats, int) and not isinstance(repeats, bool) and repeats >= 2):
-        raise ConfigError(
-            f"repeats must be an integer >= 2 (an interval needs two); got {repeats!r}"
-        )
-    if not (isinstance(scaling_episodes, int) and scaling_episodes >= 1):
-        raise ConfigError(f"scaling_episodes must be an integer >= 1; got {scaling_episodes!r}")
+    pages.whole("repeats", repeats, 2)  # an interval needs two
+    pages.whole("scaling_episodes", scaling_episodes, 1)
 
 
 def machine() -> str:
@@ -225,7 +221,8 @@ class PerformancePage(Page):
 
     PARAMETERS = ("quick", "lane_counts", "orders", "scaling_episodes", "repeats")
 
-    def check(self, params: dict) -> dict:
+    @classmethod
+    def check(cls, params: dict) -> dict:
         """Every parameter in range (`check_parameters`)."""
         check_parameters(**params)
         return params

@@ -30,7 +30,6 @@ import pandas as pd
 
 from rl687.analysis.intervals import Interval, difference_interval
 from rl687.analysis.measures import final_mean, matrices
-from rl687.learning.algorithms import make_config
 from rl687.learning.config import check
 from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
@@ -114,8 +113,36 @@ def check_parameters(envs, lams, smooth) -> None:
         "a non-empty list of distinct values",
         lams,
     )
-    ok = isinstance(smooth, int) and not isinstance(smooth, bool) and smooth >= 1
-    check(ok, "smooth", "an integer >= 1", smooth)
+    pages.whole("smooth", smooth, 1)
+
+
+def lambda_configs(params: dict) -> tuple[dict[str, list], dict[str, object]]:
+    """Per environment: the Sarsa(λ) configurations of the λ sweep, and n-step SARSA's.
+
+    A parameter left at None takes the study's value for each environment; every
+    configuration is in the range compiled code takes
+    (`rl687.running.experiment.make_checked`).
+    """
+    from rl687.running.experiment import make_checked
+
+    p = params
+    given = {k: p[k] for k in ("alpha", "episodes", "runs") if p[k] is not None}
+    sweep: dict[str, list] = {}
+    sarsa: dict[str, object] = {}
+    for env_id in p["envs"]:
+        mine, theirs = study.page("sarsa-lambda", env_id), study.page("sarsa", env_id)
+        budget = {"runs": mine["runs"], "seed": p["seed"], **given}
+        sarsa[env_id] = make_checked("sarsa", env_id=env_id, **{**theirs["setting"], **budget})
+        lams = mine["sweeps"]["lams"] if p["lams"] is None else p["lams"]
+        sweep[env_id] = [
+            make_checked(
+                "sarsa-lambda",
+                env_id=env_id,
+                **{**mine["setting"], **budget, "lam": lam, "alpha_scaling": p["alpha_scaling"]},
+            )
+            for lam in lams
+        ]
+    return sweep, sarsa
 
 
 def _final_means(df: pd.DataFrame) -> np.ndarray:
@@ -312,30 +339,8 @@ class LambdaPage(Page):
         super().__init__(params)
         p = self.params
         self.envs = list(p["envs"])
-        given = {k: p[k] for k in ("alpha", "episodes", "runs") if p[k] is not None}
         #: per environment: the Sarsa(λ) configurations, and n-step SARSA's
-        self.sweep: dict[str, list] = {}
-        self.sarsa: dict[str, object] = {}
-        for env_id in self.envs:
-            mine, theirs = study.page("sarsa-lambda", env_id), study.page("sarsa", env_id)
-            budget = {"runs": mine["runs"], "seed": p["seed"], **given}
-            self.sarsa[env_id] = make_config(
-                "sarsa", env_id=env_id, **{**theirs["setting"], **budget}
-            )
-            lams = mine["sweeps"]["lams"] if p["lams"] is None else p["lams"]
-            self.sweep[env_id] = [
-                make_config(
-                    "sarsa-lambda",
-                    env_id=env_id,
-                    **{
-                        **mine["setting"],
-                        **budget,
-                        "lam": lam,
-                        "alpha_scaling": p["alpha_scaling"],
-                    },
-                )
-                for lam in lams
-            ]
+        self.sweep, self.sarsa = lambda_configs(p)
         self.runs = self.sarsa[self.envs[0]].runs
         self.engine = pages.engine_options() if engine is None else engine
         configs = [c for e in self.envs for c in (*self.sweep[e], self.sarsa[e])]
@@ -346,9 +351,17 @@ class LambdaPage(Page):
         self.versus = {e: versus_sarsa(self.frames[e]) for e in self.envs}
         glue("runs", self.runs, display=False)
 
-    def check(self, params: dict) -> dict:
-        """The page's own parameters (`check_parameters`); the settings' when they are made."""
+    @classmethod
+    def check(cls, params: dict) -> dict:
+        """The page's own parameters, every setting made, and its results' memory.
+
+        `check_parameters`, then `lambda_configs` and `rl687.running.experiment.check_memory`.
+        """
+        from rl687.running.experiment import check_memory
+
         check_parameters(params["envs"], params["lams"], params["smooth"])
+        sweep, sarsa = lambda_configs(params)
+        check_memory([c for e in params["envs"] for c in (*sweep[e], sarsa[e])])
         return dict(params)
 
     def frame(self, env_id: str) -> pd.DataFrame:
