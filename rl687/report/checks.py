@@ -9,14 +9,15 @@ Each page checks its own parameters: a page notebook opens its page,
 reads which page and with which arguments from the notebook itself; the page's
 ``check`` then runs here, on the values the execution gives, as it will run in the
 kernel. So every page is checked, and a new page is checked as soon as its notebook
-opens it: there is no list of pages to forget one in. A notebook that opens no page
-is refused.
+opens it: there is no list of pages to forget one in. (A notebook that opens no
+page, which no notebook of the report is, has its parameters' kinds checked alone.)
 """
 
 from __future__ import annotations
 
 import ast
 import importlib
+import inspect
 from pathlib import Path
 from typing import Any
 
@@ -39,27 +40,61 @@ def _code(path: Path) -> list[ast.Module]:
     return out
 
 
-def page_of(path: Path) -> tuple[type, tuple]:
-    """The page class a notebook opens and the arguments it opens it with.
+def _imports(trees: list[ast.Module]) -> dict[str, tuple[str, str | None]]:
+    """The names a notebook imports: ``name -> (module, attribute or None)``."""
+    out: dict[str, tuple[str, str | None]] = {}
+    for tree in trees:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                for alias in node.names:
+                    out[alias.asname or alias.name] = (node.module, alias.name)
+            elif isinstance(node, ast.Import):
+                for alias in node.names:
+                    if alias.asname:
+                        out[alias.asname] = (alias.name, None)
+                    else:
+                        top = alias.name.split(".")[0]
+                        out[top] = (top, None)
+    return out
 
-    The notebook's call ``Name.open(globals(), *args)``, with ``Name`` imported in
-    the notebook (``from module import Name``) and ``args`` literals.
+
+def _value(node: ast.expr, imported: dict) -> Any:
+    """A literal, or a name the notebook imports and its attributes (``toy.NAME``)."""
+    try:
+        return ast.literal_eval(node)
+    except ValueError:
+        pass
+    chain: list[str] = []
+    while isinstance(node, ast.Attribute):
+        chain.insert(0, node.attr)
+        node = node.value
+    if not isinstance(node, ast.Name) or node.id not in imported:
+        raise ValueError(ast.unparse(node))
+    module, attribute = imported[node.id]
+    value = importlib.import_module(module)
+    if attribute is not None:
+        value = getattr(value, attribute)
+    for name in chain:
+        value = getattr(value, name)
+    return value
+
+
+def page_of(path: Path) -> tuple[type, tuple, dict] | None:
+    """The page class a notebook opens, and the arguments it opens it with; None if none.
+
+    The notebook's call ``Name.open(globals(), *args, **kwargs)``, with ``Name``
+    imported in the notebook (``from module import Name``) and each argument a
+    literal or a name the notebook imports (``toy_algorithm.NAME``).
 
     Raises
     ------
     ConfigError
-        If the notebook opens no page, or opens one in a way that cannot be read.
+        If the notebook opens a page with an argument that cannot be read so.
     """
     from rl687.report.pages.page import Page
 
     trees = _code(path)
-    imported = {
-        alias.asname or alias.name: (node.module, alias.name)
-        for tree in trees
-        for node in ast.walk(tree)
-        if isinstance(node, ast.ImportFrom) and node.module
-        for alias in node.names
-    }
+    imported = _imports(trees)
     for tree in trees:
         for node in ast.walk(tree):
             if not (
@@ -72,22 +107,20 @@ def page_of(path: Path) -> tuple[type, tuple]:
                 and ast.unparse(node.args[0]) == "globals()"
             ):
                 continue
-            module, name = imported[node.func.value.id]
-            cls = getattr(importlib.import_module(module), name, None)
+            cls = _value(node.func.value, imported)
             if not (isinstance(cls, type) and issubclass(cls, Page)):
                 continue
             try:
-                args = tuple(ast.literal_eval(a) for a in node.args[1:])
-            except ValueError:
+                args = tuple(_value(a, imported) for a in node.args[1:])
+                kwargs = {k.arg: _value(k.value, imported) for k in node.keywords if k.arg}
+            except (ValueError, ImportError, AttributeError):
                 raise ConfigError(
-                    f"{path.name} opens {name} with arguments that are not literals, so its "
-                    f"parameters cannot be checked before it runs: {ast.unparse(node)}"
+                    f"{path.name} opens {cls.__name__} with arguments that are neither literals "
+                    f"nor names it imports, so its parameters cannot be checked before it "
+                    f"runs: {ast.unparse(node)}"
                 ) from None
-            return cls, args
-    raise ConfigError(
-        f"{path.name} opens no page (page = SomePage.open(globals(), ...), "
-        f"rl687.report.pages.page), so its parameters cannot be checked before it runs"
-    )
+            return cls, args, kwargs
+    return None
 
 
 def _same_kind(default: Any, value: Any) -> bool:
@@ -143,9 +176,14 @@ def check_executions(
                     f"{defaults[key]!r}; got {value!r}"
                 )
         try:
-            page, args = page_of(root / e.notebook)
+            opened = page_of(root / e.notebook)
         except ConfigError as err:
             raise ConfigError(f"{REPORT_FILE}, execution {e.name}: {err}") from None
+        if opened is None:  # not a page of the report: its parameters' kinds are all to check
+            continue
+        page, args, kwargs = opened
+        accepted = inspect.signature(page.check).parameters
+        options = {k: v for k, v in kwargs.items() if k in accepted}
         names = page.parameter_names(*args)
         missing = [k for k in names if k not in merged]
         if missing:
@@ -154,7 +192,7 @@ def check_executions(
                 f"lacks {', '.join(missing)}"
             )
         try:
-            page.check({k: merged[k] for k in names}, *args)
+            page.check({k: merged[k] for k in names}, *args, **options)
         except ConfigError as err:
             named = _named(err, [k for k in overrides if k in names])
             where = f"--set {named}" if named else f"{REPORT_FILE}, execution {e.name}"

@@ -59,12 +59,14 @@ def test_a_bad_override_is_one_line_naming_its_key(override, says):
 def test_every_page_notebook_opens_a_page_with_its_own_check():
     notebooks = sorted({e.notebook for e in load_report(ROOT)} | set(ROOT.glob("notebooks/*")))
     for path in notebooks:
-        page, args = checks.page_of(ROOT / path)
+        opened = checks.page_of(ROOT / path)
+        assert opened is not None, f"{path} opens no page"
+        page, _, _ = opened
         assert issubclass(page, Page) and page is not Page, path
         assert "check" in vars(page), f"{page.__name__} ({path}) has no check of its own"
 
 
-def test_a_notebook_that_opens_no_page_is_refused(tmp_path: Path):
+def test_a_notebook_that_opens_no_page_has_its_parameters_kinds_checked(tmp_path: Path):
     nb = nbformat.v4.new_notebook()
     nb.cells = [
         nbformat.v4.new_code_cell("x = 1", metadata={"tags": ["parameters"]}),
@@ -74,5 +76,28 @@ def test_a_notebook_that_opens_no_page_is_refused(tmp_path: Path):
     nbformat.write(nb, tmp_path / "notebooks" / "loose.ipynb")
     entry = {"name": "loose", "notebook": "notebooks/loose.ipynb"}
     (tmp_path / "report.yml").write_text(json.dumps({"executions": [entry]}), encoding="utf-8")
-    with pytest.raises(rl687.ConfigError, match="opens no page"):
-        checks.check_executions(load_report(tmp_path), tmp_path)
+    assert checks.page_of(tmp_path / "notebooks" / "loose.ipynb") is None
+    executions = load_report(tmp_path)
+    checks.check_executions(executions, tmp_path)
+    with pytest.raises(rl687.ConfigError, match="^--set x must be int like the default 1"):
+        parsed = parse_overrides(["x=[1]"])
+        checks.check_executions(apply_overrides(executions, parsed, tmp_path), tmp_path, parsed)
+
+
+def test_a_page_opened_with_an_imported_name_is_checked_with_it():
+    from rl687.report.pages.algorithm import AlgorithmPage
+
+    toy = ROOT / "tests" / "report" / "toy_algorithm" / "toy.ipynb"
+    import sys
+
+    sys.path.insert(0, str(toy.parent.parent))
+    try:
+        page, args, kwargs = checks.page_of(toy)
+    finally:
+        sys.path.remove(str(toy.parent.parent))
+        from rl687.learning import algorithms as registry
+
+        registry.ALGORITHMS.pop("toy-sarsa", None)
+        for name in [n for n in sys.modules if n.split(".")[0] == "toy_algorithm"]:
+            del sys.modules[name]
+    assert page is AlgorithmPage and args == ("toy-sarsa",) and kwargs == {"claims": {}}

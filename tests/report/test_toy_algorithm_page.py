@@ -70,13 +70,14 @@ def _scratch(tmp_path: Path, parameters: dict) -> Path:
     return tmp_path
 
 
-def _run(root: Path, monkeypatch) -> list:
+def _run(root: Path, monkeypatch, check: bool = True) -> list:
     # the kernel finds the toy's folder as the report's kernels find the package
     path = os.pathsep.join([str(HERE), str(ROOT), os.environ.get("PYTHONPATH", "")])
     monkeypatch.setenv("PYTHONPATH", path)
     monkeypatch.setenv("RL687_CACHE_DIR", str(root / ".cache"))
     executions = plan.load_report(root)
-    checks.check_executions(executions, root)
+    if check:
+        checks.check_executions(executions, root)
     return execution.execute(executions, root, workers=1, cache=False, force=True)
 
 
@@ -107,7 +108,11 @@ def test_a_bad_parameter_fails_in_the_cell_right_after_the_parameters(
     tmp_path, monkeypatch
 ) -> None:
     root = _scratch(tmp_path, {"curves": ["regret"]})
-    failures = _run(root, monkeypatch)
+    # rl687 report refuses it before any kernel starts, through the page's own check
+    with pytest.raises(ValueError, match="toy_cartpole: curves must be a non-empty list"):
+        _run(root, monkeypatch)
+    # and the notebook, run all the same, stops in the cell that opens the page
+    failures = _run(root, monkeypatch, check=False)
     assert [name for name, _ in failures] == ["toy_cartpole"]
     assert "curves must be a non-empty list" in failures[0][1]
     out = plan.failed_path(root / "book" / "_generated" / "toy_cartpole.ipynb")
