@@ -19,6 +19,7 @@ chapters:
       - file: book/_generated/ac_gridworld
   - file: book/_generated/sarsa_lambda
   - file: book/_generated/comparison
+  - file: book/_generated/explorer
   - file: book/_generated/audit
   - file: book/_generated/performance
   - file: book/reproduce

@@ -87,11 +87,19 @@ executions:
       last: 100
     reads: *study
 
+  # Every setting of the pages above, for the reader to pick and compare: it reads their
+  # runs, and the audit's 30, back from the cache.
+  - name: explorer
+    notebook: notebooks/explorer.ipynb
+    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld,
+            sarsa_lambda, audit]
+    reads: *study
+
   # Timings, so it runs last, alone.
   - name: performance
     notebook: notebooks/performance.ipynb
     after: [gridworld_dp, sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot,
-            ac_gridworld, sarsa_lambda, comparison, audit]
+            ac_gridworld, sarsa_lambda, comparison, audit, explorer]
     parameters:
       quick: true
     reads: *study

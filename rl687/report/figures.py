@@ -22,6 +22,7 @@ every figure.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import matplotlib.transforms as mtransforms
@@ -50,6 +51,9 @@ __all__ = [
     "plot_learning_curve",
     "plot_reward",
     "plot_sensitivity",
+    "Series",
+    "curve_series",
+    "divergence_note",
 ]
 
 #: Size of a single-panel figure, in inches.
@@ -58,7 +62,8 @@ FIGSIZE = (6.4, 4.0)
 _X_STYLE = {"marker": "x", "markersize": 9, "markeredgewidth": 2, "linestyle": "none"}
 
 
-def _divergence_note(sub: pd.DataFrame) -> str:
+def divergence_note(sub: pd.DataFrame) -> str:
+    """The legend's note of a setting whose runs diverged: how many, by when ("" if none)."""
     d = divergence(sub)
     k, runs = int(d["diverged"].iloc[0]), int(d["runs"].iloc[0])
     if k == 0:
@@ -143,29 +148,109 @@ def _mark_divergence(ax, x: float, y: float | None, color) -> None:
         ax.plot([x], [y], color=color, **_X_STYLE)
 
 
+class Series(NamedTuple):
+    """One setting's curve as a figure draws it: the mean over runs and its 95% interval.
+
+    ``episode`` counts from 1; ``mean``, ``low`` and ``high`` stop before the first
+    episode on which a run diverged (``first``, 1-based, None if none did), and the
+    interval is clipped as the figure clips it.
+    """
+
+    name: str
+    note: str
+    episode: np.ndarray
+    mean: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    runs: int
+    first: int | None
+
+
+def _series(df, hue, value_of, bounds=None) -> list[Series]:
+    """The curve of each setting of ``df``: ``value_of(rows)`` averaged over runs per episode."""
+    keys = by_columns(hue)
+    out = []
+    for values, sub in groups(df, keys):
+        frame = sub.assign(_y=value_of(sub))
+        curve, first = until_divergence(curve_stats(frame, value="_y"))
+        low, high = curve["low"].to_numpy(), curve["high"].to_numpy()
+        if bounds is not None:
+            low, high = np.clip(low, *bounds), np.clip(high, *bounds)
+        out.append(
+            Series(
+                name=setting_name(keys, values) if keys else "mean",
+                note=divergence_note(sub),
+                episode=curve["episode"].to_numpy() + 1,
+                mean=curve["mean"].to_numpy(),
+                low=low,
+                high=high,
+                runs=int(sub["run"].nunique()),
+                first=None if first is None else first + 1,
+            )
+        )
+    return out
+
+
+def _reward_value(smooth: int):
+    return lambda s: trailing_mean_per_run(s, "return", smooth)
+
+
+def _reward_bounds(df: pd.DataFrame):
+    env_ids = df["env_id"].unique() if "env_id" in df else []
+    return return_range(env_ids[0]) if len(env_ids) == 1 else None
+
+
+def curve_series(
+    kind: str, df: pd.DataFrame, hue: str | Sequence[str] | None = None, smooth: int = 1
+) -> list[Series]:
+    """The curves `plot_curve` draws, one `Series` per setting, with the numbers it plots.
+
+    For the reward curve, each run's trailing mean over ``smooth`` episodes with its
+    interval clipped to the environment's returns (`plot_reward`); for the cumulative
+    return, the running sum (`plot_cumulative_reward`); for the learning curve, the
+    actions taken by the end of each episode, whose interval cannot reach below the
+    episode's number (`plot_learning_curve`).
+
+    Parameters
+    ----------
+    kind : {"reward", "learning", "cumulative"}
+        Which curve.
+    df : DataFrame
+        Rows of `rl687.run` / `rl687.sweep`.
+    hue : str or sequence of str, optional
+        Columns that tell settings apart.
+    smooth : int
+        Trailing mean of the reward curve (ignored by the others).
+
+    Returns
+    -------
+    list of Series
+    """
+    if kind == "reward":
+        return _series(df, hue, _reward_value(smooth), _reward_bounds(df))
+    if kind == "cumulative":
+        return _series(df, hue, lambda s: cumsum_per_run(s, "return"))
+    if kind == "learning":
+        out = _series(df, hue, lambda s: cumsum_per_run(s, "length"))
+        # every episode takes at least one action: the interval cannot reach below that
+        return [s._replace(low=np.maximum(s.low, s.episode)) for s in out]
+    raise ValueError(f"kind must be one of {', '.join(CURVES)}; got {kind!r}")
+
+
 def _episode_curves(df, hue, ax, title, value_of, ylabel, bounds=None):
     """Shared body of the per-episode curves (reward, cumulative reward).
 
     ``bounds`` is the range the plotted value can take: its interval is clipped to it.
     """
     ax = _new_axes(ax)
-    keys = by_columns(hue)
     n_runs = int(df["run"].nunique())
-    for i, (values, sub) in enumerate(groups(df, keys)):
+    for i, s in enumerate(_series(df, hue, value_of, bounds)):
         color = f"C{i % 10}"
-        frame = sub.assign(_y=value_of(sub))
-        curve, first = until_divergence(curve_stats(frame, value="_y"))
-        note = _divergence_note(sub)
-        name = setting_name(keys, values) if keys else "mean"
-        x = curve["episode"].to_numpy() + 1
-        ax.plot(x, curve["mean"], color=color, lw=1.2, label=name + note)
-        low, high = curve["low"].to_numpy(), curve["high"].to_numpy()
-        if bounds is not None:
-            low, high = np.clip(low, *bounds), np.clip(high, *bounds)
-        ax.fill_between(x, low, high, color=color, alpha=0.2, lw=0)
-        if first is not None:
-            last = float(curve["mean"].iloc[-1]) if len(curve) else None
-            _mark_divergence(ax, first + 1, last, color)
+        ax.plot(s.episode, s.mean, color=color, lw=1.2, label=s.name + s.note)
+        ax.fill_between(s.episode, s.low, s.high, color=color, alpha=0.2, lw=0)
+        if s.first is not None:
+            last = float(s.mean[-1]) if len(s.mean) else None
+            _mark_divergence(ax, s.first, last, color)
     _finish(ax, title, "episode", ylabel, n_runs)
     return ax
 
@@ -204,11 +289,7 @@ def plot_reward(
     matplotlib.axes.Axes
     """
     ylabel = "return" if smooth == 1 else f"return, mean of the last {smooth} episodes"
-    env_ids = df["env_id"].unique() if "env_id" in df else []
-    bounds = return_range(env_ids[0]) if len(env_ids) == 1 else None
-    return _episode_curves(
-        df, hue, ax, title, lambda s: trailing_mean_per_run(s, "return", smooth), ylabel, bounds
-    )
+    return _episode_curves(df, hue, ax, title, _reward_value(smooth), ylabel, _reward_bounds(df))
 
 
 def plot_cumulative_reward(
@@ -269,22 +350,14 @@ def plot_learning_curve(
     matplotlib.axes.Axes
     """
     ax = _new_axes(ax)
-    keys = by_columns(hue)
     n_runs = int(df["run"].nunique())
-    for i, (values, sub) in enumerate(groups(df, keys)):
+    for i, s in enumerate(curve_series("learning", df, hue)):
         color = f"C{i % 10}"
-        frame = sub.assign(_x=cumsum_per_run(sub, "length"))
-        curve, first = until_divergence(curve_stats(frame, value="_x"))
-        note = _divergence_note(sub)
-        name = setting_name(keys, values) if keys else "mean"
-        y = curve["episode"].to_numpy() + 1
-        ax.plot(curve["mean"], y, color=color, lw=1.2, label=name + note)
-        # every episode takes at least one action: the interval cannot reach below that
-        low = np.maximum(curve["low"].to_numpy(), y)
-        ax.fill_betweenx(y, low, curve["high"], color=color, alpha=0.2, lw=0)
-        if first is not None:
-            if len(curve):
-                _mark_divergence(ax, float(curve["mean"].iloc[-1]), float(y[-1]), color)
+        ax.plot(s.mean, s.episode, color=color, lw=1.2, label=s.name + s.note)
+        ax.fill_betweenx(s.episode, s.low, s.high, color=color, alpha=0.2, lw=0)
+        if s.first is not None:
+            if len(s.mean):
+                _mark_divergence(ax, float(s.mean[-1]), float(s.episode[-1]), color)
             else:
                 _mark_divergence(ax, 0.0, 0.0, color)
     ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))

@@ -298,7 +298,51 @@ def draw_curves(
             f"{runs} independent runs{smoothing}, with a shaded 95% t-interval{clipped}.{marks}"
         )
         alt = f"Line chart of {axes} for {title}, {what}; {lines}, each with a shaded band."
-        figure(fig, figure_label(slug, key), caption, alt)
+        label = figure_label(slug, key)
+        chart = None
+        if in_book():
+            link, chart = figure_data(kind, df, hue, smooth, label, f"{head} of {title}")
+            caption += " " + link
+        figure(fig, label, caption, alt)
+        if chart is not None:
+            _display_html(chart)
+
+
+#: The axes' labels of each curve, as its static figure writes them.
+_AXES = {
+    "reward": ("episode", "return"),
+    "cumulative": ("episode", "cumulative return"),
+    "learning": ("actions taken", "episodes completed"),
+}
+
+
+def _display_html(text: str) -> None:
+    from IPython.display import HTML, display
+
+    display(HTML(text))
+
+
+def figure_data(kind: str, df, hue, smooth: int, label: str, title: str) -> tuple[str, str]:
+    """Write a curve figure's numbers as CSV and make its interactive version.
+
+    The CSV file (`rl687.report.interactive.write_csv`) goes beside the executed
+    notebooks. Returns the caption's link to it, and the HTML of the interactive
+    version (`rl687.report.interactive.chart_html`): the same numbers, which the
+    site's script draws in the figure.
+    """
+    from rl687.report import interactive
+    from rl687.report.figures import curve_series
+    from rl687.report.plan import find_root, output_dir
+
+    series = curve_series(kind, df, hue=hue, smooth=smooth)
+    interactive.write_csv(interactive.curve_rows(series), output_dir(find_root()), label)
+    xlabel, ylabel = _AXES[kind]
+    if kind == "reward" and smooth > 1:
+        ylabel = f"return, mean of the last {smooth} episodes"
+    spec = interactive.chart_spec(
+        series, xlabel=xlabel, ylabel=ylabel, title=title, swap=kind == "learning"
+    )
+    return interactive.csv_link(label) + ".", interactive.chart_html(spec, label)
 
 
 def _require(ok: bool, name: str, allowed: str, value) -> None:

@@ -1,0 +1,165 @@
+"""The data behind a figure, for the reader: its CSV file and its interactive version.
+
+A curve figure of the report (`rl687.report.figures.curve_series`) is, per setting
+and episode, the mean over runs with its 95% t-interval. `curve_rows` writes those
+numbers as a table with the columns ``setting, episode, mean, lower, upper, runs``
+(`CSV_COLUMNS`); `write_csv` saves it beside the executed notebooks, where the
+figure's caption links it. `chart_html` gives the same numbers to the site's own
+script (``_static/rl687-plot.js``), which draws the figure again in the page: hovering
+names the setting and shows the episode's mean and interval, a legend entry hides or
+shows its curve. The script is served from the site's ``_static``: nothing is fetched
+from outside the site, and the page works from ``file://``. The printed report and a
+reader without JavaScript see the PNG figure, which the script only hides on screen.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "CSV_COLUMNS",
+    "DATA_DIR",
+    "chart_html",
+    "chart_spec",
+    "csv_link",
+    "curve_rows",
+    "number",
+    "write_csv",
+]
+
+#: The columns of a figure's CSV file.
+CSV_COLUMNS = ("setting", "episode", "mean", "lower", "upper", "runs")
+
+#: Where the CSV files go, beside the executed notebooks that link them.
+DATA_DIR = "data"
+
+#: Significant digits kept of a plotted number: far below what a figure shows.
+DIGITS = 7
+
+
+def number(x: float) -> float | int | None:
+    """A plotted number as it is sent to the page: None if not finite, ``DIGITS`` digits.
+
+    Whole numbers are written without a fraction, so that a return of CartPole is ``23``.
+    """
+    x = float(x)
+    if not math.isfinite(x):
+        return None
+    if x == int(x) and abs(x) < 2**53:
+        return int(x)
+    return float(f"{x:.{DIGITS}g}")
+
+
+def curve_rows(series: Sequence) -> pd.DataFrame:
+    """The numbers of a figure's curves, one row per setting and episode (`CSV_COLUMNS`).
+
+    Parameters
+    ----------
+    series : sequence of rl687.report.figures.Series
+        The curves, as `rl687.report.figures.curve_series` gives them.
+
+    Returns
+    -------
+    DataFrame
+        ``setting`` (its name in the legend), ``episode`` (from 1), ``mean``,
+        ``lower``, ``upper`` (the 95% interval, as plotted) and ``runs``.
+    """
+    parts = [
+        pd.DataFrame(
+            {
+                "setting": s.name,
+                "episode": np.asarray(s.episode, dtype=int),
+                "mean": s.mean,
+                "lower": s.low,
+                "upper": s.high,
+                "runs": s.runs,
+            }
+        )
+        for s in series
+    ]
+    if not parts:
+        return pd.DataFrame(columns=list(CSV_COLUMNS))
+    return pd.concat(parts, ignore_index=True)[list(CSV_COLUMNS)]
+
+
+def write_csv(rows: pd.DataFrame, folder: Path, label: str) -> Path:
+    """Write a figure's `curve_rows` to ``folder/data/<label>.csv``; return its path."""
+    path = Path(folder) / DATA_DIR / f"{label}.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows.to_csv(path, index=False, float_format=f"%.{DIGITS}g", lineterminator="\n")
+    return path
+
+
+def csv_link(label: str) -> str:
+    """The MyST of a caption's link to the figure's CSV file (a Sphinx download)."""
+    return f"{{download}}`Its data as CSV <{DATA_DIR}/{label}.csv>`"
+
+
+def chart_spec(
+    series: Sequence, *, xlabel: str, ylabel: str, title: str, swap: bool = False
+) -> dict:
+    """What the page's script draws of a figure: its axes' labels and each setting's curve.
+
+    Parameters
+    ----------
+    series : sequence of rl687.report.figures.Series
+        The curves, as the static figure plots them.
+    xlabel, ylabel : str
+        The axes' labels, as the static figure writes them.
+    title : str
+        What the figure shows, for the chart's accessible name.
+    swap : bool
+        Draw the mean on the x axis and the episode on the y axis (the learning curve).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``xlabel``, ``ylabel``, ``title``, ``swap`` and ``series``, each
+        with ``name``, ``note`` (its divergence, as the legend says), ``runs``,
+        ``start`` (its first episode), ``mean``, ``low``, ``high`` and ``first``
+        (the episode its first run diverged on, or None).
+    """
+    return {
+        "title": title,
+        "xlabel": xlabel,
+        "ylabel": ylabel,
+        "swap": swap,
+        "series": [
+            {
+                "name": s.name,
+                "note": s.note.strip(),
+                "runs": s.runs,
+                "start": int(s.episode[0]) if len(s.episode) else 1,
+                "mean": [number(v) for v in s.mean],
+                "low": [number(v) for v in s.low],
+                "high": [number(v) for v in s.high],
+                "first": s.first,
+            }
+            for s in series
+        ],
+    }
+
+
+def script_json(data: object) -> str:
+    """JSON that can stand inside a ``<script>`` element (no ``</`` can close it)."""
+    text = json.dumps(data, ensure_ascii=False, separators=(",", ":"), allow_nan=False)
+    return text.replace("</", "<\\/")
+
+
+def chart_html(spec: dict, figure_id: str) -> str:
+    """The HTML that puts the interactive version of figure ``figure_id`` in the page.
+
+    The script finds the figure by its label and draws the chart in it, above its
+    caption; without the script the element shows nothing, and the PNG stays.
+    """
+    return (
+        f'<div class="rl687-chart-data" data-figure="{html.escape(figure_id)}" hidden>'
+        f'<script type="application/json">{script_json(spec)}</script></div>'
+    )

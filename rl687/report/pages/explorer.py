@@ -1,0 +1,310 @@
+r"""The explorer page: every setting the report ran, for the reader to pick and compare.
+
+The report's pages plot the settings the study plotted, one panel each; its runs
+hold more: every value of every sweep (α, n and the Fourier order of n-step SARSA;
+the pairs (α_w, α_θ) and the order of the actor-critic; λ of Sarsa(λ)) on every
+environment, and the audit's 30 runs of the settings it judges. `ExplorerPage`
+gathers them from the results cache at build time (`explorer_settings` lists the
+settings the pages run; `held_runs` counts the runs the cache holds of each) and
+puts every run's return per episode in the page (`explorer_data`). The site's script
+(``_static/rl687-plot.js``) then draws, for the setting the reader picks, what the
+static figures draw: each run's mean over its last w episodes, their mean over the
+m runs and its 95% Student-t interval,
+
+.. math:: \bar x \pm t_{0.975,\,m-1} \, s / \sqrt m ,
+
+clipped to the returns the environment can give, cut at the first episode on which
+a run diverged and marked there with an ✗ (`rl687.report.figures.curve_series`).
+The t quantiles come with the data, from `rl687.analysis.intervals.t_quantile`.
+The window w is the reader's to change; several settings share the axes.
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import gzip
+from collections.abc import Iterable
+
+import numpy as np
+
+from rl687.analysis.intervals import t_quantile
+from rl687.analysis.measures import return_range
+from rl687.learning import algorithms as registry
+from rl687.learning.algorithms import make_config
+from rl687.report.figures import divergence_note
+from rl687.report.interactive import number, script_json
+from rl687.report.names import algo_title, env_name, param_text, setting_name
+from rl687.report.pages import common as pages
+from rl687.report.pages.page import Page
+from rl687.running.compute import compute
+from rl687.running.experiment import to_frame
+from rl687.study import settings as study
+
+__all__ = [
+    "ExplorerPage",
+    "MAX_RUNS",
+    "SMOOTHING",
+    "explorer_data",
+    "explorer_html",
+    "explorer_settings",
+    "held_runs",
+    "swept_fields",
+]
+
+#: The most runs of a setting the page holds (the audit's 30 are well below it).
+MAX_RUNS = 100
+
+#: The windows of the trailing mean the reader can choose (1: the raw returns).
+SMOOTHING = (1, 5, 10, 20, 50, 100)
+
+#: Sarsa(λ)'s sweep, which its page runs at n-step SARSA's setting with n replaced by λ.
+_LAMBDA = "sarsa-lambda"
+
+
+def swept_fields(algo: str) -> tuple[str, ...]:
+    """The parameters the report sweeps of ``algo``, in its page's order (α, n, order...)."""
+    if algo == _LAMBDA:
+        return ("lam",)
+    out: list[str] = []
+    for sweep in registry.get(algo).page_spec.sweeps.values():
+        out += [f for f in sweep.fields if f not in out]
+    return tuple(out)
+
+
+def _page_configs(algo: str, env_id: str, runs, seed: int) -> list:
+    """The base setting and every sweep value of ``algo``'s page on ``env_id``."""
+    entry = registry.get(algo)
+    given = {name: None for name in entry.page_spec.parameters}
+    given.update(env_id=env_id, runs=runs, seed=seed, smooth=1, eval_episodes=0)
+    p = pages.check_page(algo, given)
+    base = {k: p[k] for k in pages.base_fields(algo)}
+    out = [make_config(algo, **base)]
+    for sweep in entry.page_spec.sweeps.values():
+        out += [
+            make_config(algo, **{**base, **pages.sweep_value(sweep, v)}) for v in p[sweep.parameter]
+        ]
+    return out
+
+
+def _lambda_configs(env_id: str, runs, seed: int) -> list:
+    """The λ sweep of the Sarsa(λ) page on ``env_id`` (`rl687.report.pages.sarsa_lambda`)."""
+    mine = study.page(_LAMBDA, env_id)
+    budget = {"runs": mine["runs"] if runs is None else runs, "seed": seed}
+    return [
+        make_config(_LAMBDA, env_id=env_id, **{**mine["setting"], **budget, "lam": lam})
+        for lam in mine["sweeps"]["lams"]
+    ]
+
+
+def explorer_settings(runs: int | None = None, seed: int = 0) -> list[tuple[str, object]]:
+    """Every (algorithm, configuration) the report's pages run, each once, in the study's order.
+
+    Parameters
+    ----------
+    runs : int, optional
+        Runs per setting, as the pages are given them (None: the study's).
+    seed : int
+        The pages' base seed.
+    """
+    out, seen = [], set()
+    for algo, env_id in study.pages():
+        configs = (
+            _lambda_configs(env_id, runs, seed)
+            if algo == _LAMBDA
+            else _page_configs(algo, env_id, runs, seed)
+        )
+        for config in configs:
+            if config not in seen:
+                seen.add(config)
+                out.append((algo, config))
+    return out
+
+
+def held_runs(config, most: int = MAX_RUNS) -> int:
+    """How many runs of ``config``'s setting the results cache holds, from run 0 on.
+
+    At least ``config.runs`` (those are computed if missing); more when another page
+    (the audit) ran the same setting with more runs, up to ``most``.
+    """
+    from rl687.running.cache import cache_dir
+    from rl687.running.keys import run_key, setting_key
+
+    directory, key = cache_dir(), setting_key(config)
+    m = config.runs
+    while m < most and (directory / f"{run_key(config, m, key)}.npz").is_file():
+        m += 1
+    return m
+
+
+def _runs_of(frame) -> tuple[list[list], list]:
+    """Each run's returns until it diverged, and the episode it diverged on (1-based, or None)."""
+    returns, diverged = [], []
+    for _, run in frame.sort_values(["run", "episode"]).groupby("run", sort=True):
+        bad = run["diverged"].to_numpy()
+        stop = int(np.argmax(bad)) if bad.any() else len(run)
+        returns.append([number(v) for v in run["return"].to_numpy()[:stop]])
+        diverged.append(stop + 1 if bad.any() else None)
+    return returns, diverged
+
+
+def explorer_data(chosen: Iterable[tuple[str, object]], results: Iterable[list]) -> dict:
+    """What the explorer's script needs: the settings, every run's returns, the t quantiles.
+
+    Parameters
+    ----------
+    chosen : iterable of (str, config)
+        The algorithm and configuration of each setting.
+    results : iterable of list of Episodes
+        The runs of each setting, as `rl687.running.compute.compute` gives them.
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``envs`` (name and the returns it can give, by id), ``algos``
+        (title and swept parameters, with their symbols), ``settings`` (each with
+        ``env``, ``algo``, ``values`` of its swept parameters, ``name``, ``runs``,
+        ``episodes``, ``returns`` per run, ``diverged`` per run and the legend's
+        ``note``), ``t`` (the quantile for each number of degrees of freedom, from
+        1) and ``smoothing`` (the windows offered).
+    """
+    envs, algos, out = {}, {}, []
+    most = 1
+    for (algo, config), runs in zip(chosen, results, strict=True):
+        fields = swept_fields(algo)
+        env_id = config.env_id
+        if env_id not in envs:
+            low, high = return_range(env_id)
+            envs[env_id] = {"name": env_name(env_id), "bounds": [number(low), number(high)]}
+        if algo not in algos:
+            algos[algo] = {
+                "title": algo_title(algo),
+                "params": [{"field": f, "symbol": param_text(f)} for f in fields],
+            }
+        frame = to_frame(config, runs)
+        returns, diverged = _runs_of(frame)
+        values = [getattr(config, f) for f in fields]
+        most = max(most, len(runs))
+        out.append(
+            {
+                "env": env_id,
+                "algo": algo,
+                "values": dict(zip(fields, values, strict=True)),
+                "name": setting_name(list(fields), tuple(values)),
+                "runs": len(runs),
+                "episodes": config.episodes,
+                "returns": returns,
+                "diverged": diverged,
+                "note": divergence_note(frame).strip(),
+            }
+        )
+    return {
+        "envs": envs,
+        "algos": algos,
+        "settings": out,
+        "t": [None, *(t_quantile(d) for d in range(1, most))],
+        "smoothing": list(SMOOTHING),
+    }
+
+
+def explorer_html(data: dict, smooth: int) -> str:
+    """The explorer's place in the page: its data, and what a reader without JavaScript reads.
+
+    The data is JSON compressed with gzip (no time stamp, so that the page is the same
+    on every execution) in base64: the returns of every run are whole numbers that
+    compress about six times, and the browser inflates them itself
+    (``DecompressionStream``), with nothing fetched.
+    """
+    packed = gzip.compress(script_json(data).encode(), compresslevel=9, mtime=0)
+    return (
+        f'<div id="rl687-explorer" class="rl687-explorer" data-smooth="{smooth}">'
+        '<p class="rl687-noscript">The explorer draws with the site\'s own script, which '
+        "this browser has not run; the figures of the algorithm pages, and their CSV files, "
+        "hold the same runs.</p></div>"
+        '<script type="text/plain" id="rl687-explorer-data" data-encoding="gzip+base64">'
+        f"{base64.b64encode(packed).decode()}</script>"
+    )
+
+
+class ExplorerPage(Page):
+    """The explorer: every setting of the report's pages, from the results cache.
+
+    Parameters
+    ----------
+    params : dict
+        ``runs`` and ``seed``, as the algorithm pages are given them (``runs`` None:
+        the study's), ``smooth``, the window the explorer starts with (one of
+        `SMOOTHING`), and ``more_runs``, whether a setting shows every run the cache
+        holds of it (the audit's 30) or the pages' runs alone.
+    engine : dict, optional
+        ``cache`` and ``workers`` of `rl687.run`; by default from the environment.
+
+    Raises
+    ------
+    ConfigError
+        Naming the parameter, for a bad value, before anything runs.
+    """
+
+    PARAMETERS = ("runs", "seed", "smooth", "more_runs")
+
+    def __init__(self, params: dict, engine: dict | None = None):
+        super().__init__(params)
+        p = self.params
+        self.engine = pages.engine_options() if engine is None else engine
+        chosen = explorer_settings(p["runs"], p["seed"])
+        if self.engine["cache"] and p["more_runs"]:
+            chosen = [(a, dataclasses.replace(c, runs=held_runs(c))) for a, c in chosen]
+        #: every (algorithm, configuration) the page holds, and its runs
+        self.chosen = chosen
+        self.results = compute([c for _, c in chosen], **self.engine)
+        self.data = explorer_data(chosen, self.results)
+
+    def check(self, params: dict) -> dict:
+        """``runs`` None or an integer >= 2, ``seed`` an integer, ``smooth`` a window offered."""
+        from rl687.errors import ConfigError
+
+        runs, seed, smooth = params["runs"], params["seed"], params["smooth"]
+        if runs is not None and not (_whole(runs) and runs >= 2):
+            raise ConfigError(f"runs must be None or an integer >= 2; got {runs!r}")
+        if not (_whole(seed) and seed >= 0):
+            raise ConfigError(f"seed must be an integer >= 0; got {seed!r}")
+        if smooth not in SMOOTHING or isinstance(smooth, bool):
+            allowed = ", ".join(map(str, SMOOTHING))
+            raise ConfigError(f"smooth must be one of {allowed}; got {smooth!r}")
+        if not isinstance(params["more_runs"], bool):
+            raise ConfigError(f"more_runs must be True or False; got {params['more_runs']!r}")
+        return dict(params)
+
+    def summary(self) -> None:
+        """A table of what the page holds: per algorithm and environment, settings and runs."""
+        import pandas as pd
+
+        rows: dict[tuple[str, str], dict] = {}
+        for s in self.data["settings"]:
+            row = rows.setdefault(
+                (s["algo"], s["env"]),
+                {
+                    "algorithm": self.data["algos"][s["algo"]]["title"],
+                    "environment": self.data["envs"][s["env"]]["name"],
+                    "settings": 0,
+                    "runs per setting": set(),
+                    "episodes per run": s["episodes"],
+                },
+            )
+            row["settings"] += 1
+            row["runs per setting"].add(s["runs"])
+        table = pd.DataFrame(rows.values())
+        table["runs per setting"] = [
+            " or ".join(map(str, sorted(r))) for r in table["runs per setting"]
+        ]
+        pages.show(table.astype(str))
+
+    def show(self) -> None:
+        """The explorer itself: its controls and figure, drawn by the site's script."""
+        from IPython.display import HTML, display
+
+        display(HTML(explorer_html(self.data, self.params["smooth"])))
+
+
+def _whole(x) -> bool:
+    return isinstance(x, int | np.integer) and not isinstance(x, bool)
