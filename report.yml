@@ -88,12 +88,14 @@ executions:
     reads: *study
 
   # Every setting of the pages above, for the reader to pick and compare: it reads their
-  # runs, and the audit's 30, back from the cache.
+  # runs back from the cache, and the audit's 30 of the settings the claims are judged on.
   - name: explorer
     notebook: notebooks/explorer.ipynb
     after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld,
             sarsa_lambda, audit]
-    reads: *study
+    parameters:
+      more_runs: 30
+    reads: *study_and_claims
 
   # Timings, so it runs last, alone.
   - name: performance

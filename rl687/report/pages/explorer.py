@@ -5,7 +5,7 @@ hold more: every value of every sweep (α, n and the Fourier order of n-step SAR
 the pairs (α_w, α_θ) and the order of the actor-critic; λ of Sarsa(λ)) on every
 environment, and the audit's 30 runs of the settings it judges. `ExplorerPage`
 gathers them from the results cache at build time (`explorer_settings` lists the
-settings the pages run; `held_runs` counts the runs the cache holds of each) and
+settings the pages run; `with_more_runs` gives those the audit judges its runs) and
 puts every run's return per episode in the page (`explorer_data`). The site's script
 (``_static/rl687-plot.js``) then draws, for the setting the reader picks, what the
 static figures draw: each run's mean over its last w episodes, their mean over the
@@ -43,17 +43,14 @@ from rl687.study import settings as study
 
 __all__ = [
     "ExplorerPage",
-    "MAX_RUNS",
     "SMOOTHING",
     "explorer_data",
     "explorer_html",
     "explorer_settings",
-    "held_runs",
+    "audited",
     "swept_fields",
+    "with_more_runs",
 ]
-
-#: The most runs of a setting the page holds (the audit's 30 are well below it).
-MAX_RUNS = 100
 
 #: The windows of the trailing mean the reader can choose (1: the raw returns).
 SMOOTHING = (1, 5, 10, 20, 50, 100)
@@ -121,20 +118,30 @@ def explorer_settings(runs: int | None = None, seed: int = 0) -> list[tuple[str,
     return out
 
 
-def held_runs(config, most: int = MAX_RUNS) -> int:
-    """How many runs of ``config``'s setting the results cache holds, from run 0 on.
+def audited(more_runs: int, seed: int = 0) -> set:
+    """The configurations the audit runs at ``more_runs`` runs: every setting a claim is judged on.
 
-    At least ``config.runs`` (those are computed if missing); more when another page
-    (the audit) ran the same setting with more runs, up to ``most``.
+    As the audit page makes them (`rl687.study.claims.needed`, `rl687.study.judging.config_of`),
+    so that their runs are read back from the cache, not computed again.
     """
-    from rl687.running.cache import cache_dir
-    from rl687.running.keys import run_key, setting_key
+    from rl687.study.claims import load_claims, needed
+    from rl687.study.judging import config_of
 
-    directory, key = cache_dir(), setting_key(config)
-    m = config.runs
-    while m < most and (directory / f"{run_key(config, m, key)}.npz").is_file():
-        m += 1
-    return m
+    settings, sweeps = study.settings(), study.sweeps()
+    return {
+        config_of(key, settings, change, more_runs, seed)
+        for key, change in needed(load_claims(), sweeps)
+    }
+
+
+def with_more_runs(chosen: list[tuple[str, object]], more_runs: int, seed: int = 0) -> list:
+    """``chosen`` with each setting the audit runs at ``more_runs`` runs given those runs."""
+    more = audited(more_runs, seed)
+    out = []
+    for algo, config in chosen:
+        bigger = dataclasses.replace(config, runs=more_runs)
+        out.append((algo, bigger if bigger in more else config))
+    return out
 
 
 def _runs_of(frame) -> tuple[list[list], list]:
@@ -234,8 +241,8 @@ class ExplorerPage(Page):
     params : dict
         ``runs`` and ``seed``, as the algorithm pages are given them (``runs`` None:
         the study's), ``smooth``, the window the explorer starts with (one of
-        `SMOOTHING`), and ``more_runs``, whether a setting shows every run the cache
-        holds of it (the audit's 30) or the pages' runs alone.
+        `SMOOTHING`), and ``more_runs``, the audit's runs per setting: a setting the
+        audit judges shows that many (None: the pages' runs alone).
     engine : dict, optional
         ``cache`` and ``workers`` of `rl687.run`; by default from the environment.
 
@@ -252,8 +259,8 @@ class ExplorerPage(Page):
         p = self.params
         self.engine = pages.engine_options() if engine is None else engine
         chosen = explorer_settings(p["runs"], p["seed"])
-        if self.engine["cache"] and p["more_runs"]:
-            chosen = [(a, dataclasses.replace(c, runs=held_runs(c))) for a, c in chosen]
+        if p["more_runs"]:
+            chosen = with_more_runs(chosen, p["more_runs"], p["seed"])
         #: every (algorithm, configuration) the page holds, and its runs
         self.chosen = chosen
         self.results = compute([c for _, c in chosen], **self.engine)
@@ -271,8 +278,9 @@ class ExplorerPage(Page):
         if smooth not in SMOOTHING or isinstance(smooth, bool):
             allowed = ", ".join(map(str, SMOOTHING))
             raise ConfigError(f"smooth must be one of {allowed}; got {smooth!r}")
-        if not isinstance(params["more_runs"], bool):
-            raise ConfigError(f"more_runs must be True or False; got {params['more_runs']!r}")
+        more = params["more_runs"]
+        if more is not None and not (_whole(more) and more >= (runs or 2)):
+            raise ConfigError(f"more_runs must be None or an integer >= runs; got {more!r}")
         return dict(params)
 
     def summary(self) -> None:
