@@ -266,25 +266,37 @@
     // beside the point, on the side with room
     this.tip.style.left = (X / W * 100) + "%";
     this.tip.style.top = (Y / H * 100) + "%";
-    this.tip.classList.toggle("rl687-tip-left", X > W / 2);
+    this.tip.classList.toggle("rl687-tip-left", X > W * 0.4);
   };
 
   // -- the figures of the pages ---------------------------------------------------------
+
+  // The data of a <script data-encoding="gzip+base64">: JSON, gzip, base64 (interactive.py).
+  function unpack(holder) {
+    var bytes = Uint8Array.from(atob(holder.textContent.trim()), function (c) {
+      return c.charCodeAt(0);
+    });
+    var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+    return new Response(stream).json();
+  }
 
   function figures() {
     document.querySelectorAll(".rl687-chart-data").forEach(function (holder) {
       var figure = document.getElementById(holder.getAttribute("data-figure"));
       var data = holder.querySelector("script");
       if (!figure || !data) return;
-      var spec = JSON.parse(data.textContent);
-      var live = html("div", {"class": "rl687-live"});
-      var caption = figure.querySelector("figcaption");
-      if (caption) caption.parentNode.insertBefore(live, caption);
-      else figure.appendChild(live);
-      figure.classList.add("rl687-interactive");
-      figure.querySelectorAll("img").forEach(function (img) { img.classList.add("rl687-static"); });
-      new Chart(live, spec);
+      unpack(data).then(function (spec) { figureChart(figure, spec); });
     });
+  }
+
+  function figureChart(figure, spec) {
+    var live = html("div", {"class": "rl687-live"});
+    var caption = figure.querySelector("figcaption");
+    if (caption) caption.parentNode.insertBefore(live, caption);
+    else figure.appendChild(live);
+    figure.classList.add("rl687-interactive");
+    figure.querySelectorAll("img").forEach(function (img) { img.classList.add("rl687-static"); });
+    new Chart(live, spec);
   }
 
   // -- the explorer -----------------------------------------------------------------------
@@ -492,11 +504,7 @@
     var root = document.getElementById("rl687-explorer");
     var holder = document.getElementById("rl687-explorer-data");
     if (!root || !holder) return;
-    var bytes = Uint8Array.from(atob(holder.textContent.trim()), function (c) {
-      return c.charCodeAt(0);
-    });
-    var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
-    new Response(stream).json().then(function (data) {
+    unpack(holder).then(function (data) {
       root.rl687 = new Explorer(root, data);
       root.setAttribute("data-ready", "true");
     });

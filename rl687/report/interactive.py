@@ -14,6 +14,8 @@ reader without JavaScript see the PNG figure, which the script only hides on scr
 
 from __future__ import annotations
 
+import base64
+import gzip
 import html
 import json
 import math
@@ -30,7 +32,11 @@ __all__ = [
     "chart_spec",
     "csv_link",
     "curve_rows",
+    "data_script",
     "number",
+    "packed",
+    "script_json",
+    "unpacked",
     "write_csv",
 ]
 
@@ -153,6 +159,29 @@ def script_json(data: object) -> str:
     return text.replace("</", "<\\/")
 
 
+def packed(data: object) -> str:
+    """``data`` as JSON compressed with gzip, in base64: what the page's script inflates.
+
+    Without a time stamp in the gzip header, so that the page is the same on every
+    execution. The browser inflates it itself (``DecompressionStream``): nothing is
+    fetched. A figure's numbers compress about twice, the explorer's whole-number
+    returns about six times.
+    """
+    raw = script_json(data).encode()
+    return base64.b64encode(gzip.compress(raw, compresslevel=9, mtime=0)).decode()
+
+
+def unpacked(text: str) -> object:
+    """The data of `packed` text."""
+    return json.loads(gzip.decompress(base64.b64decode(text)))
+
+
+def data_script(data: object, **attributes: str) -> str:
+    """A ``<script>`` element holding `packed` ``data``, with the given attributes."""
+    attrs = "".join(f' {k.replace("_", "-")}="{html.escape(v)}"' for k, v in attributes.items())
+    return f'<script type="text/plain" data-encoding="gzip+base64"{attrs}>{packed(data)}</script>'
+
+
 def chart_html(spec: dict, figure_id: str) -> str:
     """The HTML that puts the interactive version of figure ``figure_id`` in the page.
 
@@ -161,5 +190,5 @@ def chart_html(spec: dict, figure_id: str) -> str:
     """
     return (
         f'<div class="rl687-chart-data" data-figure="{html.escape(figure_id)}" hidden>'
-        f'<script type="application/json">{script_json(spec)}</script></div>'
+        f"{data_script(spec)}</div>"
     )

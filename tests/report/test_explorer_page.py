@@ -8,9 +8,6 @@ cache through `rl687.report.figures.curve_series`, which the static figures draw
 
 from __future__ import annotations
 
-import base64
-import gzip
-import json
 import re
 from urllib.parse import urlsplit
 
@@ -55,10 +52,12 @@ def test_the_settings_the_audit_judges_get_its_runs():
 @pytest.mark.parametrize(
     ("name", "value", "message"),
     [
-        ("smooth", 3, "smooth must be one of 1, 5, 10, 20, 50, 100; got 3"),
-        ("runs", 1, "runs must be None or an integer >= 2; got 1"),
+        ("smooth", 0, "smooth must be an integer >= 1; got 0"),
+        ("runs", 0, "runs must be None or an integer >= 1; got 0"),
+        ("runs", 2.5, "runs must be None or an integer >= 1; got 2.5"),
         ("seed", -1, "seed must be an integer >= 0; got -1"),
         ("more_runs", 1, "more_runs must be None or an integer >= runs; got 1"),
+        ("more_runs", True, "more_runs must be None or an integer >= runs; got True"),
     ],
 )
 def test_a_bad_parameter_is_named(name, value, message):
@@ -82,11 +81,13 @@ def test_a_run_keeps_its_returns_until_it_diverged():
 
 
 def test_the_page_holds_its_data_compressed_and_the_same_every_time():
+    from rl687.report.interactive import unpacked
+
     data = {"settings": [{"name": "α = 0.1", "returns": [[1, 2, 3]]}], "t": [None, 12.7]}
     a, b = explorer.explorer_html(data, 10), explorer.explorer_html(data, 10)
     assert a == b
-    packed = re.search(r'data-encoding="gzip\+base64">([^<]+)</script>', a).group(1)
-    assert json.loads(gzip.decompress(base64.b64decode(packed))) == data
+    packed = re.search(r'id="rl687-explorer-data">([^<]+)</script>', a).group(1)
+    assert unpacked(packed) == data
     assert 'data-smooth="10"' in a
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -97,13 +95,17 @@ def test_the_chart_spec_holds_each_series_and_its_divergence():
     assert spec["series"][0]["start"] == 1 and spec["series"][0]["runs"] == 3
 
 
-def test_chart_html_cannot_be_closed_by_its_data():
-    spec = {"title": "</script><b>", "series": []}
+def test_chart_html_holds_the_spec_packed_and_the_same_every_time():
+    spec = {"title": "</script><b>", "series": [{"mean": [1, 2.5, None]}]}
     text = interactive.chart_html(spec, "fig-a")
-    assert text.count("</script>") == 1
-    inner = text.split('<script type="application/json">')[1].split("</script>")[0]
-    assert json.loads(inner) == spec
-    assert 'data-figure="fig-a"' in text
+    assert text == interactive.chart_html(spec, "fig-a")
+    assert text.count("</script>") == 1 and 'data-figure="fig-a"' in text
+    inner = text.split('data-encoding="gzip+base64">')[1].split("</script>")[0]
+    assert interactive.unpacked(inner) == spec
+
+
+def test_script_json_cannot_close_its_script_element():
+    assert "</" not in interactive.script_json({"a": "</script>"})
 
 
 def test_the_caption_link_is_a_download_of_the_csv():

@@ -21,9 +21,7 @@ The window w is the reader's to change; several settings share the axes.
 
 from __future__ import annotations
 
-import base64
 import dataclasses
-import gzip
 from collections.abc import Iterable
 
 import numpy as np
@@ -33,7 +31,7 @@ from rl687.analysis.measures import return_range
 from rl687.learning import algorithms as registry
 from rl687.learning.algorithms import make_config
 from rl687.report.figures import divergence_note
-from rl687.report.interactive import number, script_json
+from rl687.report.interactive import data_script, number
 from rl687.report.names import algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
@@ -217,19 +215,14 @@ def explorer_data(chosen: Iterable[tuple[str, object]], results: Iterable[list])
 def explorer_html(data: dict, smooth: int) -> str:
     """The explorer's place in the page: its data, and what a reader without JavaScript reads.
 
-    The data is JSON compressed with gzip (no time stamp, so that the page is the same
-    on every execution) in base64: the returns of every run are whole numbers that
-    compress about six times, and the browser inflates them itself
-    (``DecompressionStream``), with nothing fetched.
+    The data is `rl687.report.interactive.packed`: every run's returns are whole
+    numbers, which compress about six times.
     """
-    packed = gzip.compress(script_json(data).encode(), compresslevel=9, mtime=0)
     return (
         f'<div id="rl687-explorer" class="rl687-explorer" data-smooth="{smooth}">'
         '<p class="rl687-noscript">The explorer draws with the site\'s own script, which '
         "this browser has not run; the figures of the algorithm pages, and their CSV files, "
-        "hold the same runs.</p></div>"
-        '<script type="text/plain" id="rl687-explorer-data" data-encoding="gzip+base64">'
-        f"{base64.b64encode(packed).decode()}</script>"
+        "hold the same runs.</p></div>" + data_script(data, id="rl687-explorer-data")
     )
 
 
@@ -240,7 +233,7 @@ class ExplorerPage(Page):
     ----------
     params : dict
         ``runs`` and ``seed``, as the algorithm pages are given them (``runs`` None:
-        the study's), ``smooth``, the window the explorer starts with (one of
+        the study's), ``smooth``, the window the explorer starts with (offered beside
         `SMOOTHING`), and ``more_runs``, the audit's runs per setting: a setting the
         audit judges shows that many (None: the pages' runs alone).
     engine : dict, optional
@@ -265,21 +258,26 @@ class ExplorerPage(Page):
         self.chosen = chosen
         self.results = compute([c for _, c in chosen], **self.engine)
         self.data = explorer_data(chosen, self.results)
+        # the window the page starts with is among those offered
+        self.data["smoothing"] = sorted({*SMOOTHING, p["smooth"]})
 
     def check(self, params: dict) -> dict:
-        """``runs`` None or an integer >= 2, ``seed`` an integer, ``smooth`` a window offered."""
+        """``runs`` None or >= 1, ``seed`` >= 0, ``smooth`` >= 1, ``more_runs`` None or >= runs.
+
+        The same values the algorithm pages and the audit accept, so that an override
+        the report's checks let through (``--set smooth=3``) runs here too.
+        """
         from rl687.errors import ConfigError
 
-        runs, seed, smooth = params["runs"], params["seed"], params["smooth"]
-        if runs is not None and not (_whole(runs) and runs >= 2):
-            raise ConfigError(f"runs must be None or an integer >= 2; got {runs!r}")
-        if not (_whole(seed) and seed >= 0):
-            raise ConfigError(f"seed must be an integer >= 0; got {seed!r}")
-        if smooth not in SMOOTHING or isinstance(smooth, bool):
-            allowed = ", ".join(map(str, SMOOTHING))
-            raise ConfigError(f"smooth must be one of {allowed}; got {smooth!r}")
-        more = params["more_runs"]
-        if more is not None and not (_whole(more) and more >= (runs or 2)):
+        runs, seed, smooth, more = (params[k] for k in self.PARAMETERS)
+        for name, value, low in (("runs", runs, 1), ("seed", seed, 0), ("smooth", smooth, 1)):
+            if name == "runs" and value is None:
+                continue
+            if not (_whole(value) and value >= low):
+                none = "None or " if name == "runs" else ""
+                raise ConfigError(f"{name} must be {none}an integer >= {low}; got {value!r}")
+        least = study.runs() if runs is None else runs
+        if more is not None and not (_whole(more) and more >= least):
             raise ConfigError(f"more_runs must be None or an integer >= runs; got {more!r}")
         return dict(params)
 
