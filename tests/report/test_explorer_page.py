@@ -67,16 +67,17 @@ def test_a_bad_parameter_is_named(name, value, message):
 
 
 def test_a_run_keeps_its_returns_until_it_diverged():
-    frame = pd.DataFrame(
-        {
-            "run": [0, 0, 0, 1, 1, 1],
-            "episode": [0, 1, 2, 0, 1, 2],
-            "return": [1.0, 2.0, 3.0, 4.0, np.nan, np.nan],
-            "diverged": [False, False, False, False, True, True],
-        }
-    )
-    returns, diverged = explorer._runs_of(frame)
-    assert returns == [[1, 2, 3], [4]]
+    from rl687.learning.episodes import Episodes
+
+    runs = [
+        Episodes(np.array([1.0, 2.0, 3.0]), np.array([5, 5, 5]), np.zeros(3, bool)),
+        Episodes(
+            np.array([4.5, np.nan, np.nan]), np.array([5, 0, 0]), np.array([False, True, True])
+        ),
+    ]
+    returns, diverged = explorer._runs_of(runs)
+    assert returns == [[1, 2, 3], [4.5]]
+    assert isinstance(returns[0][0], int)  # whole returns are written without a fraction
     assert diverged == [None, 2]  # 1-based, as the figures mark it
 
 

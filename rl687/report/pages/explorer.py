@@ -142,13 +142,26 @@ def with_more_runs(chosen: list[tuple[str, object]], more_runs: int, seed: int =
     return out
 
 
-def _runs_of(frame) -> tuple[list[list], list]:
-    """Each run's returns until it diverged, and the episode it diverged on (1-based, or None)."""
+def _returns(values: np.ndarray) -> list:
+    """A run's returns as the page holds them: whole numbers as such, others by `number`."""
+    if np.all(values == np.round(values)) and np.all(np.abs(values) < 2**53):
+        return values.astype(np.int64).tolist()
+    return [number(v) for v in values]
+
+
+def _runs_of(runs: list) -> tuple[list[list], list]:
+    """Each run's returns until it diverged, and the episode it diverged on (1-based, or None).
+
+    Parameters
+    ----------
+    runs : list of rl687.learning.episodes.Episodes
+        The runs of one setting.
+    """
     returns, diverged = [], []
-    for _, run in frame.sort_values(["run", "episode"]).groupby("run", sort=True):
-        bad = run["diverged"].to_numpy()
-        stop = int(np.argmax(bad)) if bad.any() else len(run)
-        returns.append([number(v) for v in run["return"].to_numpy()[:stop]])
+    for run in runs:
+        bad = np.asarray(run.diverged, dtype=bool)
+        stop = int(np.argmax(bad)) if bad.any() else len(bad)
+        returns.append(_returns(np.asarray(run.returns[:stop], dtype=float)))
         diverged.append(stop + 1 if bad.any() else None)
     return returns, diverged
 
@@ -186,8 +199,9 @@ def explorer_data(chosen: Iterable[tuple[str, object]], results: Iterable[list])
                 "title": algo_title(algo),
                 "params": [{"field": f, "symbol": param_text(f)} for f in fields],
             }
-        frame = to_frame(config, runs)
-        returns, diverged = _runs_of(frame)
+        returns, diverged = _runs_of(runs)
+        # the legend's words, as the figures write them, for a setting in which a run diverged
+        note = divergence_note(to_frame(config, runs)) if any(diverged) else ""
         values = [getattr(config, f) for f in fields]
         most = max(most, len(runs))
         out.append(
@@ -200,7 +214,7 @@ def explorer_data(chosen: Iterable[tuple[str, object]], results: Iterable[list])
                 "episodes": config.episodes,
                 "returns": returns,
                 "diverged": diverged,
-                "note": divergence_note(frame).strip(),
+                "note": note.strip(),
             }
         )
     return {
