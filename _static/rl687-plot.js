@@ -266,7 +266,9 @@
     // beside the point, on the side with room
     this.tip.style.left = (X / W * 100) + "%";
     this.tip.style.top = (Y / H * 100) + "%";
-    this.tip.classList.toggle("rl687-tip-left", X > W * 0.4);
+    // left of the point on the right half, below it near the top (clear of the legend)
+    this.tip.style.transform = "translate(" + (X > W * 0.4 ? "calc(-100% - 12px)" : "12px") +
+      ", " + (Y < H * 0.35 ? "12px" : "calc(-100% - 8px)") + ")";
   };
 
   // -- the figures of the pages ---------------------------------------------------------

@@ -37,7 +37,7 @@ def test_the_settings_are_the_base_and_every_sweep_value_each_once():
     assert {c.alpha for c in here} == {0.0001, 0.001, 0.01, 0.1, 1.0}
     assert {c.n for c in here} == {1, 2, 4, 8}
     lams = [c.lam for a, c in chosen if a == "sarsa-lambda" and c.env_id == "Acrobot-v1"]
-    assert lams == [0.0, 0.5, 0.8, 0.9, 0.95, 1.0]
+    assert lams == [0.9, 0.0, 0.5, 0.8, 0.95, 1.0]  # the setting's λ first, as a base
     assert all(c.runs == 5 for _, c in chosen)
 
 

@@ -83,12 +83,14 @@ def _page_configs(algo: str, env_id: str, runs, seed: int) -> list:
 
 
 def _lambda_configs(env_id: str, runs, seed: int) -> list:
-    """The λ sweep of the Sarsa(λ) page on ``env_id`` (`rl687.report.pages.sarsa_lambda`)."""
+    """The λ sweep of the Sarsa(λ) page on ``env_id``, its setting's λ first (`LambdaPage`)."""
     mine = study.page(_LAMBDA, env_id)
     budget = {"runs": mine["runs"] if runs is None else runs, "seed": seed}
+    base = mine["setting"]["lam"]  # first, as the other pages' base settings are
+    lams = [base] + [lam for lam in mine["sweeps"]["lams"] if lam != base]
     return [
         make_config(_LAMBDA, env_id=env_id, **{**mine["setting"], **budget, "lam": lam})
-        for lam in mine["sweeps"]["lams"]
+        for lam in lams
     ]
 
 
