@@ -79,13 +79,14 @@ def test_newer_files_alone_re_execute_no_notebook(scratch: Path) -> None:
     assert stale(scratch) == set()
 
 
-def test_an_edited_claim_re_executes_the_audit_page_alone(scratch: Path) -> None:
+def test_an_edited_claim_re_executes_the_pages_that_read_the_claims_alone(scratch: Path) -> None:
     reads = {r for e in load_report(scratch) for r in e.reads}
     claims = scratch / next(r for r in sorted(reads) if Path(r).name == "claims.yml")
     data = yaml.safe_load(claims.read_text(encoding="utf-8"))
     data["claims"][0]["says"] += ", edited"
     claims.write_text(yaml.safe_dump(data, allow_unicode=True), encoding="utf-8")
-    assert stale(scratch) == {"audit"}
+    # the audit judges the claims; the explorer shows the audit's runs of the settings they name
+    assert stale(scratch) == {"audit", "explorer"}
     (audit,) = [e for e in load_report(scratch) if e.name == "audit"]
     assert stale_reasons(audit, scratch) == [
         f"data file {claims.relative_to(scratch).as_posix()} changed"
@@ -113,7 +114,8 @@ def test_edited_report_code_re_executes_the_pages_that_import_it(scratch: Path) 
 
 
 def test_an_override_re_executes_the_executions_it_changes(scratch: Path) -> None:
-    assert stale(scratch, ["more_runs=10"]) == _names_of("notebooks/audit.ipynb")
+    with_more_runs = _names_of("notebooks/audit.ipynb") | _names_of("notebooks/explorer.ipynb")
+    assert stale(scratch, ["more_runs=10"]) == with_more_runs
     assert stale(scratch, ["more_runs=30"]) == set()  # report.yml's own value
     with_gamma = {
         e.name for e in load_report(scratch) if "gamma" in notebook_parameters(scratch / e.notebook)
