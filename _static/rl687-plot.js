@@ -21,6 +21,8 @@
                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
   var SVG = "http://www.w3.org/2000/svg";
   var W = 640, H = 360, M = {left: 64, right: 16, top: 14, bottom: 46};
+  var HINT = "Hover a curve, or focus the figure and use the arrow keys, " +
+             "for an episode's mean and 95% interval.";
 
   function el(name, attrs, parent) {
     var node = document.createElementNS(SVG, name);
@@ -77,9 +79,7 @@
     this.svg = el("svg", {viewBox: "0 0 " + W + " " + H, role: "img", tabindex: "0",
                           "aria-label": spec.title + ": arrow keys move along a curve"}, box);
     this.tip = html("div", {"class": "rl687-tip", hidden: ""}, box);
-    this.readout = html("p", {"class": "rl687-readout", "aria-live": "polite"}, root,
-                        "Hover a curve, or focus the figure and use the arrow keys, " +
-                        "for an episode's mean and 95% interval.");
+    this.readout = html("p", {"class": "rl687-readout", "aria-live": "polite"}, root, HINT);
     var self = this;
     this.svg.addEventListener("mousemove", function (e) { self.hover(e); });
     this.svg.addEventListener("mouseleave", function () { self.show(null); });
@@ -103,6 +103,7 @@
   Chart.prototype.draw = function () {
     var spec = this.spec, self = this, svg = this.svg;
     while (svg.firstChild) svg.removeChild(svg.firstChild);
+    this.tip.hidden = true;  // a redraw moves the points: the readout is shown again, or not
     var xs = [], ys = [];
     this.visible().forEach(function (k) {
       var s = spec.series[k];
@@ -495,8 +496,14 @@
     var spec = {title: "Return per episode of the chosen settings", xlabel: "episode",
                 ylabel: w === 1 ? "return" : "return, mean of the last " + w + " episodes",
                 swap: false, series: series};
-    if (this.view) this.view.spec = spec, this.view.hidden = {}, this.view.draw();
-    else this.view = new Chart(this.chart, spec);
+    if (this.view) {
+      // other curves: nothing hidden, and the readout starts again
+      this.view.spec = spec;
+      this.view.hidden = {};
+      this.view.focus = null;
+      this.view.readout.textContent = HINT;
+      this.view.draw();
+    } else this.view = new Chart(this.chart, spec);
     if (this.url) URL.revokeObjectURL(this.url);
     this.url = URL.createObjectURL(new Blob([csv(series)], {type: "text/csv"}));
     this.download.href = this.url;

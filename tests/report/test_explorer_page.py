@@ -271,6 +271,10 @@ def test_hovering_a_curve_reads_out_its_setting_mean_and_interval(explorer_page)
     assert text == expected
     assert page.locator("#rl687-explorer-chart .rl687-tip").inner_text() == expected
     page.screenshot(path=_shot(page, "explorer-hover"), full_page=False)
+    # another setting: the readout of the one before is gone
+    page.select_option("#rl687-param-n", "2")
+    assert page.locator("#rl687-explorer-chart .rl687-tip").is_hidden()
+    assert "episode" not in page.locator("#rl687-explorer-chart .rl687-readout").inner_text()
 
 
 @pytest.mark.site
