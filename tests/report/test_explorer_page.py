@@ -274,7 +274,7 @@ def test_hovering_a_curve_reads_out_its_setting_mean_and_interval(explorer_page)
     # another setting: the readout of the one before is gone
     page.select_option("#rl687-param-n", "2")
     assert page.locator("#rl687-explorer-chart .rl687-tip").is_hidden()
-    assert "episode" not in page.locator("#rl687-explorer-chart .rl687-readout").inner_text()
+    assert page.locator("#rl687-explorer-chart .rl687-readout").inner_text().startswith("Hover")
 
 
 @pytest.mark.site
