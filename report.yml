@@ -87,11 +87,21 @@ executions:
       last: 100
     reads: *study
 
+  # Every setting of the pages above, for the reader to pick and compare: it reads their
+  # runs back from the cache, and the audit's 30 of the settings the claims are judged on.
+  - name: explorer
+    notebook: notebooks/explorer.ipynb
+    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld,
+            sarsa_lambda, audit]
+    parameters:
+      more_runs: 30
+    reads: *study_and_claims
+
   # Timings, so it runs last, alone.
   - name: performance
     notebook: notebooks/performance.ipynb
     after: [gridworld_dp, sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot,
-            ac_gridworld, sarsa_lambda, comparison, audit]
+            ac_gridworld, sarsa_lambda, comparison, audit, explorer]
     parameters:
       quick: true
     reads: *study
