@@ -52,12 +52,25 @@ def test_the_settings_the_audit_judges_get_its_runs():
 @pytest.mark.parametrize(
     ("name", "value", "message"),
     [
-        ("smooth", 0, "smooth must be an integer >= 1; got 0"),
-        ("runs", 0, "runs must be None or an integer >= 1; got 0"),
-        ("runs", 2.5, "runs must be None or an integer >= 1; got 2.5"),
-        ("seed", -1, "seed must be an integer >= 0; got -1"),
-        ("more_runs", 1, "more_runs must be None or an integer >= runs; got 1"),
-        ("more_runs", True, "more_runs must be None or an integer >= runs; got True"),
+        ("smooth", 0, "smooth must be an integer >= 1 and <= 9223372036854775807; got 0"),
+        ("runs", 0, "runs must be None or an integer >= 1 and <= 9223372036854775807; got 0"),
+        ("runs", 2.5, "runs must be None or an integer >= 1 and <= 9223372036854775807; got 2.5"),
+        ("seed", -1, "seed must be an integer >= 0 and <= 9223372036854775807; got -1"),
+        (
+            "seed",
+            2**64,
+            "seed must be an integer >= 0 and <= 9223372036854775807; got 18446744073709551616",
+        ),
+        (
+            "more_runs",
+            1,
+            "more_runs must be None or an integer >= runs and <= 9223372036854775807; got 1",
+        ),
+        (
+            "more_runs",
+            True,
+            "more_runs must be None or an integer >= runs and <= 9223372036854775807; got True",
+        ),
     ],
 )
 def test_a_bad_parameter_is_named(name, value, message):

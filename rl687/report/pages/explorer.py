@@ -277,24 +277,31 @@ class ExplorerPage(Page):
         # the window the page starts with is among those offered
         self.data["smoothing"] = sorted({*SMOOTHING, p["smooth"]})
 
-    def check(self, params: dict) -> dict:
+    @classmethod
+    def check(cls, params: dict) -> dict:
         """``runs`` None or >= 1, ``seed`` >= 0, ``smooth`` >= 1, ``more_runs`` None or >= runs.
 
         The same values the algorithm pages and the audit accept, so that an override
-        the report's checks let through (``--set smooth=3``) runs here too.
+        the report's checks let through (``--set smooth=3``) runs here too; none past
+        int64, what compiled code takes.
         """
         from rl687.errors import ConfigError
+        from rl687.running.ranges import INT64_MAX
 
-        runs, seed, smooth, more = (params[k] for k in self.PARAMETERS)
+        runs, seed, smooth, more = (params[k] for k in cls.PARAMETERS)
         for name, value, low in (("runs", runs, 1), ("seed", seed, 0), ("smooth", smooth, 1)):
             if name == "runs" and value is None:
                 continue
-            if not (_whole(value) and value >= low):
+            if not (_whole(value) and low <= value <= INT64_MAX):
                 none = "None or " if name == "runs" else ""
-                raise ConfigError(f"{name} must be {none}an integer >= {low}; got {value!r}")
+                raise ConfigError(
+                    f"{name} must be {none}an integer >= {low} and <= {INT64_MAX}; got {value!r}"
+                )
         least = study.runs() if runs is None else runs
-        if more is not None and not (_whole(more) and more >= least):
-            raise ConfigError(f"more_runs must be None or an integer >= runs; got {more!r}")
+        if more is not None and not (_whole(more) and least <= more <= INT64_MAX):
+            raise ConfigError(
+                f"more_runs must be None or an integer >= runs and <= {INT64_MAX}; got {more!r}"
+            )
         return dict(params)
 
     def summary(self) -> None:
