@@ -72,12 +72,14 @@ executions:
       gamma: 0.9
 
   # The audit judges every claim at the study's 5 runs, which it reads back from the
-  # pages' results, and again at 30 runs of the same settings, which it computes.
+  # pages' results, and again at 30 runs of the same settings, which it computes; every
+  # claim on runs a third time, at 30 runs from base seed 1, computed with them.
   - name: audit
     notebook: notebooks/audit.ipynb
     after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld]
     parameters:
       more_runs: 30
+      other_seed: 1
     reads: *study_and_claims
 
   - name: comparison

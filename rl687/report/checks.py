@@ -31,6 +31,7 @@ def _check_audit(p: dict[str, Any]) -> None:
         more_runs=p.get("more_runs"),
         seed=p.get("seed"),
         episodes=p.get("episodes"),
+        other_seed=p.get("other_seed"),
     )
 
 

@@ -59,6 +59,7 @@ _CLAIM_KEYS = {
     "parts",
     "readings",
     "judged",
+    "fixed",
     "why",
     "found",
 }
@@ -90,18 +91,34 @@ class Part(Reading):
 
 @dataclass(frozen=True)
 class Claim:
-    """A claim of the study: where it is, what it says, and how it is judged."""
+    """A claim of the study: where it is, what it says, and how it is judged.
+
+    A claim with several `readings` is judged on each; ``judged`` is the index of the
+    one that counts only where the study's own text fixes the reading, and ``fixed``
+    quotes the sentence that fixes it. Otherwise ``judged`` is None and every reading
+    counts: the claim is partly true when they split.
+    """
 
     id: str
     section: str
     says: str
     parts: tuple[Part, ...] = ()
     readings: tuple[Reading, ...] = ()
-    judged: int = 0
+    judged: int | None = None
+    fixed: str = ""
     why: str = ""
     found: str = ""
     page: str | None = None
     figure: str | None = None
+
+    @property
+    def measured(self) -> bool:
+        """Whether some part of some reading is judged on learning runs (not a fact)."""
+        return any(
+            p.setting is not None
+            for k in range(max(1, len(self.readings)))
+            for p in self.resolved(k if self.readings else None)
+        )
 
     @property
     def textual(self) -> bool:
@@ -278,8 +295,15 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             raise ConfigError(
                 f"{where}: give either parts (to judge) or found (the study against itself)"
             )
-        judged = entry.get("judged", 0)
-        if readings and not (isinstance(judged, int) and 0 <= judged < len(readings)):
+        judged, fixed = entry.get("judged"), " ".join(str(entry.get("fixed") or "").split())
+        if (judged is None) != (not fixed) or (fixed and not readings):
+            raise ConfigError(
+                f"{where}: judged and fixed go together, on a claim with readings: fixed quotes "
+                "the study's sentence that fixes the reading, judged its index"
+            )
+        if judged is not None and not (
+            isinstance(judged, int) and not isinstance(judged, bool) and 0 <= judged < len(readings)
+        ):
             raise ConfigError(
                 f"{where}: judged must be the index of a reading, 0..{len(readings) - 1}"
             )
@@ -296,6 +320,7 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             parts=tuple(parts),
             readings=tuple(readings),
             judged=judged,
+            fixed=fixed,
             why=" ".join(str(entry.get("why", "")).split()),
             found=" ".join(str(found).split()),
             page=entry.get("page"),

@@ -165,3 +165,203 @@ FACTS: dict[str, Callable[[], tuple[float, str]]] = {
 def fact(name: str) -> tuple[float, str]:
     """The value of the fact ``name`` and how it was read (computed once per process)."""
     return FACTS[name]()
+
+
+# -- facts read by the claims of the study's definitions and its settings' run time ----------
+
+
+def _cartpole_actions():
+    space = gym.make("CartPole-v1").action_space
+    value = float(space.n) if int(space.start) == 0 else math.nan
+    return value, f"its action space, Discrete({space.n}) from {int(space.start)}"
+
+
+def _cartpole_fixed_force(states: int = 200, seed: int = 0):
+    """1 if each action pushes the cart with one force of fixed size, 0 left and 1 right.
+
+    From each of ``states`` random states, one Euler step (gymnasium's) is taken with
+    each action and with the force set to 0: the change of v that each action adds to
+    the unforced one must be the same size, in opposite directions, +v for action 1.
+    """
+    env = gym.make("CartPole-v1").unwrapped
+    rng = np.random.default_rng(seed)
+    force = float(env.force_mag)
+    ok = True
+    for _ in range(states):
+        s = rng.uniform([-2.0, -2.0, -0.2, -2.0], [2.0, 2.0, 0.2, 2.0])
+        dv = {}
+        for key, action, mag in (("left", 0, force), ("right", 1, force), ("none", 1, 0.0)):
+            env.reset(seed=0)
+            env.state, env.force_mag = s.copy(), mag
+            env.step(action)
+            dv[key] = float(env.state[1]) - s[1]
+        push_right, push_left = dv["right"] - dv["none"], dv["left"] - dv["none"]
+        ok &= push_right > 0 and abs(push_right + push_left) <= 1e-12 * abs(push_right)
+    env.force_mag = force
+    return float(ok), (
+        f"one step from each of {states} random states with each action and with no force:"
+        f" 1 if action 1 pushes right and action 0 left by the same force ({force:g} N)"
+    )
+
+
+def _discount_specified(env_id: str):
+    def read():
+        import inspect
+
+        env = gym.make(env_id).unwrapped
+        source = inspect.getsource(type(env)).lower()
+        named = [
+            name
+            for name in (*vars(env), *gym.spec(env_id).kwargs, *source.split())
+            if "gamma" in name.lower() or "discount" in name.lower()
+        ]
+        return float(bool(named)), (
+            f"1 if gymnasium {gym.__version__}'s {env_id} (its class, its source, its "
+            "registration) names a discount; a discount is the agent's choice, not the MDP's"
+        )
+
+    return read
+
+
+def _gridworld():
+    return gym.make("rl687/GridWorld687-v0").unwrapped
+
+
+def _gridworld_states():
+    space = _gridworld().observation_space
+    return float(space.n), "its observation space: the cells, the goal included"
+
+
+def _gridworld_move(which: int):
+    """The probability of outcome ``which`` (intended, veer right, veer left, stay) in ``P``.
+
+    Read in every state and action whose four outcomes are four different cells (no
+    wall or obstacle in the way): the value if it is the same in all of them.
+    """
+    from rl687.envs import gridworld as gw
+
+    def read():
+        P = _gridworld().P
+        seen = set()
+        for s, cell in enumerate(gw.CELLS):
+            if s == gw.GOAL:
+                continue
+            for a in range(gw.N_ACTIONS):
+                ends = [gw._move(cell, d) for d in (a, gw.VEER_RIGHT[a], gw.VEER_LEFT[a])]
+                ends.append(cell)
+                if len(set(ends)) == 4:
+                    seen.add(round(float(P[s, a, gw.cell_to_index(ends[which])]), 12))
+        return _single(
+            seen
+        ), "P of the environment, in every state and action with no wall in the way"
+
+    return read
+
+
+def _gridworld_blocked_stays():
+    from rl687.envs import gridworld as gw
+
+    P, ok = _gridworld().P, True
+    for s, cell in enumerate(gw.CELLS):
+        if s == gw.GOAL:
+            continue
+        for a in range(gw.N_ACTIONS):
+            dr, dc = gw.MOVES[a]
+            target = (cell[0] + dr, cell[1] + dc)
+            if target not in gw.CELLS:  # off the grid or an obstacle
+                ok &= bool(P[s, a, s] >= gw.P_INTENDED + gw.P_STAY - 1e-12)
+    return float(ok), "1 if P keeps the robot in place wherever the attempted move is blocked"
+
+
+def _gridworld_reward(which: str):
+    from rl687.envs import gridworld as gw
+
+    def read():
+        R = _gridworld().R
+        if which == "water":
+            return float(R[gw.WATER]), "R of every transition into state 21, staying in it included"
+        if which == "goal":
+            return float(R[gw.GOAL]), "R of the transition into state 23"
+        others = [float(r) for s, r in enumerate(R) if s not in (gw.WATER, gw.GOAL)]
+        return max(abs(r) for r in others), "the largest |R| of a transition into any other state"
+
+    return read
+
+
+def _gridworld_start():
+    env = _gridworld()
+    obs, _ = env.reset(seed=0)
+    return float(obs) + 1, "the state reset gives, numbered from 1 as the study numbers them"
+
+
+def _gridworld_terminal():
+    ends = np.flatnonzero(_gridworld().terminal)
+    value = float(ends[0]) + 1 if len(ends) == 1 else math.nan
+    return value, "the environment's one terminal state, numbered from 1"
+
+
+def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
+    """1 if a step of SARSA's engine on CartPole takes less time at ``order`` than at ``others``.
+
+    Each order runs the study's setting for 8 runs of 150 episodes (each order compiled
+    and warmed up first); its time is the least of 3 timings, per environment step.
+    Only the order of the times is reported: the times themselves are the machine's.
+    """
+
+    def read():
+        import time
+
+        from rl687.learning.algorithms import make_config, run_lanes
+        from rl687.study import settings as study
+
+        base = study.settings()["sarsa_cartpole"]
+
+        def lanes(k: int, episodes: int) -> list[tuple]:
+            config = make_config(
+                "sarsa",
+                env_id="CartPole-v1",
+                **{**base, "order": k, "episodes": episodes, "runs": 8, "seed": 0},
+            )
+            return [(config, r) for r in range(8)]
+
+        def per_step(k: int) -> float:
+            run_lanes(lanes(k, 1))  # compiled or loaded before timing
+            best = math.inf
+            for _ in range(3):
+                start = time.perf_counter()
+                batch = run_lanes(lanes(k, 150))
+                best = min(best, (time.perf_counter() - start) / batch.steps)
+            return best
+
+        mine = per_step(order)
+        faster = all(mine < per_step(k) for k in others)
+        features = ", ".join(f"{(k + 1) ** 4}" for k in (order, *others))
+        return float(faster), (
+            f"1 if a step of SARSA at order {order} takes less time than at orders "
+            f"{', '.join(map(str, others))} ({features} features an action), timed on this "
+            "machine: the study's setting, 8 runs of 150 episodes, least of 3 timings per step"
+        )
+
+    return read
+
+
+FACTS.update(
+    {
+        "cartpole_actions": _cartpole_actions,
+        "cartpole_fixed_force": _cartpole_fixed_force,
+        "cartpole_discount_specified": _discount_specified("CartPole-v1"),
+        "acrobot_discount_specified": _discount_specified("Acrobot-v1"),
+        "gridworld_states": _gridworld_states,
+        "gridworld_p_intended": _gridworld_move(0),
+        "gridworld_p_veer_right": _gridworld_move(1),
+        "gridworld_p_veer_left": _gridworld_move(2),
+        "gridworld_p_stay": _gridworld_move(3),
+        "gridworld_blocked_stays": _gridworld_blocked_stays,
+        "gridworld_water_reward": _gridworld_reward("water"),
+        "gridworld_goal_reward": _gridworld_reward("goal"),
+        "gridworld_other_reward": _gridworld_reward("other"),
+        "gridworld_start": _gridworld_start,
+        "gridworld_terminal": _gridworld_terminal,
+        "sarsa_cartpole_order2_step_faster": _sarsa_cartpole_order_time(2, (3, 4)),
+    }
+)

@@ -264,7 +264,11 @@ def judge_part(
 
 @dataclass
 class Judgement:
-    """A claim's verdict at one number of runs, each reading's findings, and which one counts."""
+    """A claim's verdict at one number of runs, each reading's findings, and which one counts.
+
+    ``judged`` is the index of the reading the study's text fixes, or None when every
+    reading counts.
+    """
 
     verdict: str
     readings: list[tuple[str, str, list[Finding]]]  # (label, verdict, findings)
@@ -282,7 +286,10 @@ def judge(
 ) -> Judgement:
     """Judge a claim on ``runs`` runs of each setting (``fetch`` gives them).
 
-    ``symbol`` and ``folder`` are those of `judge_part`.
+    A claim read several ways is judged on every reading, and its verdict combines
+    theirs (`combine`: partly when they split), unless the study's text fixes the
+    reading (`rl687.study.claims.Claim.fixed`): then that reading's verdict is the
+    claim's. ``symbol`` and ``folder`` are those of `judge_part`.
     """
     if claim.textual:
         return Judgement("inconsistent", [], None)
@@ -295,8 +302,10 @@ def judge(
         ]
         label = claim.readings[k].label if claim.readings else ""
         readings.append((label, combine([f.verdict for f in findings]), findings))
-    judged = claim.judged if claim.readings else 0
-    return Judgement(readings[judged][1], readings, judged if claim.readings else None)
+    if claim.judged is not None:  # the study's own text fixes the reading (`Claim.fixed`)
+        return Judgement(readings[claim.judged][1], readings, claim.judged)
+    # every reading counts: partly when they split (`combine`)
+    return Judgement(combine([r[1] for r in readings]), readings, None)
 
 
 def counts(judgements: dict[str, Judgement]) -> dict[str, int]:

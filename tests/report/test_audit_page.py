@@ -45,7 +45,9 @@ def test_details_give_every_reading_and_finding() -> None:
     text = audit.details([claim], {"c": j}, {"c": j}, (5, 30))
     assert "(audit-c)=" in text
     assert "- **30 runs:** {bdg-warning}`partly`" in text
-    assert "  - reading *one way* (judged): {bdg-success}`holds`" in text
+    assert (
+        "  - reading *one way* (the study's text fixes this reading): {bdg-success}`holds`" in text
+    )
     assert "    - {bdg-success}`holds` it held" in text
 
 
@@ -79,8 +81,47 @@ def test_a_finding_writes_the_reports_symbols() -> None:
         ({"runs": 5, "more_runs": 4, "seed": 0, "episodes": None}, "more_runs must be"),
         ({"runs": 5, "more_runs": 30, "seed": -1, "episodes": None}, "seed must be"),
         ({"runs": 5, "more_runs": 30, "seed": 0, "episodes": 0}, "episodes must be"),
+        ({"runs": 5, "more_runs": 30, "seed": 0, "episodes": None, "other_seed": 0}, "other than"),
+        ({"runs": 5, "more_runs": 30, "seed": 0, "episodes": None, "other_seed": -2}, "other_seed"),
+        (
+            {"runs": 5, "more_runs": 30, "seed": 0, "episodes": None, "other_seed": 1.0},
+            "other_seed",
+        ),
     ],
 )
 def test_bad_parameters_fail_before_any_run(kwargs: dict, message: str) -> None:
     with pytest.raises(ConfigError, match=message):
         audit.check_budget(**kwargs)
+
+
+def test_a_claim_whose_verdict_differs_between_the_base_seeds_is_flagged() -> None:
+    runs_claim = Claim("r", "3.1", "on runs", parts=(Part("p", setting="sarsa_cartpole"),))
+    steady = Claim("s", "3.2", "on runs too", parts=(Part("p", setting="sarsa_acrobot"),))
+    fact = Claim("f", "2.2", "a fact", parts=(Part("q", fact="cartpole_actions"),))
+    claims = [runs_claim, steady, fact]
+
+    def j(verdict: str) -> Judgement:
+        return Judgement(verdict, [("", verdict, [Finding(verdict, f"it {verdict}")])], None)
+
+    few = {"r": j("undecided"), "s": j("holds"), "f": j("holds")}
+    many = {"r": j("holds"), "s": j("holds"), "f": j("holds")}
+    other = {"r": j("does not hold"), "s": j("holds")}  # the fact is not judged on runs
+    assert [c.id for c in audit.seed_flags(claims, many, other)] == ["r"]
+    assert audit.seed_flags(claims, many, {"r": j("holds"), "s": j("holds")}) == []
+    text = audit.table(claims, few, many, (5, 30), other=other, other_seed=1)
+    header, _, *rows = text.splitlines()
+    assert "| at 30 runs | at 30 runs, seed 1 | runs shown in |" in header
+    assert "**changed** | {bdg-danger}`does not hold` **differs** |" in rows[0]
+    assert "{bdg-success}`holds` | {bdg-success}`holds` |" in rows[1]
+    assert "differs" not in rows[1]
+    assert rows[2].endswith("`holds` | – | – |")  # no runs: no seed verdict, and no figure
+    assert all(row.count("|") == header.count("|") for row in rows)
+    # without a second seed the table has no such column
+    assert "seed" not in audit.table(claims, few, many, (5, 30)).splitlines()[0]
+    shown = audit.details(claims, few, many, (5, 30), other=other, other_seed=1)
+    assert (
+        "- **30 runs from base seed 1:** {bdg-danger}`does not hold` — differs from the first"
+        in shown
+    )
+    assert "it does not hold" in shown  # the differing judgement's numbers are shown
+    assert "- **30 runs from base seed 1:** {bdg-success}`holds`\n" in shown

@@ -85,3 +85,60 @@ def test_bad_claims_are_clear_errors(tmp_path: Path, text: str, message: str) ->
     path.write_text("claims:\n" + text + "\n", encoding="utf-8")
     with pytest.raises(ConfigError, match=message):
         audit_claims.load_claims(path)
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        # a reading chosen without the study's sentence that fixes it
+        ("judged: 1", "judged and fixed go together"),
+        ("fixed: 'the study says so'", "judged and fixed go together"),
+        ("{judged: 5, fixed: 'the study says so'}", "judged must be the index"),
+    ],
+)
+def test_a_reading_is_chosen_only_with_the_sentence_that_fixes_it(
+    tmp_path: Path, entry: str, message: str
+) -> None:
+    extra = entry.strip("{}").split(", ") if entry.startswith("{") else [entry]
+    lines = "\n".join(f"    {e}" for e in extra)
+    path = tmp_path / "claims.yml"
+    path.write_text(
+        f"""
+claims:
+  - id: two-readings
+    section: "3.1"
+    says: "order 2 converges at around 350"
+    parts:
+      - {{setting: sarsa_cartpole, rule: {{between: [300, 400]}}}}
+    readings:
+      - {{measure: first_reaching, args: {{target: 500}}}}
+      - {{measure: settled_episode, args: {{target: 500}}}}
+{lines}
+""",
+        encoding="utf-8",
+    )
+    with pytest.raises(ConfigError, match=message):
+        audit_claims.load_claims(path)
+
+
+def test_the_audit_judges_fifty_claims_the_studys_definitions_and_settings_among_them() -> None:
+    claims = {c.id: c for c in audit_claims.load_claims()}
+    assert len(claims) >= 50
+    new = [
+        "cartpole-actions",
+        "cartpole-discount",
+        "acrobot-discount",
+        "gridworld-definition",
+        "sarsa-cartpole-episodes-800",
+        "sarsa-cartpole-n8-best",
+        "sarsa-acrobot-n8-best",
+        "sarsa-cartpole-alpha-low-slow",
+        "sarsa-cartpole-order2-fit",
+        "sarsa-gridworld-n1-best",
+    ]
+    assert set(new) <= set(claims)
+    # the v and θ̇ ranges are the study's choice: not judged against the environment
+    ranges = claims["cartpole-ranges"]
+    assert {p.fact for p in ranges.parts} == {"cartpole_x_bound", "cartpole_theta_bound"}
+    # the Acrobot state is judged on both readings, none fixed by the study
+    assert len(claims["acrobot-state"].readings) == 2 and claims["acrobot-state"].judged is None

@@ -112,7 +112,7 @@ def test_the_same_outcome_gets_the_same_verdict() -> None:
     assert verdicts == {"holds"}
 
 
-def test_convergence_claim_judged_on_convergence_not_first_hit() -> None:
+def test_a_claim_whose_readings_split_is_partly() -> None:
     g = np.full((5, 500), 100.0)
     g[:, 211] = 500.0
     g[:, 360:] = 500.0
@@ -122,7 +122,24 @@ def test_convergence_claim_judged_on_convergence_not_first_hit() -> None:
         return _frame(data[()])
 
     claim = next(c for c in audit_claims.load_claims() if c.id == "sarsa-cartpole-order2-350")
+    assert claim.judged is None and not claim.fixed  # the study's text does not fix it
     j = judging.judge(claim, fetch, {}, 5)
     by_label = {label: verdict for label, verdict, _ in j.readings}
     assert by_label["first episode with return 500"] == "does not hold"  # 212
-    assert j.verdict == "holds"  # converged at 361: around 350
+    assert by_label["converged: the 10-episode mean stays at 495 or more from then on"] == "holds"
+    assert j.verdict == "partly" and j.judged is None  # converged at 361, first hit at 212
+    # the same runs with every reading agreeing: holds
+    g[:, 211] = 100.0
+    g[:, 340:] = 500.0
+    assert judging.judge(claim, fetch, {}, 5).verdict == "holds"
+
+
+def test_a_reading_the_studys_text_fixes_is_the_one_that_counts() -> None:
+    claim = next(c for c in audit_claims.load_claims() if c.id == "ac-cartpole-orders-fast")
+    assert claim.judged == 1 and "faster to converge" in claim.fixed
+    g = np.full((5, 600), 100.0)
+    g[:, 10] = 500.0  # first reaches 500 at episode 11, outside 20-50
+    g[:, 30:] = 500.0  # converged from episode 31
+    j = judging.judge(claim, lambda setting, change: _frame(g), {}, 5)
+    assert [v for _, v, _ in j.readings] == ["does not hold", "holds"]
+    assert j.verdict == "holds" and j.judged == 1

@@ -4,9 +4,12 @@
 checks them (`check_budget`), reads the study's claims, settings and sweeps
 (`rl687.study.claims`, `rl687.study.settings`), computes every setting the claims
 need once, at ``more_runs`` runs and in one batch, and judges each claim on the
-first ``runs`` of them and on all of them (`rl687.study.judging`). Its
-`AuditPage.verdicts` shows the verdict table, `AuditPage.details` each claim's
-readings and numbers. `table` and `details` render judgements made anywhere.
+first ``runs`` of them and on all of them (`rl687.study.judging`). With
+``other_seed``, every claim judged on runs is judged a third time, on ``more_runs``
+runs from that base seed, computed in the same batch: a verdict that differs
+between the two base seeds (`seed_flags`) rests on the runs drawn, not on the
+study. Its `AuditPage.verdicts` shows the verdict table, `AuditPage.details` each
+claim's readings and numbers. `table` and `details` render judgements made anywhere.
 
 Algorithm, environment and hyperparameter names come from `rl687.report.names`.
 """
@@ -24,7 +27,7 @@ from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
 from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
 
-__all__ = ["BADGES", "AuditPage", "badge", "check_budget", "details", "table"]
+__all__ = ["BADGES", "AuditPage", "badge", "check_budget", "details", "seed_flags", "table"]
 
 #: How each verdict is shown (a sphinx-design badge).
 BADGES = {
@@ -55,28 +58,71 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
 
 
+def seed_flags(
+    claims: list[Claim], many: dict[str, Judgement], other: dict[str, Judgement]
+) -> list[Claim]:
+    """The claims judged on runs whose verdict differs between the two base seeds.
+
+    ``many`` and ``other`` are the judgements on the same number of runs from each base
+    seed; a claim judged on facts or on the study's text alone is never flagged.
+    """
+    return [c for c in claims if c.id in other and many[c.id].verdict != other[c.id].verdict]
+
+
 def table(
     claims: list[Claim],
     few: dict[str, Judgement],
     many: dict[str, Judgement],
     runs: tuple[int, int],
     folder: Path | str | None = None,
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
 ) -> str:
-    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs."""
+    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs.
+
+    With ``other`` (the judgements at the second number of runs from base seed
+    ``other_seed``), a column more gives that verdict, flagged where it differs; a
+    claim not judged on runs has none there.
+    """
     r1, r2 = runs
+    seed_head = f" at {r2} runs, seed {other_seed} |" if other is not None else ""
     lines = [
-        f"| # | section | the study says | at {r1} runs | at {r2} runs | runs shown in |",
-        "|---:|:---|:---|:---|:---|:---|",
+        f"| # | section | the study says | at {r1} runs | at {r2} runs |{seed_head}"
+        " runs shown in |",
+        "|---:|:---|:---|:---|:---|" + (":---|" if other is not None else "") + ":---|",
     ]
+    flagged = {c.id for c in seed_flags(claims, many, other)} if other is not None else set()
     for i, c in enumerate(claims, 1):
         a, b = few[c.id].verdict, many[c.id].verdict
         flag = " **changed**" if a != b else ""
         where = _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
+        seed_cell = ""
+        if other is not None:
+            seed_cell = (
+                f" {badge(other[c.id].verdict)}{' **differs**' * (c.id in flagged)} |"
+                if c.id in other
+                else " – |"
+            )
         lines.append(
             f"| [{i}](#audit-{c.id}) | {_cell(c.section)} | {_cell(c.says)} | {badge(a)} | "
-            f"{badge(b)}{flag} | {where} |"
+            f"{badge(b)}{flag} |{seed_cell} {where} |"
         )
     return "\n".join(lines)
+
+
+def _reading_lines(j: Judgement, findings: bool) -> list[str]:
+    """A judgement's readings, each with its verdict, and each part's finding if asked."""
+    out = []
+    for k, (label, verdict, found) in enumerate(j.readings):
+        indent = "  "
+        if label:
+            judged = " (the study's text fixes this reading)" if k == j.judged else ""
+            out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
+            indent = "    "
+        if findings:
+            out.extend(f"{indent}- {badge(f.verdict)} {f.text}" for f in found)
+    return out
 
 
 def details(
@@ -84,8 +130,16 @@ def details(
     few: dict[str, Judgement],
     many: dict[str, Judgement],
     runs: tuple[int, int],
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
 ) -> str:
-    """Claim by claim: each reading, each part's numbers with intervals, at both run counts."""
+    """Claim by claim: each reading, each part's numbers with intervals, at both run counts.
+
+    With ``other`` (`table`), a claim judged on runs shows that judgement too: each
+    reading's verdict, and every part's numbers where its verdict differs from the
+    first base seed's.
+    """
     out = []
     for i, c in enumerate(claims, 1):
         out.append(f"(audit-{c.id})=")
@@ -93,30 +147,35 @@ def details(
         if c.textual:
             out.append(f"{badge('inconsistent')} {c.found}\n")
             continue
-        measured = any(
-            p.setting is not None
-            for k in range(max(1, len(c.readings)))
-            for p in c.resolved(k if c.readings else None)
-        )
+        measured = c.measured
         shown = zip(runs, (few[c.id], many[c.id]), strict=True) if measured else [(0, few[c.id])]
         for runs_, j in shown:
             head = f"{runs_} runs" if measured else "exact, on the environment (no runs)"
             out.append(f"- **{head}:** {badge(j.verdict)}")
-            for k, (label, verdict, findings) in enumerate(j.readings):
-                indent = "  "
-                if label:
-                    judged = " (judged)" if k == j.judged else ""
-                    out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
-                    indent = "    "
-                for f in findings:
-                    out.append(f"{indent}- {badge(f.verdict)} {f.text}")
+            out.extend(_reading_lines(j, findings=True))
+        if other is not None and c.id in other:
+            j = other[c.id]
+            differs = j.verdict != many[c.id].verdict
+            note = " — differs from the first base seed's" if differs else ""
+            out.append(
+                f"- **{runs[1]} runs from base seed {other_seed}:** {badge(j.verdict)}{note}"
+            )
+            out.extend(_reading_lines(j, findings=differs))
+        if len(c.readings) > 1:
+            out.append(
+                f"\n*The reading the study's text fixes:* \u201c{c.fixed}\u201d"
+                if c.fixed
+                else "\n*Every reading is judged:* the claim is partly true where they split."
+            )
         if c.why:
             out.append(f"\n*Read as:* {c.why}")
         out.append("")
     return "\n".join(out)
 
 
-def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None:
+def check_budget(
+    *, runs: Any, more_runs: Any, seed: Any, episodes: Any, other_seed: Any = None
+) -> None:
     """Check the audit page's parameters before any run starts.
 
     Raises
@@ -136,6 +195,11 @@ def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None
         raise ConfigError(f"more_runs must be an integer >= runs ({runs}); got {more_runs!r}")
     if not whole(seed, 0):
         raise ConfigError(f"seed must be an integer >= 0; got {seed!r}")
+    if other_seed is not None and (not whole(other_seed, 0) or other_seed == seed):
+        raise ConfigError(
+            f"other_seed must be None or an integer >= 0 other than seed ({seed}); "
+            f"got {other_seed!r}"
+        )
     if episodes is not None and not whole(episodes, 1):
         raise ConfigError(f"episodes must be None or an integer >= 1; got {episodes!r}")
 
@@ -149,7 +213,9 @@ class AuditPage(Page):
         The page's parameters (`PARAMETERS`): ``runs``, runs per setting of the first
         judgement (None: the study's); ``more_runs``, runs per setting of the second
         judgement (runs 1 to ``runs`` are the same runs); ``seed``, the base seed (run
-        r of every setting uses the stream of (seed, r)); ``episodes``, episodes per
+        r of every setting uses the stream of (seed, r)); ``other_seed``, a second base
+        seed from which every claim judged on runs is judged again on ``more_runs`` runs
+        (None: not judged again); ``episodes``, episodes per
         run of every setting (None: each setting's own); ``study``, the study's folder
         (`rl687.study.settings`; None: the CMPSCI 687 study).
     engine : dict, optional
@@ -162,7 +228,7 @@ class AuditPage(Page):
         not run, before any run starts.
     """
 
-    PARAMETERS = ("runs", "more_runs", "seed", "episodes", "study")
+    PARAMETERS = ("runs", "more_runs", "seed", "other_seed", "episodes", "study")
 
     def __init__(self, params: dict[str, Any], engine: dict | None = None):
         from myst_nb import glue
@@ -173,6 +239,7 @@ class AuditPage(Page):
         p = self.params
         folder = self.folder = p["study"]
         runs, more_runs, seed, episodes = p["runs"], p["more_runs"], p["seed"], p["episodes"]
+        self.other_seed = other_seed = p["other_seed"]
         settings = study_data.settings(folder)
         if episodes is not None:
             settings = {key: {**s, "episodes": episodes} for key, s in settings.items()}
@@ -183,13 +250,23 @@ class AuditPage(Page):
         engine = engine_options() if engine is None else engine
         # every setting once, at more_runs and in one batch; the judgement on `runs` reads
         # the first `runs` of them, which are the runs of the pages before
-        configs = {
-            (key, tuple(sorted(change.items()))): config_of(
-                key, settings, change, more_runs, seed, folder
-            )
-            for key, change in needed(self.claims, self.sweeps)
-        }
-        results = dict(zip(configs, compute(list(configs.values()), **engine), strict=True))
+        wanted = needed(self.claims, self.sweeps)
+
+        def configs_from(base_seed: int) -> dict:
+            return {
+                (key, tuple(sorted(change.items()))): config_of(
+                    key, settings, change, more_runs, base_seed, folder
+                )
+                for key, change in wanted
+            }
+
+        configs = configs_from(seed)
+        # the second base seed's runs go through the same computation (and results cache)
+        others = configs_from(other_seed) if other_seed is not None else {}
+        batch = [*configs.values(), *others.values()]
+        computed = compute(batch, **engine)
+        results = dict(zip(configs, computed[: len(configs)], strict=True))
+        other_results = dict(zip(others, computed[len(configs) :], strict=True))
         #: the judgement of each claim, by number of runs then claim id
         self.judged = {
             r: {
@@ -205,9 +282,31 @@ class AuditPage(Page):
             }
             for r in self.runs
         }
+        #: the judgement of each claim judged on runs, on more_runs runs from other_seed
+        self.other = (
+            {
+                c.id: judge(
+                    c,
+                    fetcher(others, other_results, more_runs),
+                    self.sweeps,
+                    more_runs,
+                    symbol=names.param_text,
+                    folder=folder,
+                )
+                for c in self.claims
+                if c.measured
+            }
+            if other_seed is not None
+            else None
+        )
         few, many = (self.judged[r] for r in self.runs)
         self.changed = [c for c in self.claims if few[c.id].verdict != many[c.id].verdict]
+        #: the claims whose verdict at more_runs runs differs between the two base seeds
+        self.unstable = seed_flags(self.claims, many, self.other) if self.other else []
         glue("runs", runs, display=False)
+        glue("other_seed", "none" if other_seed is None else other_seed, display=False)
+        glue("measured", sum(c.measured for c in self.claims), display=False)
+        glue("unstable", len(self.unstable), display=False)
         glue("more_runs", more_runs, display=False)
         glue("claims", len(self.claims), display=False)
         glue("changed", len(self.changed), display=False)
@@ -218,7 +317,11 @@ class AuditPage(Page):
         if p["runs"] is None:
             p["runs"] = study_data.runs(p["study"])
         check_budget(
-            runs=p["runs"], more_runs=p["more_runs"], seed=p["seed"], episodes=p["episodes"]
+            runs=p["runs"],
+            more_runs=p["more_runs"],
+            seed=p["seed"],
+            episodes=p["episodes"],
+            other_seed=p["other_seed"],
         )
         return p
 
@@ -237,11 +340,29 @@ class AuditPage(Page):
             )
         )
         few, many = (self.judged[r] for r in self.runs)
-        display(Markdown(table(self.claims, few, many, self.runs, self.folder)))
+        display(
+            Markdown(
+                table(
+                    self.claims,
+                    few,
+                    many,
+                    self.runs,
+                    self.folder,
+                    other=self.other,
+                    other_seed=self.other_seed,
+                )
+            )
+        )
 
     def details(self) -> None:
         """Show each claim's readings and parts with their numbers, at both numbers of runs."""
         from IPython.display import Markdown, display
 
         few, many = (self.judged[r] for r in self.runs)
-        display(Markdown(details(self.claims, few, many, self.runs)))
+        display(
+            Markdown(
+                details(
+                    self.claims, few, many, self.runs, other=self.other, other_seed=self.other_seed
+                )
+            )
+        )

@@ -17,8 +17,10 @@
 #             the claim holds when every part holds, is partly true when some hold and some
 #             do not, does not hold when one fails and none holds, and is undecided otherwise
 #   readings  where the sentence can be read more than one way: each reading gives the
-#             measure (and its arguments) for every part that does not name its own; the
-#             audit shows every reading and judges the one `judged` names (its index, from 0)
+#             measure (and its arguments) for every part that does not name its own; every
+#             reading is judged, and the claim is partly true when they split
+#   fixed     where the study's own text fixes the reading: its sentence, quoted; with
+#   judged    the index (from 0) of the reading it fixes, whose verdict is the claim's
 #   why       why the claim is read (and judged) this way
 #
 # Fields of a part:
@@ -54,10 +56,10 @@ claims:
     readings:
       - {label: "the observation, which the agent sees and the features are built on", fact: acrobot_observation_size, rule: {equals: 4}}
       - {label: "the simulator's internal state", fact: acrobot_internal_state_size, rule: {equals: 4}}
-    judged: 0
     why: >-
-      The features are built on what the environment returns, and §4.2 itself counts
-      (k + 1)^6 features for order 3: six numbers (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂).
+      Gymnasium's Acrobot-v1 keeps exactly (θ₁, θ₂, θ̇₁, θ̇₂) inside, but returns six numbers
+      (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂), on which the features are built and which
+      §4.2 itself counts ((k + 1)^6 features for order 3): both readings are judged.
 
   - id: acrobot-actions
     section: "2.1 Acrobot"
@@ -96,15 +98,15 @@ claims:
 
   - id: cartpole-ranges
     section: "2.2 CartPole"
-    says: "x ∈ [−4.8, 4.8] and θ ∈ [−0.418, 0.418]; v ∈ [−4, 4] and θ̇ ∈ [−2.5, 2.5] (interpolated)"
+    says: "x ∈ [−4.8, 4.8] and θ ∈ [−0.418, 0.418]"
     parts:
       - {fact: cartpole_x_bound, rule: {equals: 4.8}, label: "bound of x in the observation space"}
       - {fact: cartpole_theta_bound, rule: {between: [0.418, 0.419]}, label: "bound of θ in the observation space"}
-      - {fact: cartpole_max_speed, rule: {at_most: 4}, label: "largest |v| seen on 1000 episodes of a uniformly random policy"}
-      - {fact: cartpole_max_angular_speed, rule: {at_most: 2.5}, label: "largest |θ̇| seen on the same episodes"}
     why: >-
-      The observation space bounds x and θ; v and θ̇ are unbounded, so the study's
-      ranges for them are judged on what a random policy actually visits.
+      The observation space bounds x and θ. The study's v ∈ [−4, 4] and θ̇ ∈ [−2.5, 2.5]
+      are ranges it says it chose ("the ranges which was interpolated"), for gymnasium
+      bounds neither: a choice, not a claim about the environment, so they are not judged
+      (the features here scale v and θ̇ by the same ranges).
 
   - id: acrobot-order3-cost
     section: "4.2 Acrobot"
@@ -174,10 +176,10 @@ claims:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged: the 10-episode mean stays at 495 or more from then on", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
       - {label: "settled: every later episode returns 500", measure: settled_episode, args: {target: 500}}
-    judged: 1
     why: >-
-      "Converges ... at around 350" speaks of where the curve levels off at 500, not of
-      the first lucky episode; "around" is read as within 50 episodes.
+      The study calls it "faster convergence (reaching optimal reward of 500) at around 350
+      episodes": reaching 500 once, the curve levelling off at 500, and staying there are
+      each a reading, and each is judged; "around" is read as within 50 episodes.
 
   - id: sarsa-cartpole-n1
     section: "3.1 CartPole"
@@ -189,10 +191,9 @@ claims:
     readings:
       - {label: "literally: no episode returns more than 0", measure: max_return, rule: {at_most: 0}}
       - {label: "n = 1 does not learn: the last 10% of episodes are no better than the first 10%", measure: improvement, args: {k: null}, rule: {at_most: 0}}
-    judged: 1
     why: >-
       Every CartPole step pays +1, so no episode returns 0 or less: the literal reading
-      fails for any agent. The figure's point is that n = 1 learns nothing.
+      fails for any agent. The figure's point may be that n = 1 learns nothing; both are judged.
 
   - id: sarsa-cartpole-n-good
     section: "3.1 CartPole"
@@ -232,8 +233,7 @@ claims:
     readings:
       - {label: "no single episode above 300", measure: max_return, rule: {at_most: 300}}
       - {label: "the 10-episode mean never above 300", measure: max_smoothed_return, args: {window: 10}, rule: {at_most: 300}}
-    judged: 1
-    why: "The study's reward figures show curves, read as 10-episode means, not single episodes."
+    why: "The study's reward figures show curves, which may be single episodes or means: both are judged."
 
   - id: sarsa-cartpole-alpha-best
     section: "3.1 CartPole"
@@ -245,8 +245,7 @@ claims:
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
-    judged: 0
-    why: "Best results over a whole run: the area under the reward curve. A diverged run ranks below every run that did not."
+    why: "Best results over a whole run (the area under the reward curve) or at its end: both are judged. A diverged run ranks below every run that did not."
 
   - id: sarsa-cartpole-orders
     section: "3.1 CartPole"
@@ -260,8 +259,7 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
-    judged: 1
-    why: "As for order 2: reaching the optimal value is read as converging to it."
+    why: "The study says \"reaches\" here and calls it convergence in the next sentence: both readings are judged."
 
   # -- n-step SARSA on Acrobot -------------------------------------------------------------
 
@@ -314,7 +312,6 @@ claims:
     readings:
       - {label: "first episode with return −100 or better", measure: first_reaching, args: {target: -100}}
       - {label: "converged near −100 (10-episode mean ≥ −150 from then on)", measure: converged_episode, args: {target: -100, window: 10, tolerance: 50}}
-    judged: 1
 
   # -- n-step SARSA on the GridWorld -------------------------------------------------------
 
@@ -353,7 +350,7 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
-    judged: 1
+    why: "\"Resulted in convergence, reaching a value of 500\": both readings are judged."
 
   - id: ac-cartpole-orders-fast
     section: "4.1 CartPole"
@@ -366,6 +363,7 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    fixed: "Values of 3 and 5 were much faster to converge at about 20 50 episodes"
     judged: 1
 
   - id: ac-cartpole-order-caption-22
@@ -471,3 +469,123 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_w: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^θ (α^w = 0.001)"}
+
+  # -- the study's definitions and final settings, judged --------------------------------
+
+  - id: cartpole-actions
+    section: "2.2 CartPole"
+    says: "the actions are a ∈ {0, 1}, the direction of a fixed force applied to the cart"
+    parts:
+      - {fact: cartpole_actions, rule: {equals: 2}, label: "actions, numbered from 0"}
+      - {fact: cartpole_fixed_force, rule: {equals: 1}, label: "each action pushes with the same force, 0 to the left and 1 to the right"}
+
+  - id: cartpole-discount
+    section: "3.1 CartPole, item 6; 4.1, item 2"
+    says: "γ = 1 as specified in the OpenGym CartPole MDP"
+    parts:
+      - {fact: cartpole_discount_specified, rule: {equals: 1}, label: "gymnasium's CartPole-v1 specifies a discount"}
+    why: >-
+      The study calls the discount λ. Gymnasium's CartPole defines states, actions, rewards
+      and an end, and no discount: γ = 1 is the study's own choice (and the setting run
+      here), not something the MDP specifies.
+
+  - id: acrobot-discount
+    section: "3.2 Acrobot, item 6; 4.2, item 2"
+    says: "γ = 1 as specified in the OpenGym Acrobot MDP"
+    parts:
+      - {fact: acrobot_discount_specified, rule: {equals: 1}, label: "gymnasium's Acrobot-v1 specifies a discount"}
+    why: "As for CartPole: gymnasium's Acrobot defines no discount; γ = 1 is the study's choice."
+
+  - id: gridworld-definition
+    section: "2.3 687-GridWorld"
+    says: "23 states, start in state 1, end in state 23; moves as attempted with 0.8, veer right 0.05, veer left 0.05, stay 0.1, and stay when blocked; water (state 21) −10 on every entry, goal +10, else 0"
+    parts:
+      - {fact: gridworld_states, rule: {equals: 23}, label: "states"}
+      - {fact: gridworld_start, rule: {equals: 1}, label: "start state"}
+      - {fact: gridworld_terminal, rule: {equals: 23}, label: "terminal state"}
+      - {fact: gridworld_p_intended, rule: {equals: 0.8}, label: "probability of moving as attempted"}
+      - {fact: gridworld_p_veer_right, rule: {equals: 0.05}, label: "probability of veering right (+90°)"}
+      - {fact: gridworld_p_veer_left, rule: {equals: 0.05}, label: "probability of veering left (−90°)"}
+      - {fact: gridworld_p_stay, rule: {equals: 0.1}, label: "probability of breaking down and staying"}
+      - {fact: gridworld_blocked_stays, rule: {equals: 1}, label: "a move off the grid or into an obstacle stays"}
+      - {fact: gridworld_water_reward, rule: {equals: -10}, label: "reward of entering the water"}
+      - {fact: gridworld_goal_reward, rule: {equals: 10}, label: "reward of entering the goal"}
+      - {fact: gridworld_other_reward, rule: {equals: 0}, label: "reward of entering any other state (largest |R|)"}
+    why: "Judged against the environment's exact model, its P and R, which its dynamic programming and its sampling both use."
+
+  - id: sarsa-cartpole-episodes-800
+    section: "3.1 CartPole, item 7"
+    says: "optimal hyperparameters: … episodes = 800; the graphs are based on episodes = 500"
+    found: >-
+      The list of optimal hyperparameters gives 800 episodes, and every graph of the
+      section (figs. 2–7) is of 500: no run of 800 episodes is shown. The graphs' 500
+      episodes are run here.
+
+  - id: sarsa-cartpole-n8-best
+    section: "3.1 CartPole, item 7"
+    says: "optimal hyperparameters: n-steps = 8"
+    page: sarsa_cartpole
+    figure: n_reward
+    parts:
+      - {setting: sarsa_cartpole, sweep: ns, rule: {best: 8}, label: "n sweep"}
+    readings:
+      - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
+      - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    why: >-
+      The study tried n ∈ {1, 2, 4, 8} and lists n = 8 as optimal: read as n = 8 giving
+      better returns than every other n, over a whole run or at its end.
+
+  - id: sarsa-acrobot-n8-best
+    section: "3.2 Acrobot, items 2 and 7"
+    says: "n-steps [= 8] giving the most optimal rewards; optimal hyperparameters: n-steps = 8"
+    page: sarsa_acrobot
+    figure: n_reward
+    parts:
+      - {setting: sarsa_acrobot, sweep: ns, rule: {best: 8}, label: "n sweep"}
+    readings:
+      - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
+      - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    why: "Item 2 drops the value of n; item 7 lists n = 8, which is read as the one meant."
+
+  - id: sarsa-cartpole-alpha-low-slow
+    section: "3.1 CartPole, item 3"
+    says: "lower values [of α] prevent these jitters but significantly increase convergence time"
+    page: sarsa_cartpole
+    figure: alpha_reward
+    parts:
+      - {setting: sarsa_cartpole, sweep: alphas, rule: {greater: [0.0001], than: [0.001]}, label: "α = 0.0001 later than α = 0.001"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    why: >-
+      The same sentence says higher values may not learn at all, so the claim is judged
+      where it speaks: the value below the chosen α = 0.001 against it. Significantly is
+      read as a difference whose interval excludes 0.
+
+  - id: sarsa-cartpole-order2-fit
+    section: "3.1 CartPole, item 5"
+    says: "choosing order = 2 as it best optimal fit in terms of faster run time and faster convergence"
+    page: sarsa_cartpole
+    figure: order_reward
+    parts:
+      - {fact: sarsa_cartpole_order2_step_faster, rule: {equals: 1}, label: "run time: a step of order 2 is faster than one of orders 3 and 4"}
+      - {setting: sarsa_cartpole, sweep: orders, rule: {less: [2], than: [1]}, label: "convergence: order 2 before order 1"}
+    readings:
+      - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
+      - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    why: >-
+      Orders 3 and 4 reach 500 in fewer episodes (the sentence before) and order 1 has the
+      fewest features, so order 2 is the best fit if it runs faster than orders 3 and 4
+      (timed) and converges sooner than order 1.
+
+  - id: sarsa-gridworld-n1-best
+    section: "3.3 GridWorld, item 8"
+    says: "optimal hyperparameters: … n-steps = 1"
+    page: sarsa_gridworld
+    figure: n_reward
+    parts:
+      - {setting: sarsa_gridworld, sweep: ns, rule: {best: 1}, label: "n sweep"}
+    readings:
+      - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
+      - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    why: "The list of optimal hyperparameters names n = 1, while item 2 calls n = 4 and 8 good and n = 1 no reward above 0."
