@@ -303,8 +303,9 @@ def _gridworld_terminal():
 def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
     """1 if a step of SARSA's engine on CartPole takes less time at ``order`` than at ``others``.
 
-    Each order runs the study's setting for 8 runs of 150 episodes (each order compiled
-    and warmed up first); its time is the least of 3 timings, per environment step.
+    Each order runs SARSA's defaults (the study's α = 0.001, n = 8 and ε = 0.9, here not
+    decayed: the cost of a step does not depend on it) for 8 runs of 150 episodes, each
+    order compiled and warmed up first; its time is the least of 3 timings, per step.
     Only the order of the times is reported: the times themselves are the machine's.
     """
 
@@ -312,15 +313,10 @@ def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
         import time
 
         from rl687.learning.algorithms import make_config, run_lanes
-        from rl687.study import settings as study
-
-        base = study.settings()["sarsa_cartpole"]
 
         def lanes(k: int, episodes: int) -> list[tuple]:
             config = make_config(
-                "sarsa",
-                env_id="CartPole-v1",
-                **{**base, "order": k, "episodes": episodes, "runs": 8, "seed": 0},
+                "sarsa", env_id="CartPole-v1", order=k, episodes=episodes, runs=8, seed=0
             )
             return [(config, r) for r in range(8)]
 
@@ -339,7 +335,7 @@ def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
         return float(faster), (
             f"1 if a step of SARSA at order {order} takes less time than at orders "
             f"{', '.join(map(str, others))} ({features} features an action), timed on this "
-            "machine: the study's setting, 8 runs of 150 episodes, least of 3 timings per step"
+            "machine: α = 0.001, n = 8, 8 runs of 150 episodes, least of 3 timings per step"
         )
 
     return read

@@ -143,3 +143,74 @@ def test_a_reading_the_studys_text_fixes_is_the_one_that_counts() -> None:
     j = judging.judge(claim, lambda setting, change: _frame(g), {}, 5)
     assert [v for _, v, _ in j.readings] == ["does not hold", "holds"]
     assert j.verdict == "holds" and j.judged == 1
+
+
+def _sweep_fetch(curves: dict) -> callable:
+    """A fetch giving, for a change's one value, the runs of ``curves[value]`` (runs, episodes)."""
+
+    def fetch(setting, change):
+        ((_, value),) = change.items()
+        return _frame(curves[value])
+
+    return fetch
+
+
+def _rising(
+    first: int, episodes: int, low: float, high: float, runs: int = 30, spread: int = 0
+) -> np.ndarray:
+    """Runs that return ``low`` until episode ``first`` (a few episodes apart), then ``high``.
+
+    Run r then returns ``high - r % spread`` (with ``spread``: runs that end apart).
+    """
+    g = np.full((runs, episodes), low)
+    for r in range(runs):
+        g[r, first + r % 5 :] = high - (r % spread if spread else 0)
+    return g
+
+
+def test_the_claims_of_the_best_n_are_judged_on_each_reading() -> None:
+    claims = {c.id: c for c in audit_claims.load_claims()}
+    sweeps = {"sarsa_cartpole": {"ns": [1, 2, 4, 8]}, "sarsa_acrobot": {"ns": [1, 2, 4, 8]}}
+    sweeps["sarsa_gridworld"] = {"ns": [1, 2, 4, 8]}
+    # CartPole: n = 8 reaches 500 first, all but n = 1 end at 500: best over the run, tied at
+    # the end (every rival ties): the readings split
+    cart = {n: _rising(50 * (9 - n), 500, 20.0, 500.0) for n in (2, 4, 8)}
+    cart[1] = np.full((30, 500), 20.0)
+    j = judging.judge(claims["sarsa-cartpole-n8-best"], _sweep_fetch(cart), sweeps, 30)
+    assert [v for _, v, _ in j.readings][0] == "holds"
+    assert j.readings[1][1] != "holds" and j.verdict != "holds"
+    # Acrobot: n = 8 best on both readings
+    acro = {
+        n: _rising(100 * (9 - n), 1000, -500.0, -90.0 - 5 * (9 - n), spread=3) for n in (1, 2, 4, 8)
+    }
+    j = judging.judge(claims["sarsa-acrobot-n8-best"], _sweep_fetch(acro), sweeps, 30)
+    assert j.verdict == "holds"
+    # GridWorld: n = 1 learns nothing, n = 8 best: "n = 1 optimal" does not hold
+    grid = {n: _rising(40 * (9 - n), 500, 0.0, n + 1.0) for n in (1, 2, 4, 8)}
+    grid[1] = np.full((30, 500), -1.0)
+    j = judging.judge(claims["sarsa-gridworld-n1-best"], _sweep_fetch(grid), sweeps, 30)
+    assert j.verdict == "does not hold"
+
+
+def test_the_claim_of_slow_small_steps_compares_the_times_to_500() -> None:
+    claim = next(c for c in audit_claims.load_claims() if c.id == "sarsa-cartpole-alpha-low-slow")
+    sweeps = {"sarsa_cartpole": {"alphas": [0.0001, 0.001, 0.01, 0.1, 1.0]}}
+    curves = {a: np.full((30, 500), 20.0) for a in (0.01, 0.1, 1.0)}
+    curves[0.001] = _rising(300, 500, 20.0, 500.0)
+    curves[0.0001] = _rising(420, 500, 20.0, 500.0)
+    assert judging.judge(claim, _sweep_fetch(curves), sweeps, 30).verdict == "holds"
+    curves[0.0001] = _rising(200, 500, 20.0, 500.0)  # the smaller step is the faster
+    assert judging.judge(claim, _sweep_fetch(curves), sweeps, 30).verdict == "does not hold"
+
+
+def test_the_claim_of_order_2_judges_its_run_time_and_its_convergence() -> None:
+    claim = next(c for c in audit_claims.load_claims() if c.id == "sarsa-cartpole-order2-fit")
+    assert {p.fact for p in claim.parts} == {"sarsa_cartpole_order2_step_faster", None}
+    sweeps = {"sarsa_cartpole": {"orders": [1, 2, 3, 4]}}
+    curves = {k: _rising(450 - 50 * k, 500, 20.0, 500.0) for k in (1, 2, 3, 4)}
+    j = judging.judge(claim, _sweep_fetch(curves), sweeps, 30)
+    timed = j.readings[0][2][0]
+    assert timed.verdict == "holds" and "timed on this machine" in timed.text
+    assert j.verdict == "holds"  # faster a step than orders 3, 4; converges before order 1
+    curves[2] = _rising(480, 500, 20.0, 500.0)  # now order 2 converges after order 1
+    assert judging.judge(claim, _sweep_fetch(curves), sweeps, 30).verdict == "partly"
