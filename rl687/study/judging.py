@@ -35,6 +35,7 @@ __all__ = [
     "Finding",
     "Judgement",
     "combine",
+    "combine_readings",
     "config_of",
     "counts",
     "fetcher",
@@ -287,7 +288,7 @@ def judge(
     """Judge a claim on ``runs`` runs of each setting (``fetch`` gives them).
 
     A claim read several ways is judged on every reading, and its verdict combines
-    theirs (`combine`: partly when they split), unless the study's text fixes the
+    theirs (`combine_readings`: partly when they split), unless the study's text fixes the
     reading (`rl687.study.claims.Claim.fixed`): then that reading's verdict is the
     claim's. ``symbol`` and ``folder`` are those of `judge_part`.
     """
@@ -304,8 +305,8 @@ def judge(
         readings.append((label, combine([f.verdict for f in findings]), findings))
     if claim.judged is not None:  # the study's own text fixes the reading (`Claim.fixed`)
         return Judgement(readings[claim.judged][1], readings, claim.judged)
-    # every reading counts: partly when they split (`combine`)
-    return Judgement(combine([r[1] for r in readings]), readings, None)
+    # every reading counts: partly when they split (`combine_readings`)
+    return Judgement(combine_readings([r[1] for r in readings]), readings, None)
 
 
 def counts(judgements: dict[str, Judgement]) -> dict[str, int]:
@@ -356,3 +357,22 @@ def fetcher(configs: dict, results: dict, runs: int) -> Callable[[str, dict], pd
         return frames[k]
 
     return fetch
+
+
+def combine_readings(verdicts: list[str]) -> str:
+    """The verdict of a claim from the verdicts of its readings, every one of which counts.
+
+    Unlike the parts of a claim, which must all hold (`combine`), the readings are ways
+    the same sentence may be meant: the claim holds when it holds on every reading,
+    does not hold when it fails on every one, and is partly true when some reading
+    holds and another fails, or one is partly true. A reading left undecided may go
+    either way: with the others all holding, or all failing, the claim is undecided.
+    """
+    if not verdicts:
+        raise ValueError("combine_readings needs at least one verdict")
+    seen = set(verdicts)
+    if seen in ({"holds"}, {"does not hold"}):
+        return verdicts[0]
+    if "partly" in seen or {"holds", "does not hold"} <= seen:
+        return "partly"
+    return "undecided"

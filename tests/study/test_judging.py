@@ -112,6 +112,18 @@ def test_the_same_outcome_gets_the_same_verdict() -> None:
     assert verdicts == {"holds"}
 
 
+def test_readings_combine_into_partly_when_they_split() -> None:
+    c = judging.combine_readings
+    assert c(["holds", "holds"]) == "holds"
+    assert c(["does not hold", "does not hold"]) == "does not hold"
+    assert c(["holds", "does not hold"]) == "partly"
+    assert c(["partly", "does not hold"]) == "partly"
+    assert c(["holds", "undecided", "does not hold"]) == "partly"
+    # an undecided reading may go either way
+    assert c(["does not hold", "undecided"]) == "undecided"
+    assert c(["holds", "undecided"]) == "undecided"
+
+
 def test_a_claim_whose_readings_split_is_partly() -> None:
     g = np.full((5, 500), 100.0)
     g[:, 211] = 500.0
