@@ -110,9 +110,9 @@ def test_a_claim_whose_verdict_differs_between_the_base_seeds_is_flagged() -> No
     assert audit.seed_flags(claims, many, {"r": j("holds"), "s": j("holds")}) == []
     text = audit.table(claims, few, many, (5, 30), other=other, other_seed=1)
     header, _, *rows = text.splitlines()
-    assert "| at 30 runs | at 30 runs, seed 1 | runs shown in |" in header
-    assert "**changed** | {bdg-danger}`does not hold` **differs** |" in rows[0]
-    assert "{bdg-success}`holds` | {bdg-success}`holds` |" in rows[1]
+    assert "| at 30 runs | seed 1, 30 runs | runs shown in |" in header
+    assert "**changed** | **differs:** does not hold |" in rows[0]
+    assert "{bdg-success}`holds` | same |" in rows[1]
     assert "differs" not in rows[1]
     assert rows[2].endswith("`holds` | – | – |")  # no runs: no seed verdict, and no figure
     assert all(row.count("|") == header.count("|") for row in rows)

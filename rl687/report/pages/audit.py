@@ -82,11 +82,12 @@ def table(
     """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs.
 
     With ``other`` (the judgements at the second number of runs from base seed
-    ``other_seed``), a column more gives that verdict, flagged where it differs; a
-    claim not judged on runs has none there.
+    ``other_seed``), a column more flags each claim judged on runs whose verdict from
+    that seed differs from the first's (``differs:`` and that verdict; else ``same``);
+    a claim not judged on runs has none there.
     """
     r1, r2 = runs
-    seed_head = f" at {r2} runs, seed {other_seed} |" if other is not None else ""
+    seed_head = f" seed {other_seed}, {r2} runs |" if other is not None else ""
     lines = [
         f"| # | section | the study says | at {r1} runs | at {r2} runs |{seed_head}"
         " runs shown in |",
@@ -98,11 +99,13 @@ def table(
         flag = " **changed**" if a != b else ""
         where = _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
         seed_cell = ""
-        if other is not None:
+        if other is not None:  # a flag, in words that wrap, so that the table keeps its width
             seed_cell = (
-                f" {badge(other[c.id].verdict)}{' **differs**' * (c.id in flagged)} |"
-                if c.id in other
-                else " – |"
+                " – |"
+                if c.id not in other
+                else f" **differs:** {other[c.id].verdict} |"
+                if c.id in flagged
+                else " same |"
             )
         lines.append(
             f"| [{i}](#audit-{c.id}) | {_cell(c.section)} | {_cell(c.says)} | {badge(a)} | "
