@@ -305,8 +305,9 @@ def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
 
     Each order runs SARSA's defaults (the study's α = 0.001, n = 8 and ε = 0.9, here not
     decayed: the cost of a step does not depend on it) for 8 runs of 150 episodes, each
-    order compiled and warmed up first; its time is the least of 3 timings, per step.
-    Only the order of the times is reported: the times themselves are the machine's.
+    order compiled and warmed up first; its time is the least CPU time a step of 5
+    timings, the orders timed in turn. Only the order of the times is reported: the
+    times themselves are the machine's.
     """
 
     def read():
@@ -320,22 +321,22 @@ def _sarsa_cartpole_order_time(order: int, others: tuple[int, ...]):
             )
             return [(config, r) for r in range(8)]
 
-        def per_step(k: int) -> float:
+        for k in (order, *others):
             run_lanes(lanes(k, 1))  # compiled or loaded before timing
-            best = math.inf
-            for _ in range(3):
-                start = time.perf_counter()
+        # the orders in turn, 5 rounds: each order's least CPU time a step (this process's
+        # time, not the wall clock's, which counts the other processes of a busy machine)
+        best = dict.fromkeys((order, *others), math.inf)
+        for _ in range(5):
+            for k in best:
+                start = time.process_time()
                 batch = run_lanes(lanes(k, 150))
-                best = min(best, (time.perf_counter() - start) / batch.steps)
-            return best
-
-        mine = per_step(order)
-        faster = all(mine < per_step(k) for k in others)
+                best[k] = min(best[k], (time.process_time() - start) / batch.steps)
+        faster = all(best[order] < best[k] for k in others)
         features = ", ".join(f"{(k + 1) ** 4}" for k in (order, *others))
         return float(faster), (
             f"1 if a step of SARSA at order {order} takes less time than at orders "
             f"{', '.join(map(str, others))} ({features} features an action), timed on this "
-            "machine: α = 0.001, n = 8, 8 runs of 150 episodes, least of 3 timings per step"
+            "machine: α = 0.001, n = 8, 8 runs of 150 episodes, least CPU time a step of 5 timings"
         )
 
     return read
