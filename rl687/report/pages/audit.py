@@ -4,9 +4,12 @@
 checks them (`check_budget`), reads the study's claims, settings and sweeps
 (`rl687.study.claims`, `rl687.study.settings`), computes every setting the claims
 need once, at ``more_runs`` runs and in one batch, and judges each claim on the
-first ``runs`` of them and on all of them (`rl687.study.judging`). Its
-`AuditPage.verdicts` shows the verdict table, `AuditPage.details` each claim's
-readings and numbers. `table` and `details` render judgements made anywhere.
+first ``runs`` of them and on all of them (`rl687.study.judging`). With
+``other_seed``, every claim judged on runs is judged a third time, on ``more_runs``
+runs from that base seed, computed in the same batch: a verdict that differs
+between the two base seeds (`seed_flags`) rests on the runs drawn, not on the
+study. Its `AuditPage.verdicts` shows the verdict table, `AuditPage.details` each
+claim's readings and numbers. `table` and `details` render judgements made anywhere.
 
 Algorithm, environment and hyperparameter names come from `rl687.report.names`.
 """
@@ -36,6 +39,7 @@ __all__ = [
     "columns",
     "deciding",
     "details",
+    "seed_flags",
     "table",
 ]
 
@@ -131,6 +135,17 @@ def columns(
     ]
 
 
+def seed_flags(
+    claims: list[Claim], many: dict[str, Judgement], other: dict[str, Judgement]
+) -> list[Claim]:
+    """The claims judged on runs whose verdict differs between the two base seeds.
+
+    ``many`` and ``other`` are the judgements on the same number of runs from each base
+    seed; a claim judged on facts or on the study's text alone is never flagged.
+    """
+    return [c for c in claims if c.id in other and many[c.id].verdict != other[c.id].verdict]
+
+
 def table(
     claims: list[Claim],
     few: dict[str, Judgement],
@@ -138,13 +153,30 @@ def table(
     runs: tuple[int, int],
     folder: Path | str | None = None,
     extra: Sequence[Column] = (),
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
 ) -> str:
     """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs.
 
     Each verdict has beside it the number that decides it (`deciding`); ``extra``
-    columns are added after the verdicts, before the link.
+    columns are added after the verdicts, before the link. With ``other`` (the
+    judgements at the second number of runs from base seed ``other_seed``), a column
+    more flags each claim judged on runs whose verdict from that seed differs from the
+    first's (``differs:`` and that verdict; else ``same``); a claim not judged on runs
+    has none there.
     """
     cols = columns(few, many, runs, folder)
+    if other is not None:
+        flagged = {c.id for c in seed_flags(claims, many, other)}
+
+        def seed_cell(i: int, c: Claim) -> str:
+            # a flag, in words that wrap, so that the table keeps its width
+            if c.id not in other:
+                return "–"
+            return f"**differs:** {other[c.id].verdict}" if c.id in flagged else "same"
+
+        extra = [*extra, Column(f"seed {other_seed}, {runs[1]} runs", seed_cell)]
     cols = [*cols[:-1], *extra, cols[-1]]
     lines = [
         "| " + " | ".join(c.header for c in cols) + " |",
@@ -155,13 +187,35 @@ def table(
     return "\n".join(lines)
 
 
+def _reading_lines(j: Judgement, findings: bool) -> list[str]:
+    """A judgement's readings, each with its verdict, and each part's finding if asked."""
+    out = []
+    for k, (label, verdict, found) in enumerate(j.readings):
+        indent = "  "
+        if label:
+            judged = " (the study's text fixes this reading)" if k == j.judged else ""
+            out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
+            indent = "    "
+        if findings:
+            out.extend(f"{indent}- {badge(f.verdict)} {f.text}" for f in found)
+    return out
+
+
 def details(
     claims: list[Claim],
     few: dict[str, Judgement],
     many: dict[str, Judgement],
     runs: tuple[int, int],
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
 ) -> str:
-    """Claim by claim: each reading, each part's numbers with intervals, at both run counts."""
+    """Claim by claim: each reading, each part's numbers with intervals, at both run counts.
+
+    With ``other`` (`table`), a claim judged on runs shows that judgement too: each
+    reading's verdict, and every part's numbers where its verdict differs from the
+    first base seed's.
+    """
     out = []
     for i, c in enumerate(claims, 1):
         out.append(f"(audit-{c.id})=")
@@ -169,30 +223,35 @@ def details(
         if c.textual:
             out.append(f"{badge('inconsistent')} {c.found}\n")
             continue
-        measured = any(
-            p.setting is not None
-            for k in range(max(1, len(c.readings)))
-            for p in c.resolved(k if c.readings else None)
-        )
+        measured = c.measured
         shown = zip(runs, (few[c.id], many[c.id]), strict=True) if measured else [(0, few[c.id])]
         for runs_, j in shown:
             head = f"{runs_} runs" if measured else "exact, on the environment (no runs)"
             out.append(f"- **{head}:** {badge(j.verdict)}")
-            for k, (label, verdict, findings) in enumerate(j.readings):
-                indent = "  "
-                if label:
-                    judged = " (judged)" if k == j.judged else ""
-                    out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
-                    indent = "    "
-                for f in findings:
-                    out.append(f"{indent}- {badge(f.verdict)} {f.text}")
+            out.extend(_reading_lines(j, findings=True))
+        if other is not None and c.id in other:
+            j = other[c.id]
+            differs = j.verdict != many[c.id].verdict
+            note = " — differs from the first base seed's" if differs else ""
+            out.append(
+                f"- **{runs[1]} runs from base seed {other_seed}:** {badge(j.verdict)}{note}"
+            )
+            out.extend(_reading_lines(j, findings=differs))
+        if len(c.readings) > 1:
+            out.append(
+                f"\n*The reading the study's text fixes:* \u201c{c.fixed}\u201d"
+                if c.fixed
+                else "\n*Every reading is judged:* the claim is partly true where they split."
+            )
         if c.why:
             out.append(f"\n*Read as:* {c.why}")
         out.append("")
     return "\n".join(out)
 
 
-def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None:
+def check_budget(
+    *, runs: Any, more_runs: Any, seed: Any, episodes: Any, other_seed: Any = None
+) -> None:
     """Check the audit page's parameters before any run starts.
 
     Raises
@@ -216,18 +275,24 @@ def check_budget(*, runs: Any, more_runs: Any, seed: Any, episodes: Any) -> None
         )
     if not whole(seed, 0):
         raise ConfigError(f"seed must be an integer >= 0 and <= {INT64_MAX}; got {seed!r}")
+    if other_seed is not None and (not whole(other_seed, 0) or other_seed == seed):
+        raise ConfigError(
+            f"other_seed must be None or an integer >= 0 and <= {INT64_MAX} other than seed "
+            f"({seed}); got {other_seed!r}"
+        )
     if episodes is not None and not whole(episodes, 1):
         raise ConfigError(
             f"episodes must be None or an integer >= 1 and <= {INT64_MAX}; got {episodes!r}"
         )
 
 
-def audit_configs(params: dict[str, Any]) -> dict:
+def audit_configs(params: dict[str, Any], base_seed: int | None = None) -> dict:
     """Every configuration the audit runs, at ``more_runs`` runs, keyed as `fetcher` reads them.
 
-    The claims are read and checked against the study's settings and sweeps first
-    (`check_claims`): a claim naming a setting or sweep value the study does not run
-    stops here. Each configuration is in the range compiled code takes.
+    From base seed ``base_seed`` (default ``params["seed"]``). The claims are read and
+    checked against the study's settings and sweeps first (`check_claims`): a claim
+    naming a setting or sweep value the study does not run stops here. Each
+    configuration is in the range compiled code takes.
     """
     from rl687.running.ranges import check
 
@@ -240,7 +305,14 @@ def audit_configs(params: dict[str, Any]) -> dict:
     check_claims(claims, settings, sweeps)
     return {
         (key, tuple(sorted(change.items()))): check(
-            config_of(key, settings, change, params["more_runs"], params["seed"], folder)
+            config_of(
+                key,
+                settings,
+                change,
+                params["more_runs"],
+                params["seed"] if base_seed is None else base_seed,
+                folder,
+            )
         )
         for key, change in needed(claims, sweeps)
     }
@@ -255,7 +327,9 @@ class AuditPage(Page):
         The page's parameters (`PARAMETERS`): ``runs``, runs per setting of the first
         judgement (None: the study's); ``more_runs``, runs per setting of the second
         judgement (runs 1 to ``runs`` are the same runs); ``seed``, the base seed (run
-        r of every setting uses the stream of (seed, r)); ``episodes``, episodes per
+        r of every setting uses the stream of (seed, r)); ``other_seed``, a second base
+        seed from which every claim judged on runs is judged again on ``more_runs`` runs
+        (None: not judged again); ``episodes``, episodes per
         run of every setting (None: each setting's own); ``study``, the study's folder
         (`rl687.study.settings`; None: the CMPSCI 687 study).
     engine : dict, optional
@@ -268,7 +342,7 @@ class AuditPage(Page):
         not run, before any run starts.
     """
 
-    PARAMETERS = ("runs", "more_runs", "seed", "episodes", "study")
+    PARAMETERS = ("runs", "more_runs", "seed", "other_seed", "episodes", "study")
 
     def __init__(self, params: dict[str, Any], engine: dict | None = None):
         from myst_nb import glue
@@ -279,6 +353,7 @@ class AuditPage(Page):
         p = self.params
         folder = self.folder = p["study"]
         runs, more_runs, seed, episodes = p["runs"], p["more_runs"], p["seed"], p["episodes"]
+        self.other_seed = other_seed = p["other_seed"]
         settings = study_data.settings(folder)
         if episodes is not None:
             settings = {key: {**s, "episodes": episodes} for key, s in settings.items()}
@@ -289,13 +364,23 @@ class AuditPage(Page):
         engine = engine_options() if engine is None else engine
         # every setting once, at more_runs and in one batch; the judgement on `runs` reads
         # the first `runs` of them, which are the runs of the pages before
-        configs = {
-            (key, tuple(sorted(change.items()))): config_of(
-                key, settings, change, more_runs, seed, folder
-            )
-            for key, change in needed(self.claims, self.sweeps)
-        }
-        results = dict(zip(configs, compute(list(configs.values()), **engine), strict=True))
+        wanted = needed(self.claims, self.sweeps)
+
+        def configs_from(base_seed: int) -> dict:
+            return {
+                (key, tuple(sorted(change.items()))): config_of(
+                    key, settings, change, more_runs, base_seed, folder
+                )
+                for key, change in wanted
+            }
+
+        configs = configs_from(seed)
+        # the second base seed's runs go through the same computation (and results cache)
+        others = configs_from(other_seed) if other_seed is not None else {}
+        batch = [*configs.values(), *others.values()]
+        computed = compute(batch, **engine)
+        results = dict(zip(configs, computed[: len(configs)], strict=True))
+        other_results = dict(zip(others, computed[len(configs) :], strict=True))
         #: the judgement of each claim, by number of runs then claim id
         self.judged = {
             r: {
@@ -311,9 +396,31 @@ class AuditPage(Page):
             }
             for r in self.runs
         }
+        #: the judgement of each claim judged on runs, on more_runs runs from other_seed
+        self.other = (
+            {
+                c.id: judge(
+                    c,
+                    fetcher(others, other_results, more_runs),
+                    self.sweeps,
+                    more_runs,
+                    symbol=names.param_text,
+                    folder=folder,
+                )
+                for c in self.claims
+                if c.measured
+            }
+            if other_seed is not None
+            else None
+        )
         few, many = (self.judged[r] for r in self.runs)
         self.changed = [c for c in self.claims if few[c.id].verdict != many[c.id].verdict]
+        #: the claims whose verdict at more_runs runs differs between the two base seeds
+        self.unstable = seed_flags(self.claims, many, self.other) if self.other else []
         glue("runs", runs, display=False)
+        glue("other_seed", "none" if other_seed is None else other_seed, display=False)
+        glue("measured", sum(c.measured for c in self.claims), display=False)
+        glue("unstable", len(self.unstable), display=False)
         glue("more_runs", more_runs, display=False)
         glue("claims", len(self.claims), display=False)
         glue("changed", len(self.changed), display=False)
@@ -330,9 +437,14 @@ class AuditPage(Page):
         if p["runs"] is None:
             p["runs"] = study_data.runs(p["study"])
         check_budget(
-            runs=p["runs"], more_runs=p["more_runs"], seed=p["seed"], episodes=p["episodes"]
+            runs=p["runs"],
+            more_runs=p["more_runs"],
+            seed=p["seed"],
+            episodes=p["episodes"],
+            other_seed=p["other_seed"],
         )
-        check_memory(list(audit_configs(p).values()))
+        seeds = [p["seed"]] if p["other_seed"] is None else [p["seed"], p["other_seed"]]
+        check_memory([c for s in seeds for c in audit_configs(p, s).values()])
         return p
 
     def verdicts(self) -> None:
@@ -350,11 +462,29 @@ class AuditPage(Page):
             )
         )
         few, many = (self.judged[r] for r in self.runs)
-        display(Markdown(table(self.claims, few, many, self.runs, self.folder)))
+        display(
+            Markdown(
+                table(
+                    self.claims,
+                    few,
+                    many,
+                    self.runs,
+                    self.folder,
+                    other=self.other,
+                    other_seed=self.other_seed,
+                )
+            )
+        )
 
     def details(self) -> None:
         """Show each claim's readings and parts with their numbers, at both numbers of runs."""
         from IPython.display import Markdown, display
 
         few, many = (self.judged[r] for r in self.runs)
-        display(Markdown(details(self.claims, few, many, self.runs)))
+        display(
+            Markdown(
+                details(
+                    self.claims, few, many, self.runs, other=self.other, other_seed=self.other_seed
+                )
+            )
+        )
