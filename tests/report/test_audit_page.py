@@ -149,3 +149,19 @@ def test_a_claim_whose_verdict_differs_between_the_base_seeds_is_flagged() -> No
     )
     assert "it does not hold" in shown  # the differing judgement's numbers are shown
     assert "- **30 runs from base seed 1:** {bdg-success}`holds`\n" in shown
+
+
+def test_the_deciding_numbers_of_a_claim_read_two_ways_are_both_given() -> None:
+    first = (
+        "first episode with return 500",
+        "does not hold",
+        [Finding("does not hold", "", "212 [207, 220], 30 runs")],
+    )
+    settled = ("converged", "holds", [Finding("holds", "", "378 [368, 387], 30 runs")])
+    both = audit.deciding(Judgement("partly", [first, settled], None))
+    assert both == (
+        "*first episode with return 500* (does not hold): 212 [207, 220], 30 runs / "
+        "*converged* (holds): 378 [368, 387], 30 runs"
+    )
+    # the study's text fixes the second reading: its number alone decides
+    assert audit.deciding(Judgement("holds", [first, settled], 1)) == "378 [368, 387], 30 runs"

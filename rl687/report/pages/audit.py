@@ -77,19 +77,29 @@ def deciding(j: Judgement) -> str:
 
     For a comparison it is the closest pair's difference with its margin, for a time
     the median with how many runs never reached it; where the runs cannot decide the
-    rule whatever they show, the reason follows.
+    rule whatever they show, the reason follows. A claim judged on several readings
+    gives each reading's numbers, after its verdict (the study's text fixing one: that
+    one's alone).
     """
-    if j.judged is None and not j.readings:
+    if not j.readings:
         return ""
-    label, _, findings = j.readings[j.judged or 0]
-    several = len(findings) > 1
-    out = []
-    for f in findings:
-        text = f.number or "–"
-        if f.caveat and f.verdict == "undecided":
-            text += f" ({f.caveat})"
-        out.append(f"{f.label}: {text}" if several and f.label else text)
-    return "; ".join(out)
+    chosen = [j.readings[j.judged]] if j.judged is not None else j.readings
+
+    def numbers(findings) -> str:
+        several = len(findings) > 1
+        out = []
+        for f in findings:
+            text = f.number or "–"
+            if f.caveat and f.verdict == "undecided":
+                text += f" ({f.caveat})"
+            out.append(f"{f.label}: {text}" if several and f.label else text)
+        return "; ".join(out)
+
+    if len(chosen) == 1:
+        return numbers(chosen[0][2])
+    return " / ".join(
+        f"*{label}* ({verdict}): {numbers(findings)}" for label, verdict, findings in chosen
+    )
 
 
 @dataclass(frozen=True)
