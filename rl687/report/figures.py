@@ -51,6 +51,7 @@ __all__ = [
     "plot_learning_curve",
     "plot_reward",
     "plot_sensitivity",
+    "sensitivity_points",
     "Series",
     "curve_series",
     "divergence_note",
@@ -365,6 +366,22 @@ def plot_learning_curve(
     return ax
 
 
+def sensitivity_points(
+    df: pd.DataFrame, param: str, first_n: int, by: str | Sequence[str] | None = None
+) -> pd.DataFrame:
+    """The points `plot_sensitivity` draws: `sensitivity` with each line's name in ``setting``.
+
+    The name is the line's in the legend (`setting_name` of its ``by`` values, ``mean``
+    without ``by``).
+    """
+    table = sensitivity(df, param, first_n, by)
+    keys = by_columns(by)
+    if not keys:
+        return table.assign(setting="mean")
+    names = [setting_name(keys, tuple(v)) for v in table[keys].itertuples(index=False)]
+    return table.assign(setting=names)
+
+
 def plot_sensitivity(
     df: pd.DataFrame,
     param: str,
@@ -399,7 +416,7 @@ def plot_sensitivity(
     matplotlib.axes.Axes
     """
     ax = _new_axes(ax)
-    table = sensitivity(df, param, first_n, by)
+    table = sensitivity_points(df, param, first_n, by)
     keys = by_columns(by)
     n_runs = int(df["run"].nunique())
     blend = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)

@@ -19,7 +19,7 @@ import gzip
 import html
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -33,9 +33,13 @@ __all__ = [
     "csv_link",
     "curve_rows",
     "data_script",
+    "grid_rows",
+    "last_rows",
     "number",
     "packed",
+    "save_csv",
     "script_json",
+    "sensitivity_rows",
     "unpacked",
     "write_csv",
 ]
@@ -106,6 +110,115 @@ def write_csv(rows: pd.DataFrame, folder: Path, label: str) -> Path:
 def csv_link(label: str) -> str:
     """The MyST of a caption's link to the figure's CSV file (a Sphinx download)."""
     return f"{{download}}`Its data as CSV <{DATA_DIR}/{label}.csv>`"
+
+
+def save_csv(rows: pd.DataFrame, folder: Path, label: str) -> str:
+    """Write a figure's rows to ``folder/data/<label>.csv`` (`write_csv`); return its link.
+
+    The link (`csv_link`) ends the figure's caption, with its full stop.
+    """
+    write_csv(rows, folder, label)
+    return csv_link(label) + "."
+
+
+def sensitivity_rows(points: pd.DataFrame, param: str, first_n: int) -> pd.DataFrame:
+    """The numbers of a parameter-sensitivity figure, one row per point it draws.
+
+    Parameters
+    ----------
+    points : DataFrame
+        `rl687.report.figures.sensitivity_points`: what
+        `rl687.report.figures.plot_sensitivity` draws, with each line's ``setting``.
+    param : str
+        The swept hyperparameter on the x axis.
+    first_n : int
+        The episodes each run's return is averaged over, from the first.
+
+    Returns
+    -------
+    DataFrame
+        ``setting`` (its line in the legend), ``param``, ``episodes`` (``1–N``),
+        ``mean``, ``lower``, ``upper`` (the 95% interval of the error bar; empty where a
+        run diverged), ``runs`` and ``diverged`` (runs that diverged within them).
+    """
+    return pd.DataFrame(
+        {
+            "setting": points["setting"].to_numpy(),
+            param: points[param].to_numpy(),
+            "episodes": f"1–{first_n}",
+            "mean": points["mean"].to_numpy(),
+            "lower": points["low"].to_numpy(),
+            "upper": points["high"].to_numpy(),
+            "runs": points["runs"].to_numpy(),
+            "diverged": points["diverged"].to_numpy(),
+        }
+    )
+
+
+def last_rows(summary: pd.DataFrame, environment: str) -> pd.DataFrame:
+    """The final mean return of each setting of a summary, as a figure against λ draws it.
+
+    Parameters
+    ----------
+    summary : DataFrame
+        `rl687.report.tables.summarize` by ``algo``: ``last_mean``, ``last_low``,
+        ``last_high`` over each run's last ``window`` of its ``episodes``.
+    environment : str
+        Its name, for the ``environment`` column.
+
+    Returns
+    -------
+    DataFrame
+        ``environment``, ``setting``, ``episodes`` (``first–last``), ``mean``,
+        ``lower``, ``upper`` (empty where a run diverged), ``runs`` and ``diverged``.
+    """
+    episodes, window = summary["episodes"].astype(int), summary["window"].astype(int)
+    return pd.DataFrame(
+        {
+            "environment": environment,
+            "setting": summary["algo"].to_numpy(),
+            "episodes": [f"{e - w + 1}–{e}" for e, w in zip(episodes, window, strict=True)],
+            "mean": summary["last_mean"].to_numpy(),
+            "lower": summary["last_low"].to_numpy(),
+            "upper": summary["last_high"].to_numpy(),
+            "runs": summary["runs"].to_numpy(),
+            "diverged": summary["diverged"].to_numpy(),
+        }
+    )
+
+
+def grid_rows(panels: Mapping[str, tuple]) -> pd.DataFrame:
+    """The numbers of a GridWorld figure: per state its cell and each panel's value and action.
+
+    Parameters
+    ----------
+    panels : mapping of str to (ndarray, ndarray or None)
+        Per panel of `rl687.report.figures.plot_gridworld_values`, a name (e.g. ``v*``)
+        and the values ``v`` and actions ``pi`` it draws (``pi`` None: no arrows).
+
+    Returns
+    -------
+    DataFrame
+        One row per state the figure labels with its value (every state but the goal,
+        whose value is 0 by definition and not drawn): ``state`` (its index), ``row``,
+        ``column``, then per panel ``<name>`` (the value) and ``<name> action``
+        (``AU``, ``AD``, ``AL``, ``AR``) if it has arrows.
+    """
+    from rl687.envs.gridworld import ACTION_NAMES, CELLS, GOAL_CELL
+
+    states = [i for i, cell in enumerate(CELLS) if cell != GOAL_CELL]
+    out = pd.DataFrame(
+        {
+            "state": states,
+            "row": [CELLS[i][0] for i in states],
+            "column": [CELLS[i][1] for i in states],
+        }
+    )
+    for name, (v, pi) in panels.items():
+        out[name] = np.asarray(v, dtype=float)[states]
+        if pi is not None:
+            out[f"{name} action"] = [ACTION_NAMES[int(a)] for a in np.asarray(pi)[states]]
+    return out
 
 
 def chart_spec(

@@ -37,11 +37,18 @@ from rl687.envs import GRIDWORLD_ID
 from rl687.learning import algorithms as registry
 from rl687.learning.algorithms import make_config
 from rl687.learning.features import make_features
-from rl687.report.figures import FIGSIZE, plot_gridworld_values, plot_sensitivity
+from rl687.report import interactive
+from rl687.report.figures import (
+    FIGSIZE,
+    plot_gridworld_values,
+    plot_sensitivity,
+    sensitivity_points,
+)
 from rl687.report.names import algo_title, env_name, setting_name, symbols
 from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
 from rl687.report.pages.page import Page
+from rl687.report.plan import find_root, output_dir
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
 from rl687.running.compute import compute
 from rl687.running.experiment import learned, run, sweep, to_frame
@@ -315,14 +322,20 @@ class AlgorithmPage(Page):
         fig, ax = plt.subplots(figsize=FIGSIZE)
         plot_sensitivity(df, xf, N, by=byf, ax=ax)
         x_noun, by_noun = symbols(x.noun), symbols(by.noun)
+        label = pages.figure_label(self.slug, "sensitivity")
+        link = ""
+        if pages.in_book():
+            points = sensitivity_points(df, xf, N, by=byf)  # what plot_sensitivity draws
+            rows = interactive.sensitivity_rows(points, xf, N)
+            link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
         pages.figure(
             fig,
-            pages.figure_label(self.slug, "sensitivity"),
+            label,
             f"**{pages.study_figure(p['figures'], 'sensitivity')}.** Parameter sensitivity of "
             f"{self.title}: the mean return over the first {N} episodes of "
             f"each run, for each {x_noun} (log scale) and each {by_noun}, averaged over "
             f"{p['runs']} runs with a 95% t-interval; a setting whose runs diverged is marked, "
-            "not averaged.",
+            f"not averaged.{link}",
             f"Line chart of the mean return over the first {N} episodes (y) against the "
             f"{x_noun} on a log scale (x) for {self.title}, one line per {by_noun} "
             f"({', '.join(map(str, bys))}), with error bars.",
@@ -404,13 +417,21 @@ class AlgorithmPage(Page):
             label=grid.label,
             title=grid.title.format(r=r + 1),
         )
+        label = pages.figure_label(self.slug, "learned_values")
+        link = ""
+        if pages.in_book():
+            rows = interactive.grid_rows(
+                {"optimal value v*": (solution.v, solution.pi), grid.label: (v_hat, greedy)}
+            )
+            rows[f"{grid.label} action optimal"] = good[rows["state"].to_numpy()]
+            link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
         pages.figure(
             fig,
-            pages.figure_label(self.slug, "learned_values"),
+            label,
             f"**Not in the study.** Left: the optimal values v* and an optimal policy π* of "
             f"the GridWorld at {setting_name(['gamma'], [gamma])} (value iteration). Right: what "
             f"run {r + 1} of the "
-            f"base setting learned, {grid.caption}, red where that action is not optimal.",
+            f"base setting learned, {grid.caption}, red where that action is not optimal.{link}",
             "Two 5 by 5 grid heatmaps of state values with an arrow per cell: on the left the "
             f"optimal values and policy, on the right {grid.alt}; obstacles grey, the goal "
             "white, each cell labelled with its value.",

@@ -16,6 +16,7 @@ from rl687.report.pages.common import (
     engine_options,
     figure,
     figure_label,
+    in_book,
     page_slug,
     whole,
 )
@@ -91,8 +92,10 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    from rl687.report.figures import FIGSIZE, plot_reward
+    from rl687.report import interactive
+    from rl687.report.figures import FIGSIZE, curve_series, plot_reward
     from rl687.report.names import algo_subject, algo_title, env_name
+    from rl687.report.plan import find_root, output_dir
 
     (_, a), (_, b) = ALGOS
     df = pd.concat([first, second], ignore_index=True)
@@ -100,13 +103,19 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     name = env_name(env_id)
     fig, ax = plt.subplots(figsize=FIGSIZE)
     plot_reward(df, hue="algo", ax=ax, smooth=smooth)
+    label = figure_label("comparison", page_slug("env", env_id))
+    link = ""
+    if in_book():
+        series = curve_series("reward", df, hue="algo", smooth=smooth)  # what plot_reward draws
+        rows = interactive.curve_rows(series)
+        link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
     figure(
         fig,
-        figure_label("comparison", page_slug("env", env_id)),
+        label,
         f"**Not in the study.** Return per episode on {name}, {algo_title(a)} and "
         f"{algo_title(b)} each at the study's setting: the mean over {runs} runs, each "
         f"run first averaged over its last {smooth} episodes, with a shaded 95% t-interval "
-        "clipped to the returns the environment can give.",
+        f"clipped to the returns the environment can give.{link}",
         f"Line chart of the return per episode (y) against the episode (x) on "
         f"{name}, one line for {algo_subject(a)} and one for {algo_subject(b)}, each "
         "with a shaded band.",

@@ -21,9 +21,11 @@ from rl687.bench.scaling import scaling_with_features, scaling_with_lanes
 from rl687.bench.table import measure
 from rl687.bench.timing import default_cores
 from rl687.errors import ConfigError
+from rl687.report import interactive
 from rl687.report.names import algo_subject
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
+from rl687.report.plan import find_root, output_dir
 
 __all__ = [
     "TIMING_FILE",
@@ -126,7 +128,7 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
         ]
     )
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    summary = []
+    summary, rows = [], []
     for col, label, style in _COSTS:
         cis = [
             intervals.mean_interval(g[col].to_numpy(), bounds=(0, np.inf))
@@ -135,6 +137,18 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
         mean = np.array([c.estimate for c in cis])
         err = np.array([[c.estimate - c.low for c in cis], [c.high - c.estimate for c in cis]])
         ax.errorbar(lane_counts, mean, yerr=err, fmt=style, capsize=3, label=label)
+        rows.append(
+            pd.DataFrame(
+                {
+                    "setting": label,
+                    "lanes": lane_counts,
+                    "mean": mean,
+                    "lower": [c.low for c in cis],
+                    "upper": [c.high for c in cis],
+                    "runs": repeats,
+                }
+            )
+        )
         summary.append(
             pd.Series([f"{c.estimate:.2f} [{c.low:.2f}, {c.high:.2f}]" for c in cis], name=label)
         )
@@ -146,13 +160,17 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
     )
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
     fig.tight_layout()
+    link = ""
+    if pages.in_book():
+        data = pd.concat(rows, ignore_index=True)
+        link = " " + interactive.save_csv(data, output_dir(find_root()), "fig-performance-lanes")
     pages.figure(
         fig,
         "fig-performance-lanes",
         f"**Not in the study.** Cost of an environment step of SARSA on CartPole-v1 (order 2, "
         f"n = 8) against the number of lanes stepped together: the mean of {repeats} repeated "
         "measurements, with 95% t-intervals, for the plain reference loop, the batched engine "
-        "and the floor (the environment and features alone).",
+        f"and the floor (the environment and features alone), in µs per step.{link}",
         "Log-log line chart of microseconds per environment step (y) against lanes stepped "
         "together (x), three lines with error bars: reference loop, batched engine and floor.",
     )
@@ -176,13 +194,31 @@ def features_figure(orders: list[int], episodes: int):
     )
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
     fig.tight_layout()
+    link = ""
+    if pages.in_book():
+        data = pd.concat(
+            [
+                pd.DataFrame(
+                    {
+                        "setting": label,
+                        "order": orders,
+                        "features": feats["features"],
+                        "mean": feats[col],
+                        "runs": 1,
+                    }
+                )
+                for col, label, _ in _COSTS
+            ],
+            ignore_index=True,
+        )
+        link = " " + interactive.save_csv(data, output_dir(find_root()), "fig-performance-features")
     pages.figure(
         fig,
         "fig-performance-features",
         f"**Not in the study.** Cost of an environment step of {algo_subject('actor-critic')} on "
         "Acrobot-v1 "
         f"against the number of features, for Fourier orders {', '.join(map(str, orders))}: "
-        "reference loop, batched engine and floor, one measurement each.",
+        f"reference loop, batched engine and floor, one measurement each, in µs per step.{link}",
         "Log-log line chart of microseconds per environment step (y) against the number of "
         "features (x), three lines: reference loop, batched engine and floor.",
     )

@@ -31,9 +31,11 @@ import pandas as pd
 from rl687.analysis.intervals import Interval, difference_interval
 from rl687.analysis.measures import final_mean, matrices
 from rl687.learning.config import check
+from rl687.report import interactive
 from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
+from rl687.report.plan import find_root, output_dir
 from rl687.report.tables import format_table, summarize
 from rl687.running.compute import compute
 from rl687.running.experiment import to_frame
@@ -402,19 +404,33 @@ class LambdaPage(Page):
             lams = [c.lam for c in self.sweep[env_id]]
             plot_final(ax, self.summaries[env_id], lams, env_name(env_id))
         fig.tight_layout()
+        label = pages.figure_label("sarsa-lambda", "final")
+        link = ""
+        if pages.in_book():
+            link = " " + interactive.save_csv(self.final_rows(), output_dir(find_root()), label)
         pages.figure(
             fig,
-            pages.figure_label("sarsa-lambda", "final"),
+            label,
             f"**Not in the study.** Mean return over the last tenth of the episodes against "
             f"{param_text('lam')}, "
             f"{_LAMBDA} with accumulating traces at the study's {_SARSA} setting of each "
             f"environment: the mean over {self.runs} runs with a 95% t-interval; the horizontal "
             f"line and band are {_SARSA} at the study's setting, with its 95% interval. ✗: a "
-            f"run of that {param_text('lam')} diverged.",
+            f"run of that {param_text('lam')} diverged.{link}",
             f"One panel per environment, one above the other ({', '.join(map(env_name, envs))}): "
             "points with error bars of the final mean return (y) against "
             f"{param_text('lam')} (x), a horizontal line with a shaded band for {_SARSA}.",
         )
+
+    def final_rows(self) -> pd.DataFrame:
+        """The numbers `final_figure` draws: each setting's final mean, with its λ if it has one."""
+        parts = []
+        for env_id in self.envs:
+            lam_of = {lambda_name(c.lam): c.lam for c in self.sweep[env_id]}
+            rows = interactive.last_rows(self.summaries[env_id], env_name(env_id))
+            rows.insert(2, "lam", rows["setting"].map(lam_of))
+            parts.append(rows)
+        return pd.concat(parts, ignore_index=True)
 
     def tables(self) -> None:
         """Per environment, its setting in words and its `numbers_table`."""
