@@ -39,3 +39,26 @@ def test_solve_prints_the_checks_of_value_iteration(capsys) -> None:
     assert "values agree to within 1e-9: True" in out
     assert "its policy takes an optimal action in every state: True" in out
     assert f"v*(start) = {vi.v[page.START]:.4f}" in out
+
+
+def test_a_value_figure_links_its_values_as_csv(tmp_path, monkeypatch) -> None:
+    import pandas as pd
+
+    from rl687.report.pages import common
+
+    shown = {}
+    monkeypatch.setenv("RL687_BOOK", "1")
+    monkeypatch.setenv("RL687_GENERATED_DIR", str(tmp_path))
+    monkeypatch.setattr(common, "figure", lambda fig, *a: shown.update(fig=fig, args=a))
+    monkeypatch.setattr(common, "show", lambda *a, **k: None)
+    v = np.linspace(-3, 4, len(CELLS))
+    pi = np.arange(len(CELLS)) % 4
+    page.show_values(v, pi, label="v*(s)", name="fig-gw", caption="Values.", alt="A grid.")
+    name, caption, _ = shown["args"]
+    assert name == "fig-gw"
+    assert caption == "Values. {download}`Its data as CSV <data/fig-gw.csv>`."
+    back = pd.read_csv(tmp_path / "data" / "fig-gw.csv")
+    assert list(back.columns) == ["state", "row", "column", "v*(s)", "v*(s) action"]
+    image = shown["fig"].axes[0].images[0].get_array()
+    np.testing.assert_allclose(back["v*(s)"], image[back["row"], back["column"]], rtol=1e-6)
+    np.testing.assert_allclose(back["v*(s)"], v[back["state"]], rtol=1e-6)

@@ -39,3 +39,50 @@ def test_report_timing_reads_the_record(tmp_path, capsys, monkeypatch) -> None:
     page.report_timing(tmp_path / "t.json")
     assert shown[0]["notebook"].tolist() == ["sarsa_cartpole", "audit"]
     assert "16 s of wall time; 1,234,567 environment steps computed" in capsys.readouterr().out
+
+
+def test_the_lanes_figure_csv_holds_its_means_and_intervals(tmp_path, monkeypatch) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import numpy as np
+    import pandas as pd
+
+    from rl687.report.pages import common
+
+    shown = {}
+    monkeypatch.setenv("RL687_BOOK", "1")
+    monkeypatch.setenv("RL687_GENERATED_DIR", str(tmp_path))
+    monkeypatch.setattr(common, "figure", lambda fig, *a: shown.update(fig=fig, args=a))
+    monkeypatch.setattr(common, "show", lambda *a, **k: None)
+    calls = iter(range(100))
+
+    def measured(lanes):
+        k = next(calls)
+        return [
+            {
+                "lanes": n,
+                "reference_us": 10.0 + k,
+                "engine_us": 2.0 / n + k,
+                "floor_us": 1.0 + k / n,
+            }
+            for n in lanes
+        ]
+
+    monkeypatch.setattr(page, "scaling_with_lanes", measured)
+    page.lanes_figure([1, 4], 3)
+    label, caption, _ = shown["args"]
+    assert caption.endswith("{download}`Its data as CSV <data/fig-performance-lanes.csv>`.")
+    back = pd.read_csv(tmp_path / "data" / f"{label}.csv")
+    assert list(back.columns) == ["setting", "lanes", "mean", "lower", "upper", "runs"]
+    assert set(back["runs"]) == {3}
+    reference = back[back["setting"] == "reference loop"]
+    assert list(reference["mean"]) == [11.0, 11.0]  # 10 + the repeats' 0, 1, 2
+    ax = shown["fig"].axes[0]
+    assert len(ax.containers) == 3
+    for bars in ax.containers:
+        mine = back[back["setting"] == bars.get_label()]
+        line, _, (segments,) = bars.lines
+        np.testing.assert_allclose(np.asarray(line.get_ydata(), float), mine["mean"], rtol=1e-6)
+        ends = np.array([s[:, 1] for s in segments.get_segments()])
+        np.testing.assert_allclose(ends, mine[["lower", "upper"]], rtol=1e-6)

@@ -234,3 +234,46 @@ def test_a_bad_page_parameter_stops_the_page(tmp_path, parameters, message):
         )
     assert err.value.ename == "ConfigError"
     assert message in err.value.evalue
+
+
+def test_the_final_figure_csv_holds_the_points_and_the_line_it_draws(tmp_path) -> None:
+    import matplotlib.pyplot as plt
+
+    from rl687.report import interactive
+
+    summary = summarize(FRAME, "algo")
+    _, ax = plt.subplots()
+    lambda_page.plot_final(ax, summary, [0.5, 0.9, 1.0], "CartPole")
+    page = SimpleNamespace(
+        envs=["CartPole-v1"],
+        sweep={"CartPole-v1": [SimpleNamespace(lam=lam) for lam in (0.5, 0.9, 1.0)]},
+        summaries={"CartPole-v1": summary},
+    )
+    rows = LambdaPage.final_rows(page)
+    back = pd.read_csv(interactive.write_csv(rows, tmp_path, "fig-final"))
+    assert list(back.columns) == [
+        "environment",
+        "setting",
+        "lam",
+        "episodes",
+        "mean",
+        "lower",
+        "upper",
+        "runs",
+        "diverged",
+    ]
+    assert set(back["episodes"]) == {"10–10"} and set(back["runs"]) == {3}
+    (bars,) = ax.containers
+    line, _, (segments,) = bars.lines
+    drawn = back[back["lam"].notna() & back["mean"].notna()]
+    np.testing.assert_allclose(np.asarray(line.get_xdata(), float), drawn["lam"])
+    np.testing.assert_allclose(np.asarray(line.get_ydata(), float), drawn["mean"], rtol=1e-6)
+    ends = np.array([s[:, 1] for s in segments.get_segments()])
+    np.testing.assert_allclose(ends, drawn[["lower", "upper"]], rtol=1e-6)
+    sarsa = back[back["lam"].isna()]
+    assert list(sarsa["setting"]) == [sarsa_name(8)]
+    level = [ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_label() == sarsa_name(8)]
+    assert level == pytest.approx(list(sarsa["mean"]), rel=1e-6) and level[0] == pytest.approx(6.0)
+    gone = back[back["mean"].isna()]
+    assert list(gone["lam"]) == [1.0] and list(gone["diverged"]) == [1]
+    plt.close("all")
