@@ -4,7 +4,10 @@ A curve figure of the report (`rl687.report.figures.curve_series`) is, per setti
 and episode, the mean over runs with its 95% t-interval. `curve_rows` writes those
 numbers as a table with the columns ``setting, episode, mean, lower, upper, runs``
 (`CSV_COLUMNS`); `write_csv` saves it beside the executed notebooks, where the
-figure's caption links it. `chart_html` gives the same numbers to the site's own
+figure's caption links it. The other figures' numbers get the columns that fit them,
+as near to those as they can be: a parameter study's points (`sensitivity_rows`), the
+final return of each setting (`last_rows`), the GridWorld's values and actions per
+state (`grid_rows`). `chart_html` gives a curve figure's numbers to the site's own
 script (``_static/rl687-plot.js``), which draws the figure again in the page: hovering
 names the setting and shows the episode's mean and interval, a legend entry hides or
 shows its curve. The script is served from the site's ``_static``: nothing is fetched

@@ -423,7 +423,7 @@ class AlgorithmPage(Page):
             rows = interactive.grid_rows(
                 {"optimal value v*": (solution.v, solution.pi), grid.label: (v_hat, greedy)}
             )
-            rows[f"{grid.label} action optimal"] = good[rows["state"].to_numpy()]
+            rows[f"{grid.label} action is optimal"] = good[rows["state"].to_numpy()]
             link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
         pages.figure(
             fig,
