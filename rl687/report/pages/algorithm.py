@@ -420,10 +420,11 @@ class AlgorithmPage(Page):
         label = pages.figure_label(self.slug, "learned_values")
         link = ""
         if pages.in_book():
+            # "learned": what the right panel draws, its colour bar says which value
             rows = interactive.grid_rows(
-                {"optimal value v*": (solution.v, solution.pi), grid.label: (v_hat, greedy)}
+                {"v*": (solution.v, solution.pi), "learned": (v_hat, greedy)}
             )
-            rows[f"{grid.label} action is optimal"] = good[rows["state"].to_numpy()]
+            rows["learned action is optimal"] = good[rows["state"].to_numpy()]
             link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
         pages.figure(
             fig,
