@@ -36,12 +36,22 @@ from rl687.running.distributed import connect, scheduler_from_env
 from rl687.running.keys import code_digest, dims, expected_entry, run_key, setting_key
 from rl687.running.progress import Progress
 
-#: Chunks per worker that a large computation's lanes are cut into, at least: the
-#: work lost to an interrupt is at most the chunks running, about 1 / PIECES of it.
-PIECES = 8
+#: Chunks per worker that a computation's lanes are cut into, at least (while each keeps
+#: `MIN_CHUNK_LANES`): no chunk takes more than 1 / PIECES = 5% of the computation's time, and
+#: the work lost to an interrupt is at most the chunks running.
+PIECES = 20
 
 #: The fewest lanes a chunk is cut down to for that: smaller batches cost more per step.
 MIN_CHUNK_LANES = 8
+
+#: The most seconds a chunk is expected to take (`rl687.running.tiers.engine_seconds`): a
+#: longer one is halved while both halves keep `FAST_CHUNK_LANES`, so that an interrupt of a
+#: sweep of hours loses about this much of each worker's work, not 5% of the sweep.
+CHUNK_SECONDS = 30.0
+
+#: The fewest lanes a chunk is cut down to for `CHUNK_SECONDS`: the engine's cost of a step
+#: at 32 lanes is within about 10% of its least (the performance page's lanes study).
+FAST_CHUNK_LANES = 32
 
 #: The most lanes in one chunk: bounds a worker's memory, whatever ``runs`` is.
 MAX_CHUNK_LANES = 256
@@ -155,14 +165,7 @@ def compute(
         if out[i][r] is not None:
             _copy_to(out, i, r, again)
     complete = sum(all(x is not None for x in runs) for runs in out)
-    chunks = split_batches(
-        list(todo.values()),
-        workers,
-        cost=lambda ch: sum(lane_cost(lane) for lane in ch),
-        pieces=PIECES,
-        min_lanes=MIN_CHUNK_LANES,
-        max_lanes=MAX_CHUNK_LANES,
-    )
+    chunks = plan_chunks(list(todo.values()), configs, workers)
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     say = progress.say if progress is not None else None
@@ -309,10 +312,31 @@ def _reference_chunk(lanes: list[tuple], compiling) -> tuple[list[Episodes], int
     return results, steps
 
 
-def lane_cost(lane: tuple) -> int:
-    """A lane's expected work, for sharing it out: episodes × features of its config."""
+def plan_chunks(groups: list[list[tuple]], configs: list, workers: int) -> list[list[tuple]]:
+    """The chunks `compute` runs: `split_batches` of ``groups`` of (config, run, index) lanes.
+
+    Priced by `lane_cost`, each chunk is at most 5% of the work's time
+    (`PIECES`), or `CHUNK_SECONDS`, whichever is more, while it keeps
+    `MIN_CHUNK_LANES` (and `FAST_CHUNK_LANES` for the seconds); no chunk has more
+    than `MAX_CHUNK_LANES`. How the lanes are cut changes no number.
+    """
+    seconds = [lane_cost((c, 0)) for c in configs]  # a run's expected seconds, by setting
+    return split_batches(
+        groups,
+        workers,
+        cost=lambda ch: sum(seconds[i] for _, _, i in ch),
+        pieces=PIECES,
+        min_lanes=MIN_CHUNK_LANES,
+        max_lanes=MAX_CHUNK_LANES,
+        max_cost=CHUNK_SECONDS,
+        fast_lanes=FAST_CHUNK_LANES,
+    )
+
+
+def lane_cost(lane: tuple) -> float:
+    """A lane's expected seconds on the engine (`rl687.running.tiers.engine_seconds`)."""
     c = lane[0]
-    return c.episodes * dims(c)[0]
+    return tiers.engine_seconds(c, *dims(c))
 
 
 def split_batches(
@@ -322,31 +346,38 @@ def split_batches(
     pieces: int = 1,
     min_lanes: int = 1,
     max_lanes: int | None = None,
+    max_cost: float | None = None,
+    fast_lanes: int = 1,
 ) -> list[list]:
     """Chunks of lanes to run, each within one group, costliest first.
 
     A chunk is halved while there are fewer chunks than workers, or while it
     alone costs more than a worker's share, so that no worker is left with one
-    long batch at the end; while it has more than ``max_lanes`` lanes; and, so
-    that an interrupt loses little, while it costs more than 1 / ``pieces`` of a
+    long batch at the end; while it has more than ``max_lanes`` lanes; so that
+    an interrupt loses little, while it costs more than 1 / ``pieces`` of a
     worker's share and both halves keep at least ``min_lanes`` lanes (a batch of
-    few lanes costs more per step). ``cost(chunk)`` is a chunk's expected work.
+    few lanes costs more per step); and while it costs more than ``max_cost``
+    and both halves keep at least ``fast_lanes`` lanes. ``cost(chunk)`` is a
+    chunk's expected work. Halving takes every other lane, so the chunks of a
+    group hold alike lanes.
     """
-    chunks = [g for g in groups if g]
-    share = sum(cost(g) for g in chunks) / workers
+    priced = [(cost(g), g) for g in groups if g]  # each chunk's cost, priced once
+    share = sum(c for c, _ in priced) / workers
 
-    def splits(ch: list) -> bool:
+    def splits(c: float, ch: list) -> bool:
         if max_lanes is not None and len(ch) > max_lanes:
             return True
-        if len(ch) >= 2 and (len(chunks) < workers or cost(ch) > share):
+        if len(ch) >= 2 and (len(priced) < workers or c > share):
             return True
-        return len(ch) >= 2 * min_lanes and cost(ch) > share / pieces
+        if max_cost is not None and len(ch) >= 2 * fast_lanes and c > max_cost:
+            return True
+        return len(ch) >= 2 * min_lanes and c > share / pieces
 
     while True:
-        chunks.sort(key=cost, reverse=True)
-        big = next((ch for ch in chunks if splits(ch)), None)
-        if big is None:
+        priced.sort(key=lambda p: p[0], reverse=True)
+        k = next((k for k, (c, ch) in enumerate(priced) if splits(c, ch)), None)
+        if k is None:
             break
-        chunks.remove(big)
-        chunks += [big[0::2], big[1::2]]
-    return sorted(chunks, key=cost, reverse=True)
+        _, big = priced.pop(k)
+        priced += [(cost(half), half) for half in (big[0::2], big[1::2])]
+    return [ch for _, ch in priced]

@@ -37,13 +37,40 @@ PER_STEP_US = 30.0
 PER_WEIGHT_US = 0.005
 
 
+#: The batched engine's cost of one lane's environment step in µs, before `ENGINE_WEIGHT_US` per
+#: weight, at 16 lanes or more: about what ``rl687 bench`` and the performance page measure
+#: (0.9–1.2 µs on SARSA with 243 weights, 1.1 µs on actor-critic with 256, 8 µs with 16,384),
+#: rounded up. What `engine_seconds` estimates a sweep's time and its chunks' from.
+ENGINE_STEP_US = 1.5
+
+#: The batched engine's cost of one lane's environment step in µs for each weight.
+ENGINE_WEIGHT_US = 0.0005
+
+
+def _step_limit(config) -> int | None:
+    return gym.spec(config.env_id).max_episode_steps
+
+
+def engine_seconds(config, n_features: int, n_actions: int) -> float:
+    """The seconds one run of ``config`` takes on the batched engine, about, at most.
+
+    Every episode is counted at the environment's time limit (1,000 steps where it
+    has none), so that a chunk cut by this estimate takes no longer than it says:
+    ``episodes × limit × (ENGINE_STEP_US + ENGINE_WEIGHT_US × weights)``, with
+    ``features × (actions + 1)`` weights.
+    """
+    limit = _step_limit(config) or 1000
+    weights = n_features * (n_actions + 1)
+    return config.episodes * limit * (ENGINE_STEP_US + ENGINE_WEIGHT_US * weights) * 1e-6
+
+
 def reference_seconds(config, n_features: int, n_actions: int) -> float | None:
     """An upper bound on the seconds a reference loop takes for one run of ``config``.
 
     Every episode is counted at the environment's time limit; None when the
     environment has none (no bound).
     """
-    limit = gym.spec(config.env_id).max_episode_steps
+    limit = _step_limit(config)
     if limit is None:
         return None
     weights = n_features * (n_actions + 1)
