@@ -186,6 +186,12 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def _line(text: str) -> None:
+    """Write ``text`` and its newline to standard error in one write, which no interrupt splits."""
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
 _SHOW_WARNING = warnings.showwarning
 
 
@@ -194,7 +200,7 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     from rl687.running.cache import CacheWarning
 
     if issubclass(category, CacheWarning):
-        print(f"rl687: warning: {message}", file=sys.stderr)
+        _line(f"rl687: warning: {message}")
     else:
         _SHOW_WARNING(message, category, filename, lineno, file, line)
 
@@ -206,16 +212,19 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(attach_dash_values(argv, value_options(flags)))
     previous = signal.signal(signal.SIGTERM, _interrupt)
+    previous_int = signal.getsignal(signal.SIGINT)
     show = warnings.showwarning
     warnings.showwarning = _show_warning
     stats: dict = {}
     try:
         return _dispatch(args, flags, stats)
     except (ConfigError, UsageError) as err:
-        print(f"rl687 {args.command}: error: {err}", file=sys.stderr)
+        _line(f"rl687 {args.command}: error: {err}")
         return 2
     except KeyboardInterrupt:
-        print(f"rl687 {args.command}: interrupted; {_kept(args, stats)}", file=sys.stderr)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: the line is written whole
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        _line(f"rl687 {args.command}: interrupted; {_kept(args, stats)}")
         return INTERRUPTED
     except BrokenPipeError:
         # the reader went away (e.g. `| head`): say nothing, and let no flush at exit fail
@@ -223,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         return 141
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
         warnings.showwarning = show
 
 

@@ -49,8 +49,9 @@ class Progress:
         """Write one line, above the bar if there is one."""
         if self._tqdm is not None:
             self._tqdm.write(f"rl687: {text}", file=self.stream)
-        else:
-            print(f"rl687: {text}", file=self.stream, flush=True)
+        else:  # the line and its newline in one write: an interrupt cannot split them
+            self.stream.write(f"rl687: {text}\n")
+            self.stream.flush()
 
     def start(self, settings: int, settings_cached: int, runs: int, runs_cached: int) -> None:
         """Begin: say what came from the cache; ``runs - runs_cached`` runs are left to do."""

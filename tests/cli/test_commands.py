@@ -181,3 +181,51 @@ def test_cli_refuses_bad_input_with_status_2_and_no_traceback(args, message):
     assert proc.returncode == 2
     assert message in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+class _Writes:
+    """A standard error that records each write."""
+
+    def __init__(self):
+        self.writes: list[str] = []
+
+    def write(self, text: str) -> int:
+        self.writes.append(text)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
+
+
+def test_the_interrupt_message_ends_with_its_newline_in_one_write(tmp_path, monkeypatch):
+    import rl687.running.compute as computing
+
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(computing.warmup, "is_ready", lambda config: True)
+
+    def interrupted(lanes):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(computing, "_run_chunk", interrupted)
+    err = _Writes()
+    monkeypatch.setattr(sys, "stderr", err)
+    args = [
+        "sweep",
+        "--algo",
+        "sarsa",
+        "--env",
+        rl687.GRIDWORLD_ID,
+        "--episodes",
+        "2",
+        "--workers",
+        "1",
+    ]
+    code = main([*args, "--runs", "3", "--alpha", "0.1,0.2", "--out", str(tmp_path / "s.csv")])
+    assert code == 130
+    message = next(w for w in err.writes if "interrupted" in w)
+    # written whole, its newline with it: a second interrupt cannot leave the line open
+    assert message.endswith("compute only the other 6\n"), err.writes
+    assert all(w.endswith("\n") for w in err.writes), err.writes
