@@ -4,7 +4,8 @@ The flags of ``run`` and ``sweep`` are generated from the registered algorithms'
 configurations (`rl687.cli.flags`); the other commands' flags are written here.
 
 Bad input is refused before any work with a message that names the parameter
-and what is allowed, and exit status 2. Ctrl-C or SIGTERM stops with one line
+and what is allowed, and exit status 2; a Dask scheduler lost mid-way is one line naming it
+and the runs kept, and exit status 1. Ctrl-C or SIGTERM stops with one line
 saying what was kept, and exit status 130; a closed standard output ends
 quietly. Building the parser (and so ``--help``) loads neither gymnasium nor
 numpy, pandas or numba: the configurations import them only to check a value.
@@ -32,12 +33,16 @@ from rl687.cli.flags import (
     value_options,
 )
 from rl687.errors import ConfigError
+from rl687.running.distributed import SchedulerLost
 
 if TYPE_CHECKING:
     import pandas as pd
 
 #: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
+
+#: Exit status when the Dask scheduler of ``--scheduler`` is lost mid-way.
+SCHEDULER_LOST = 1
 
 
 class HelpFormatter(argparse.HelpFormatter):
@@ -221,6 +226,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, UsageError) as err:
         _line(f"rl687 {args.command}: error: {err}")
         return 2
+    except SchedulerLost as err:
+        _line(f"rl687 {args.command}: error: {err}; {_kept(args, stats)}")
+        return SCHEDULER_LOST
     except KeyboardInterrupt:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: the line is written whole
         signal.signal(signal.SIGTERM, signal.SIG_IGN)

@@ -6,12 +6,20 @@ cache; workers need no shared file system, only rl687 installed. A task whose
 worker is lost is run again on another (Dask's own retry), and since a lane's
 numbers depend only on its configuration and seed, the result is the same.
 
+A scheduler lost mid-way (it died, or its machine did) raises `SchedulerLost`, naming
+its address; the runs finished before are kept, since the client caches each
+as it comes back.
+
 Nothing of Dask is imported unless a scheduler is given, as ``client=`` or as
 ``RL687_SCHEDULER`` / ``--scheduler`` (an address such as ``tcp://host:8786``).
 """
 
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
+import contextlib
+import logging
 import os
 from collections.abc import Callable, Iterator
 
@@ -22,6 +30,21 @@ SCHEDULER_ENV = "RL687_SCHEDULER"
 
 
 _clients: dict = {}
+
+#: What a future's result raises when its scheduler is gone: Dask's FutureCancelledError
+#: (an asyncio CancelledError) and a closed connection (an OSError) or a timeout.
+_LOST = (asyncio.CancelledError, concurrent.futures.CancelledError, OSError, TimeoutError)
+
+
+class SchedulerLost(Exception):
+    """The scheduler of a computation stopped answering before the computation was done."""
+
+    def __init__(self, address: str | None, reason: BaseException | None = None) -> None:
+        self.address = address
+        why = f" ({type(reason).__name__})" if reason is not None else ""
+        super().__init__(
+            f"the scheduler at {address or 'an unknown address'} was lost mid-way{why}"
+        )
 
 
 def connect(address: str, timeout: float = 5.0):
@@ -63,13 +86,27 @@ def map_unordered(client, fn: Callable, items: list) -> Iterator[tuple[int, obje
     """
     from distributed import as_completed
 
+    address = getattr(client.scheduler, "address", None)
+    log = logging.getLogger("distributed.client")
+    level = log.level
     futures = [client.submit(fn, item, pure=False) for item in items]
     index = {f.key: k for k, f in enumerate(futures)}
     finished = False
+    log.setLevel(logging.CRITICAL + 1)  # the loss of the scheduler is told by SchedulerLost
     try:
-        for future in as_completed(futures, loop=client.loop):
-            yield index[future.key], future.result()
+        try:
+            for future in as_completed(futures, loop=client.loop):
+                yield index[future.key], future.result()
+        except _LOST as err:
+            if client.status == "running" and isinstance(err, OSError | TimeoutError):
+                raise  # the task's own error, its scheduler still there
+            # said once, by SchedulerLost: not again by each of the client's retries
+            log.setLevel(logging.CRITICAL + 1)
+            level = log.level
+            raise SchedulerLost(address, err) from None
         finished = True
     finally:
-        if not finished:
-            client.cancel(futures)
+        log.setLevel(level)
+        if not finished and client.status == "running":
+            with contextlib.suppress(Exception):  # a scheduler gone has nothing to cancel
+                client.cancel(futures)

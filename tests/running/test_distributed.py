@@ -102,3 +102,51 @@ def test_rl687_sweep_scheduler_equals_the_local_command(client, tmp_path):
     assert here.returncode == 0, here.stderr
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
     assert len(list((tmp_path / "a").glob("*.npz"))) == 6  # cached on the client's side
+
+
+def test_a_scheduler_lost_mid_sweep_is_one_line_naming_it_and_the_runs_kept(tmp_path):
+    import subprocess
+    import sys
+
+    file = tmp_path / "scheduler.json"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", "0", "--no-dashboard", "--scheduler-file", str(file)], **quiet,
+    )  # fmt: skip
+    worker = None
+    try:
+        deadline = time.monotonic() + 60
+        while not file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(file),
+             "--nthreads", "1", "--no-dashboard", "--no-nanny"], **quiet,
+        )  # fmt: skip
+        import json
+
+        address = json.loads(file.read_text())["address"]
+        cache = tmp_path / "cache"
+        sweep = subprocess.Popen(
+            [sys.executable, "-m", "rl687", "sweep", "--algo", "sarsa", "--env", "Acrobot-v1",
+             "--episodes", "40", "--runs", "160", "--scheduler", address,
+             "--out", str(tmp_path / "s.csv")],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=dict(os.environ, RL687_CACHE_DIR=str(cache)),
+        )  # fmt: skip
+        while sweep.poll() is None and not any(cache.glob("*.npz")):
+            time.sleep(0.05)
+        scheduler.kill()  # mid-sweep: some runs are cached, others not yet
+        _, stderr = sweep.communicate(timeout=120)
+    finally:
+        for p in (scheduler, worker):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait()
+    kept = len(list(cache.glob("*.npz")))
+    assert 0 < kept < 160, stderr
+    assert sweep.returncode == 1, stderr
+    assert "Traceback" not in stderr and stderr.endswith("\n")
+    [line] = [x for x in stderr.splitlines() if not x.startswith("rl687: ")]
+    assert f"the scheduler at {address} was lost" in line
+    assert f"{kept} of 160 runs are in the cache" in line
