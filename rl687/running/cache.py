@@ -11,15 +11,21 @@ entry leave one valid entry. Entries are read with ``allow_pickle=False``: nothi
 is unpickled. An entry that cannot be parsed, holds arrays of the wrong name,
 type or shape, was written for another key, or fails its checksum is reported
 once with a `CacheWarning` naming the file, and the run is computed again (its
-new entry replaces the bad one).
+new entry replaces the bad one). The names, types and shapes an entry declares
+(its zip directory and each array's header) are checked before any array is
+decompressed, so an entry that would decompress to far more than a run holds
+costs nothing to reject. Something else where an entry should be, such as a
+directory, is reported and replaced by the entry.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 import tempfile
 import warnings
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -96,6 +102,8 @@ def save(directory: Path, key: str, run: Episodes) -> bool:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f"{key}.", suffix=TMP_SUFFIX)
         with os.fdopen(fd, "wb") as f:
             np.savez_compressed(f, key=np.array(key), checksum=np.array(checksum(arrays)), **arrays)
+        if path.is_dir() and not path.is_symlink():  # not an entry: it would stay in the way
+            _remove_directory(path)
         os.replace(tmp, path)
         return True
     except OSError as err:
@@ -105,6 +113,13 @@ def save(directory: Path, key: str, run: Episodes) -> bool:
     except BaseException:  # an interrupt: no temporary file is left behind
         _discard(tmp)
         raise
+
+
+def _remove_directory(path: Path) -> None:
+    """Move the directory at an entry's ``path`` aside, then remove it (see `load`)."""
+    aside = tempfile.mkdtemp(dir=path.parent, prefix=f"{path.stem}.", suffix=TMP_SUFFIX)
+    os.replace(path, Path(aside) / "replaced")
+    shutil.rmtree(aside, ignore_errors=True)
 
 
 def _discard(tmp: str | None) -> None:
@@ -127,15 +142,17 @@ def load(directory: Path, key: str, expected: Expected) -> Episodes | None:
     also reported (`CacheWarning`, once per file and reason).
     """
     path = directory / f"{key}.npz"
+    if path.is_dir():
+        _report(path, "is a directory, not an entry; its run is computed again and its entry "
+                "replaces the directory")  # fmt: skip
+        return None
     try:
-        with np.load(path, allow_pickle=False) as z:
-            stored = {name: z[name] for name in z.files}
+        stored, problem = _read(path, key, expected)
     except FileNotFoundError:
         return None
     except Exception as err:  # a damaged file can fail in zipfile, zlib, numpy's format...
         _report(path, f"cannot be read ({type(err).__name__}: {err}); its run is computed again")
         return None
-    problem = _check(stored, key, expected)
     if problem:
         _report(path, f"{problem}; its run is computed again")
         return None
@@ -147,6 +164,69 @@ def load(directory: Path, key: str, expected: Expected) -> Episodes | None:
     )
 
 
+def _wanted(expected: Expected) -> dict[str, tuple[str, tuple[int, ...]]]:
+    """The dtype and shape of each array of a valid entry, by name (not its key and checksum)."""
+    want = {
+        "returns": ("f8", (expected.episodes,)),
+        "lengths": ("i8", (expected.episodes,)),
+        "diverged": ("b1", (expected.episodes,)),
+    }
+    want.update({f"weights_{k}": ("f8", s) for k, s in expected.weights.items()})
+    return want
+
+
+#: The most bytes an entry's key or checksum may declare (their header included).
+SMALL_MEMBER_BYTES = 4096
+
+#: The most bytes of an array's header, beyond its data.
+HEADER_BYTES = 4096
+
+
+def _read(path: Path, key: str, expected: Expected) -> tuple[dict, str | None]:
+    """The arrays of the entry at ``path`` and why they are not valid (None if they are).
+
+    What each member declares (its size in the zip's directory, its type and shape
+    in its ``.npy`` header) is checked before its data is decompressed; only an
+    entry whose declarations are those of a run of ``expected`` is read.
+    """
+    want = _wanted(expected)
+    with zipfile.ZipFile(path) as z:
+        members = {i.filename.removesuffix(".npy"): i for i in z.infolist()}
+        if {"key", "checksum"} - set(members):
+            return {}, "records no key or checksum (written by an older rl687?)"
+        if (arrays := set(members) - {"key", "checksum"}) != set(want):
+            return {}, f"holds arrays {sorted(arrays)}, not {sorted(want)}"
+        for name, info in members.items():
+            if name in want:
+                dtype, shape = want[name]
+                limit = np.dtype(dtype).itemsize * int(np.prod(shape)) + HEADER_BYTES
+            else:
+                limit = SMALL_MEMBER_BYTES
+            if info.file_size > limit:
+                return {}, (
+                    f"declares {name} of {info.file_size:,} bytes, more than the {limit:,} "
+                    f"a run of this setting holds"
+                )
+        for name, info in members.items():
+            with z.open(info) as f:
+                version = np.lib.format.read_magic(f)
+                header = (
+                    np.lib.format.read_array_header_1_0
+                    if version == (1, 0)
+                    else np.lib.format.read_array_header_2_0
+                )
+                shape, _, dtype = header(f)
+                if name in want and (dtype != np.dtype(want[name][0]) or shape != want[name][1]):
+                    return {}, (
+                        f"has {name} of {dtype}{list(shape)}, not "
+                        f"{np.dtype(want[name][0])}{list(want[name][1])}"
+                    )
+        # the declarations are those of a run: now read, as numpy reads it
+        with np.load(path, allow_pickle=False) as z:
+            stored = {name: z[name] for name in z.files}
+    return stored, _check(stored, key, expected)
+
+
 def _check(stored: dict[str, np.ndarray], key: str, expected: Expected) -> str | None:
     """Why ``stored`` is not a valid entry for ``key`` and ``expected``, or None."""
     written_for, digest = stored.pop("key", None), stored.pop("checksum", None)
@@ -154,12 +234,7 @@ def _check(stored: dict[str, np.ndarray], key: str, expected: Expected) -> str |
         return "records no key or checksum (written by an older rl687?)"
     if written_for.shape != () or str(written_for) != key:
         return f"was written for another key ({str(written_for)[:40]!r})"
-    want = {
-        "returns": ("f8", (expected.episodes,)),
-        "lengths": ("i8", (expected.episodes,)),
-        "diverged": ("b1", (expected.episodes,)),
-    }
-    want.update({f"weights_{k}": ("f8", s) for k, s in expected.weights.items()})
+    want = _wanted(expected)
     if set(stored) != set(want):
         return f"holds arrays {sorted(stored)}, not {sorted(want)}"
     for name, (dtype, shape) in want.items():

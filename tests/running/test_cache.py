@@ -210,11 +210,19 @@ def test_an_unwritable_cache_is_refused_before_any_work(tmp_path):
     assert "Traceback" not in proc.stderr and "runs done" not in proc.stderr
 
 
-def test_a_run_that_cannot_be_cached_is_still_returned(cache_path):
+def test_a_run_that_cannot_be_cached_is_still_returned(cache_path, monkeypatch):
+    import errno
+
     cache_path.mkdir()
     config = _config()
-    # the entry's name is taken by a directory: the write fails, the result does not
-    _entry(cache_path, config, 1).mkdir()
+    replace = os.replace
+
+    def disk_full(src, dst):  # the write of run 1 fails, the result does not
+        if str(dst) == str(_entry(cache_path, config, 1)):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        replace(src, dst)
+
+    monkeypatch.setattr(cache.os, "replace", disk_full)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         runs = compute([config], workers=1)[0]
@@ -280,3 +288,54 @@ def test_a_run_asked_for_twice_is_run_once_and_each_asker_gets_its_own_copy(cach
     assert stats["runs"] == stats["cached"] == base.runs and stats["lanes"] == 0
     assert cached[0][1] is not cached[1][1]
     assert np.array_equal(cached[1][1].returns, alone[1].returns, equal_nan=True)
+
+
+def test_an_entry_declaring_far_more_than_a_run_holds_is_rejected_before_decompressing(
+    cache_path, monkeypatch
+):
+    import zipfile
+
+    _frame()
+    config = _config()
+    bad = _entry(cache_path, config, 0)
+    with np.load(bad, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files if k not in ("key", "checksum")}
+    arrays["returns"] = np.zeros(100_000)  # 800 kB of zeros, a few kB compressed
+    np.savez_compressed(
+        bad, key=np.array(run_key(config, 0)), checksum=np.array(cache.checksum(arrays)), **arrays
+    )
+    read, decompressed = zipfile.ZipExtFile.read, []
+
+    def counted(self, n=-1):
+        data = read(self, n)
+        decompressed.append(len(data))
+        return data
+
+    monkeypatch.setattr(zipfile.ZipExtFile, "read", counted)
+    with pytest.warns(CacheWarning, match="declares returns of 800,128 bytes"):
+        assert cache.load(cache_path, run_key(config, 0), expected_entry(config)) is None
+    assert sum(decompressed) < 10_000  # its headers at most, not its 800 kB
+    monkeypatch.setattr(zipfile.ZipExtFile, "read", read)
+    cache._reported.clear()
+    _recomputed_with_warning(cache_path, bad)
+
+
+def test_a_directory_where_an_entry_should_be_is_reported_once_and_replaced(
+    cache_path, monkeypatch
+):
+    config = _config()
+    cache_path.mkdir()
+    bad = _entry(cache_path, config, 0)
+    (bad / "inside").mkdir(parents=True)
+    (bad / "inside" / "file").write_text("not an entry")
+    reference = rl687.run("sarsa", workers=1, cache=False, **SETTING)
+    with pytest.warns(CacheWarning, match="is a directory"):
+        pd.testing.assert_frame_equal(_frame(), reference)
+    assert bad.is_file()  # the entry replaced it
+    monkeypatch.setattr(cache, "_reported", set())  # as a new process: nothing said yet
+    stats: dict = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CacheWarning)
+        compute([config], workers=1, stats=stats)
+    assert stats["cached"] == 3
+    assert not list(cache_path.glob(f"*{cache.TMP_SUFFIX}"))
