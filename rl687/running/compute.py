@@ -174,7 +174,10 @@ def compute(
     else:
         results = _map_chunks(lane_lists, workers, client)
     if progress is not None:
-        progress.start(len(configs), complete, stats["runs"], stats["cached"])
+        estimate = expected_seconds(chunks, configs, running) if client is None else None
+        progress.start(
+            len(configs), complete, stats["runs"], stats["cached"], estimate, workers=running
+        )
     try:
         for k, (episodes, n_steps) in results:
             stats["steps"] += n_steps
@@ -331,6 +334,17 @@ def plan_chunks(groups: list[list[tuple]], configs: list, workers: int) -> list[
         max_cost=CHUNK_SECONDS,
         fast_lanes=FAST_CHUNK_LANES,
     )
+
+
+def expected_seconds(chunks: list[list[tuple]], configs: list, workers: int) -> float:
+    """The seconds ``chunks`` of (config, run, index) lanes take on ``workers``, about, at most.
+
+    Each chunk priced by `lane_cost`; the work shared out evenly, but no sooner
+    than its longest chunk ends.
+    """
+    seconds = [lane_cost((c, 0)) for c in configs]
+    loads = [sum(seconds[i] for _, _, i in ch) for ch in chunks]
+    return max(sum(loads) / workers, max(loads, default=0.0))
 
 
 def lane_cost(lane: tuple) -> float:

@@ -13,6 +13,9 @@ from typing import TextIO
 #: Seconds between two plain progress lines when standard error is not a terminal.
 EVERY = 10.0
 
+#: Work expected to take longer than this many seconds is announced with its estimate.
+ANNOUNCE_OVER = 60.0
+
 
 def _duration(seconds: float) -> str:
     if seconds < 90:
@@ -53,13 +56,32 @@ class Progress:
             self.stream.write(f"rl687: {text}\n")
             self.stream.flush()
 
-    def start(self, settings: int, settings_cached: int, runs: int, runs_cached: int) -> None:
-        """Begin: say what came from the cache; ``runs - runs_cached`` runs are left to do."""
+    def start(
+        self,
+        settings: int,
+        settings_cached: int,
+        runs: int,
+        runs_cached: int,
+        estimate: float | None = None,
+        workers: int = 1,
+    ) -> None:
+        """Begin: say what came from the cache; ``runs - runs_cached`` runs are left to do.
+
+        ``estimate`` is the seconds they are expected to take on ``workers``
+        workers, at most (`rl687.running.compute.expected_seconds`): said when it is
+        more than `ANNOUNCE_OVER`, then replaced by what the finished runs measure.
+        """
         self.total = runs - runs_cached
         if runs_cached:
             self.say(
                 f"taken from the cache: {runs_cached} of {runs} runs "
                 f"({settings_cached} of {settings} settings complete)"
+            )
+        if self.total and estimate is not None and estimate > ANNOUNCE_OVER:
+            on = f"{workers} worker{'s' if workers != 1 else ''}"
+            self.say(
+                f"{self.total} runs to compute: up to about {_duration(estimate)} on {on} "
+                f"(each episode counted at its time limit); Ctrl-C keeps the finished runs"
             )
         if self.total and self.bar:
             from tqdm import tqdm
@@ -73,12 +95,14 @@ class Progress:
         self.steps += steps
         now = time.monotonic()
         rate = self.steps / max(now - self._start, 1e-9)
+        left = (now - self._start) / max(self.done, 1) * (self.total - self.done)
         if self._tqdm is not None:
-            self._tqdm.set_postfix_str(f"{rate:,.0f} steps/s", refresh=False)
+            self._tqdm.set_postfix_str(
+                f"{rate:,.0f} steps/s, about {_duration(left)} left", refresh=False
+            )
             self._tqdm.update(runs)
         elif now - self._last >= self.every and self.done < self.total:
             self._last = now
-            left = (now - self._start) / self.done * (self.total - self.done)
             self.say(
                 f"{self.done} of {self.total} runs done, {rate:,.0f} steps/s, "
                 f"about {_duration(left)} left"

@@ -41,3 +41,33 @@ def test_the_library_prints_no_progress(tmp_path, monkeypatch, capsys):
     rl687.run("sarsa", workers=2, **SETTING)
     captured = capsys.readouterr()
     assert captured.out == "" and captured.err == ""
+
+
+def test_work_of_more_than_a_minute_is_announced_with_its_estimate_before_it_starts(
+    tmp_path, monkeypatch
+):
+    import rl687.running.compute as computing
+    from rl687.running.progress import ANNOUNCE_OVER
+
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    config = rl687.make_config("sarsa", **SETTING)
+    assert computing.expected_seconds([[(config, 0, 0)]], [config], 1) < ANNOUNCE_OVER
+    quiet = io.StringIO()
+    compute([config], workers=1, progress=Progress(quiet, bar=False), cache=False)
+    assert "up to about" not in quiet.getvalue()  # a few seconds: nothing to announce
+    # the same per-step costs, ten thousand times dearer: over a minute, announced first
+    monkeypatch.setattr(computing.tiers, "ENGINE_STEP_US", 15000.0)
+    runs, said = computing._run_chunk, []
+
+    def noted(lanes):
+        said.append(out.getvalue())
+        return runs(lanes)
+
+    monkeypatch.setattr(computing, "_run_chunk", noted)
+    monkeypatch.setattr(computing.warmup, "is_ready", lambda config: True)
+    out = io.StringIO()
+    compute([config], workers=1, progress=Progress(out, bar=False), cache=False)
+    expected = computing.expected_seconds([[(config, r, 0) for r in range(3)]], [config], 1)
+    assert expected > ANNOUNCE_OVER
+    line = f"3 runs to compute: up to about {expected / 60:.0f} min on 1 worker"
+    assert line in said[0] and "Ctrl-C keeps the finished runs\n" in said[0]
