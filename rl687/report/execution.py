@@ -13,12 +13,21 @@ its output only when every cell ran, with the fingerprint of its inputs in its
 metadata (`rl687.report.freshness`); a failed execution's notebook is kept at
 `rl687.report.plan.failed_path`, for reading its error, until that page next
 executes successfully. Only stale executions run (`rl687.report.freshness`).
+
+An interrupt (Ctrl-C, or SIGTERM, which the command line turns into one) stops
+at once: the executions running are killed with their kernels and everything
+those started (`stop_workers`), within a fraction of a second, so that none of
+them replaces its page afterwards. Every page is then as it was before the
+command, or a complete page of this command; the book is not built, and the next
+``rl687 report`` executes the pages whose inputs differ before it builds one.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import signal
+import tempfile
 import time
 import zipfile
 from collections.abc import Callable
@@ -68,8 +77,19 @@ def write_timing(
         "total seconds": round(total, 1),
         "environment steps computed": steps,
     }
-    path = output_dir(root) / "report_timing.json"
-    path.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+    _write_atomically(output_dir(root) / "report_timing.json", json.dumps(record, indent=1) + "\n")
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path``, then move it over ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def _shown(path: Path, root: Path) -> str:
@@ -185,6 +205,46 @@ def execute_one(
     raise AssertionError("unreachable")
 
 
+def _init_worker() -> None:
+    """An execution's process leaves interrupts to its parent, which stops it (`stop_workers`)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Kill ``pool``'s processes and every process they started: kernels, their engine workers.
+
+    The workers first, so that none moves a notebook into place after this;
+    then the rest of each tree (a kernel runs in a session of its own and would
+    otherwise go on computing). A background compile of the engine is left to
+    finish filling numba's cache, as it is meant to.
+    """
+    import psutil
+
+    workers = [p for p in getattr(pool, "_processes", {}).values() if p.pid]
+    trees: list = []
+    for w in workers:
+        try:
+            trees += psutil.Process(w.pid).children(recursive=True)
+        except psutil.Error:
+            continue
+    for w in workers:
+        if w.is_alive():
+            w.kill()
+    rest = []
+    for p in trees:
+        try:
+            if "rl687.running.warmup" in " ".join(p.cmdline()):
+                continue
+            p.kill()
+            rest.append(p)
+        except psutil.Error:
+            continue
+    psutil.wait_procs(rest, timeout=2)
+    for w in workers:
+        w.join(timeout=2)
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
 def _because(reasons: list[str]) -> str:
     """Why an execution runs, on one line: its first reason, and how many more."""
     more = len(reasons) - 1
@@ -232,7 +292,8 @@ def execute(
     failures: list[tuple[str, str]] = []
     running: dict[Future, Execution] = {}
     began: dict[str, float] = {}
-    with ProcessPoolExecutor(at_once, mp_context=get_context("spawn")) as pool:
+    pool = ProcessPoolExecutor(at_once, mp_context=get_context("spawn"), initializer=_init_worker)
+    try:
         while waiting or running:
             for name, e in list(waiting.items()):
                 if len(running) >= at_once:
@@ -275,4 +336,15 @@ def execute(
                 else:
                     print(f"  {name}: FAILED after {seconds:.0f} s: {message}", flush=True)
                     failures.append((name, message))
+    except BaseException:  # an interrupt: stop the executions now, none replaces its page
+        held = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            stop_workers(pool)
+        finally:
+            for s, handler in held.items():
+                signal.signal(s, handler)
+        for e in running.values():
+            partial_path(e.output(root)).unlink(missing_ok=True)
+        raise
+    pool.shutdown(wait=True)
     return failures

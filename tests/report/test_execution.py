@@ -9,6 +9,7 @@ the page executes successfully.
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import nbformat
@@ -112,3 +113,87 @@ def test_a_failed_execution_is_named_and_removed_when_its_page_next_succeeds(
     )
     assert kept_failures(repo) == [] and failures_notice(repo) is None
     assert "failed execution" not in said
+
+
+SLOW = [
+    ("tag = 1\nsleep = 0.0\npidfile = ''", ["parameters"]),
+    (
+        "import os, time\n"
+        "if pidfile:\n"
+        "    open(pidfile, 'w').write(str(os.getpid()))\n"
+        "time.sleep(sleep)\n"
+        "print('tag', tag)",
+        [],
+    ),
+]
+
+
+def _two_pages(root: Path, tag: int, sleep: float, pidfile: str = "") -> None:
+    cells = [nbformat.v4.new_code_cell(src, metadata={"tags": tags}) for src, tags in SLOW]
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    (root / "notebooks").mkdir(exist_ok=True)
+    nbformat.write(nb, root / "notebooks" / "slow.ipynb")
+    (root / "report.yml").write_text(
+        "executions:\n"
+        f"  - name: quick\n    notebook: notebooks/slow.ipynb\n    parameters: {{tag: {tag}}}\n"
+        f"  - name: slow\n    notebook: notebooks/slow.ipynb\n"
+        f"    parameters: {{tag: {tag}, sleep: {sleep}, pidfile: '{pidfile}'}}\n",
+        encoding="utf-8",
+    )
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_an_interrupted_report_stops_its_kernels_at_once_and_replaces_no_page_after(
+    tmp_path: Path, signum: int
+) -> None:
+    import os
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    env = dict(os.environ, RL687_CACHE_DIR=str(tmp_path / "cache"))
+    env.pop("RL687_GENERATED_DIR", None)
+    command = [sys.executable, "-m", "rl687", "report", "--no-build", "--workers", "2"]
+    _two_pages(tmp_path, tag=1, sleep=0)
+    before = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert before.returncode == 0, before.stderr
+    generated = tmp_path / "book" / "_generated"
+    old = {p.name: p.read_bytes() for p in generated.glob("*.ipynb")}
+    assert set(old) == {"quick.ipynb", "slow.ipynb"}
+
+    pidfile = tmp_path / "kernel.pid"
+    _two_pages(tmp_path, tag=2, sleep=120, pidfile=str(pidfile))
+    report = subprocess.Popen(
+        command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 120
+    while not pidfile.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(0.5)
+    kernel = int(pidfile.read_text())
+    report.send_signal(signum)
+    sent = time.monotonic()
+    try:
+        out, err = report.communicate(timeout=20)
+    finally:
+        report.kill()
+    stopped = time.monotonic() - sent
+    assert report.returncode == 130, err
+    assert stopped < 5, f"the report took {stopped:.1f} s to stop"
+    assert not psutil.pid_exists(kernel) or psutil.Process(kernel).status() == "zombie"
+    assert "Traceback" not in err and err.endswith("\n"), err
+    # the slow page is as it was; the quick one as it was, or complete of this command
+    assert (generated / "slow.ipynb").read_bytes() == old["slow.ipynb"]
+    quick = (generated / "quick.ipynb").read_bytes()
+    if quick != old["quick.ipynb"]:
+        assert "tag 2" in nbformat.reads(quick.decode(), as_version=4).cells[-1].outputs[0]["text"]
+    assert not list((generated / ".partial").glob("*.ipynb"))
+    time.sleep(3)  # nothing left running replaces a page later
+    assert (generated / "slow.ipynb").read_bytes() == old["slow.ipynb"]
