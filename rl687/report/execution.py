@@ -230,16 +230,12 @@ def stop_workers(pool: ProcessPoolExecutor) -> None:
     for w in workers:
         if w.is_alive():
             w.kill()
-    rest = []
-    for p in trees:
+    for p in trees:  # killed, not waited for: SIGKILL leaves them nothing to do
         try:
-            if "rl687.running.warmup" in " ".join(p.cmdline()):
-                continue
-            p.kill()
-            rest.append(p)
+            if "rl687.running.warmup" not in " ".join(p.cmdline()):
+                p.kill()
         except psutil.Error:
             continue
-    psutil.wait_procs(rest, timeout=2)
     for w in workers:
         w.join(timeout=2)
     pool.shutdown(wait=False, cancel_futures=True)
