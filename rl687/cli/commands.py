@@ -4,7 +4,8 @@ The flags of ``run`` and ``sweep`` are generated from the registered algorithms'
 configurations (`rl687.cli.flags`); the other commands' flags are written here.
 
 Bad input is refused before any work with a message that names the parameter
-and what is allowed, and exit status 2. Ctrl-C or SIGTERM stops with one line
+and what is allowed, and exit status 2; a Dask scheduler lost mid-way is one line naming it
+and the runs kept, and exit status 1. Ctrl-C or SIGTERM stops with one line
 saying what was kept, and exit status 130; a closed standard output ends
 quietly. Building the parser (and so ``--help``) loads neither gymnasium nor
 numpy, pandas or numba: the configurations import them only to check a value.
@@ -32,12 +33,16 @@ from rl687.cli.flags import (
     value_options,
 )
 from rl687.errors import ConfigError
+from rl687.running.distributed import SchedulerLost
 
 if TYPE_CHECKING:
     import pandas as pd
 
 #: Exit status after an interrupt (128 + SIGINT), as a shell reports it.
 INTERRUPTED = 130
+
+#: Exit status when the Dask scheduler of ``--scheduler`` is lost mid-way.
+SCHEDULER_LOST = 1
 
 
 class HelpFormatter(argparse.HelpFormatter):
@@ -186,6 +191,12 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
+def _line(text: str) -> None:
+    """Write ``text`` and its newline to standard error in one write, which no interrupt splits."""
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
 _SHOW_WARNING = warnings.showwarning
 
 
@@ -194,7 +205,7 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     from rl687.running.cache import CacheWarning
 
     if issubclass(category, CacheWarning):
-        print(f"rl687: warning: {message}", file=sys.stderr)
+        _line(f"rl687: warning: {message}")
     else:
         _SHOW_WARNING(message, category, filename, lineno, file, line)
 
@@ -206,16 +217,22 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(attach_dash_values(argv, value_options(flags)))
     previous = signal.signal(signal.SIGTERM, _interrupt)
+    previous_int = signal.getsignal(signal.SIGINT)
     show = warnings.showwarning
     warnings.showwarning = _show_warning
     stats: dict = {}
     try:
         return _dispatch(args, flags, stats)
     except (ConfigError, UsageError) as err:
-        print(f"rl687 {args.command}: error: {err}", file=sys.stderr)
+        _line(f"rl687 {args.command}: error: {err}")
         return 2
+    except SchedulerLost as err:
+        _line(f"rl687 {args.command}: error: {err}; {_kept(args, stats)}")
+        return SCHEDULER_LOST
     except KeyboardInterrupt:
-        print(f"rl687 {args.command}: interrupted; {_kept(args, stats)}", file=sys.stderr)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: the line is written whole
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        _line(f"rl687 {args.command}: interrupted; {_kept(args, stats)}")
         return INTERRUPTED
     except BrokenPipeError:
         # the reader went away (e.g. `| head`): say nothing, and let no flush at exit fail
@@ -223,6 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         return 141
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
         warnings.showwarning = show
 
 
