@@ -154,6 +154,8 @@ def execute_one(
     the next execution that succeeds.
     """
     os.environ.update(env)
+    # the notebook's own files (its figures' CSV) go beside it, wherever it is written
+    os.environ["RL687_GENERATED_DIR"] = str(Path(output).parent)
     import papermill
     from papermill.exceptions import PapermillExecutionError
 

@@ -83,6 +83,16 @@ def output_dir(root: Path) -> Path:
     return Path(os.environ.get("RL687_GENERATED_DIR") or root / OUTPUT_DIR)
 
 
+def generated_dir() -> Path:
+    """Where a notebook running for the book writes its files (a figure's CSV, say).
+
+    Its executed notebook's folder, which the executor names in ``$RL687_GENERATED_DIR``
+    (`rl687.report.execution`); run by hand, the report's `output_dir`.
+    """
+    folder = os.environ.get("RL687_GENERATED_DIR")
+    return Path(folder) if folder else output_dir(find_root())
+
+
 def canonical(value: Any) -> str:
     """A value as canonical JSON (keys sorted), to compare parameters as they were recorded."""
     return json.dumps(value, sort_keys=True, default=str)

@@ -28,15 +28,29 @@ def _frame(returns: np.ndarray) -> pd.DataFrame:
 
 def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None:
     claim = Claim(
-        "c", "3.1 CartPole", "α = 0.001 | best", page="sarsa_cartpole", figure="alpha_reward"
+        "c",
+        "3.1 CartPole",
+        "α = 0.001 | best",
+        parts=(Part("p", setting="sarsa_cartpole"),),
+        page="sarsa_cartpole",
+        figure="alpha_reward",
     )
     few = {"c": Judgement("holds", [], None)}
     many = {"c": Judgement("undecided", [], None)}
     text = audit.table([claim], few, many, (5, 30))
     row = text.splitlines()[-1]
-    assert "α = 0.001 \\| best" in row
+    assert "**3.1 CartPole** · α = 0.001 \\| best (runs: " in row
     assert "{bdg-success}`holds` | {bdg-secondary}`undecided` **changed**" in row
     assert "{ref}`n-step SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
+
+
+def test_a_claim_judged_on_no_runs_is_not_repeated_at_more_runs() -> None:
+    fact = Claim("f", "2.2 CartPole", "two actions", parts=(Part("p", fact="cartpole_actions"),))
+    j = Judgement("holds", [("", "holds", [Finding("holds", "2 actions", "2 (exact)")])], None)
+    row = audit.table([fact], {"f": j}, {"f": j}, (5, 30)).splitlines()[-1]
+    assert row.endswith(
+        "| {bdg-success}`holds` 2 (exact) | {bdg-success}`holds` as at 5 runs (judged on no runs) |"
+    )
 
 
 def test_each_verdict_has_its_deciding_number_and_the_table_takes_more_columns() -> None:
@@ -57,8 +71,8 @@ def test_each_verdict_has_its_deciding_number_and_the_table_takes_more_columns()
     seeds = audit.Column("another seed", lambda i, c: "same")
     text = audit.table([claim], few, many, (5, 30), extra=[seeds])
     header, _, row = text.splitlines()
-    assert header.endswith("| another seed | runs shown in |")
-    assert "{bdg-success}`holds` **changed** 1.00 [0.88, 1.00], 30 runs | same | – |" in row
+    assert header.endswith("| at 30 runs: verdict, deciding number | another seed |")
+    assert row.endswith("{bdg-success}`holds` **changed** 1.00 [0.88, 1.00], 30 runs | same |")
 
 
 def test_details_give_every_reading_and_finding() -> None:
@@ -133,12 +147,12 @@ def test_a_claim_whose_verdict_differs_between_the_base_seeds_is_flagged() -> No
     assert audit.seed_flags(claims, many, {"r": j("holds"), "s": j("holds")}) == []
     text = audit.table(claims, few, many, (5, 30), other=other, other_seed=1)
     header, _, *rows = text.splitlines()
-    assert "| at 30 runs: verdict, deciding number | seed 1, 30 runs | runs shown in |" in header
+    assert header.endswith("| at 30 runs: verdict, deciding number | seed 1, 30 runs |")
     # these findings carry no number: "–" stands where the deciding number goes
     assert "**changed** – | **differs:** does not hold |" in rows[0]
     assert "{bdg-success}`holds` – | same |" in rows[1]
     assert "differs" not in rows[1]
-    assert rows[2].endswith("`holds` – | – | – |")  # no runs: no seed verdict, and no figure
+    assert rows[2].endswith("(judged on no runs) | – |")  # no runs: no seed verdict
     assert all(row.count("|") == header.count("|") for row in rows)
     # without a second seed the table has no such column
     assert "seed" not in audit.table(claims, few, many, (5, 30)).splitlines()[0]

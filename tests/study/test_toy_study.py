@@ -73,7 +73,7 @@ def test_the_toy_study_builds_and_is_judged(tmp_path: Path) -> None:
     assert "Study fig. 2" in text  # its figure numbers
     # both claims are judged at its 2 runs and at 3, and nothing of the CMPSCI 687 study
     assert (
-        "| # | section | the study says | at 2 runs: verdict, deciding number "
+        "| # | the study says | at 2 runs: verdict, deciding number "
         "| at 3 runs: verdict, deciding number |"
     ) in text
     assert "[1](#audit-toy-returns-positive)" in text

@@ -48,7 +48,7 @@ from rl687.report.names import algo_title, env_name, setting_name, symbols
 from rl687.report.pages import common as pages
 from rl687.report.pages.common import show
 from rl687.report.pages.page import Page
-from rl687.report.plan import find_root, output_dir
+from rl687.report.plan import generated_dir
 from rl687.report.tables import describe, format_table, sensitivity_grid, summarize
 from rl687.running.compute import compute
 from rl687.running.experiment import learned, run, sweep, to_frame
@@ -327,7 +327,7 @@ class AlgorithmPage(Page):
         if pages.in_book():
             points = sensitivity_points(df, xf, N, by=byf)  # what plot_sensitivity draws
             rows = interactive.sensitivity_rows(points, xf, N)
-            link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
+            link = " " + interactive.save_csv(rows, generated_dir(), label)
         pages.figure(
             fig,
             label,
@@ -425,7 +425,7 @@ class AlgorithmPage(Page):
                 {"v*": (solution.v, solution.pi), "learned": (v_hat, greedy)}
             )
             rows["learned action is optimal"] = good[rows["state"].to_numpy()]
-            link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
+            link = " " + interactive.save_csv(rows, generated_dir(), label)
         pages.figure(
             fig,
             label,

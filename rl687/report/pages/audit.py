@@ -120,28 +120,35 @@ def columns(
     runs: tuple[int, int],
     folder: Path | str | None = None,
 ) -> list[Column]:
-    """The verdict table's columns: the claim, each verdict with its deciding number, the runs."""
+    """The verdict table's columns: the claim, each verdict with its deciding number.
+
+    The claim's cell gives its section, its words in short and the figure that shows
+    its runs. A claim judged on no runs (a fact, or the study's text) has the same
+    judgement at both numbers of runs: its second cell says so instead of repeating
+    the numbers.
+    """
     r1, r2 = runs
 
-    def verdict(judged: dict[str, Judgement], flag: bool) -> Callable[[int, Claim], str]:
+    def verdict(judged: dict[str, Judgement], second: bool) -> Callable[[int, Claim], str]:
         def cell(i: int, c: Claim) -> str:
             j = judged[c.id]
-            changed = " **changed**" if flag and few[c.id].verdict != many[c.id].verdict else ""
+            if second and not c.measured:
+                return f"{badge(j.verdict)} as at {r1} runs (judged on no runs)"
+            changed = " **changed**" if second and few[c.id].verdict != j.verdict else ""
             number = deciding(j)
             return f"{badge(j.verdict)}{changed}" + (f" {_cell(number)}" if number else "")
 
         return cell
 
-    def where(i: int, c: Claim) -> str:
-        return _figure_link(c.page, c.figure, folder) if c.page and c.figure else "–"
+    def claim(i: int, c: Claim) -> str:
+        shown = f" (runs: {_figure_link(c.page, c.figure, folder)})" if c.page and c.figure else ""
+        return f"**{_cell(c.section)}** · {_cell(c.says)}{shown}"
 
     return [
         Column("#", lambda i, c: f"[{i}](#audit-{c.id})", "---:"),
-        Column("section", lambda i, c: _cell(c.section)),
-        Column("the study says", lambda i, c: _cell(c.says)),
+        Column("the study says", claim),
         Column(f"at {r1} runs: verdict, deciding number", verdict(few, False)),
         Column(f"at {r2} runs: verdict, deciding number", verdict(many, True)),
-        Column("runs shown in", where),
     ]
 
 
@@ -187,7 +194,7 @@ def table(
             return f"**differs:** {other[c.id].verdict}" if c.id in flagged else "same"
 
         extra = [*extra, Column(f"seed {other_seed}, {runs[1]} runs", seed_cell)]
-    cols = [*cols[:-1], *extra, cols[-1]]
+    cols = [*cols, *extra]
     lines = [
         "| " + " | ".join(c.header for c in cols) + " |",
         "|" + "|".join(c.align for c in cols) + "|",

@@ -333,10 +333,10 @@ def figure_data(kind: str, df, hue, smooth: int, label: str, title: str) -> tupl
     """
     from rl687.report import interactive
     from rl687.report.figures import curve_series
-    from rl687.report.plan import find_root, output_dir
+    from rl687.report.plan import generated_dir
 
     series = curve_series(kind, df, hue=hue, smooth=smooth)
-    interactive.write_csv(interactive.curve_rows(series), output_dir(find_root()), label)
+    interactive.write_csv(interactive.curve_rows(series), generated_dir(), label)
     xlabel, ylabel = _AXES[kind]
     if kind == "reward" and smooth > 1:
         ylabel = f"return, mean of the last {smooth} episodes"

@@ -95,7 +95,7 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     from rl687.report import interactive
     from rl687.report.figures import FIGSIZE, curve_series, plot_reward
     from rl687.report.names import algo_subject, algo_title, env_name
-    from rl687.report.plan import find_root, output_dir
+    from rl687.report.plan import generated_dir
 
     (_, a), (_, b) = ALGOS
     df = pd.concat([first, second], ignore_index=True)
@@ -108,7 +108,7 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     if in_book():
         series = curve_series("reward", df, hue="algo", smooth=smooth)  # what plot_reward draws
         rows = interactive.curve_rows(series)
-        link = " " + interactive.save_csv(rows, output_dir(find_root()), label)
+        link = " " + interactive.save_csv(rows, generated_dir(), label)
     figure(
         fig,
         label,

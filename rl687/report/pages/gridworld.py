@@ -165,13 +165,13 @@ def show_values(v, pi, *, label: str, name: str, caption: str, alt: str) -> None
         Its caption and alt text (`rl687.report.pages.common.figure`).
     """
     from rl687.report import interactive
-    from rl687.report.plan import find_root, output_dir
+    from rl687.report.plan import generated_dir
 
     fig, ax = plt.subplots(figsize=(6.4, 5.4))
     plot_gridworld_values(v, pi, ax=ax, label=label)
     if pages.in_book():
         rows = interactive.grid_rows({label: (v, pi)})
-        caption += " " + interactive.save_csv(rows, output_dir(find_root()), name)
+        caption += " " + interactive.save_csv(rows, generated_dir(), name)
     pages.figure(fig, name, caption, alt)
     pages.show(as_grid(v), index=True)
 

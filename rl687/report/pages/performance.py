@@ -25,7 +25,7 @@ from rl687.report import interactive
 from rl687.report.names import algo_subject
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
-from rl687.report.plan import find_root, output_dir
+from rl687.report.plan import generated_dir
 
 __all__ = [
     "TIMING_FILE",
@@ -163,7 +163,7 @@ def lanes_figure(lane_counts: list[int], repeats: int) -> None:
     link = ""
     if pages.in_book():
         data = pd.concat(rows, ignore_index=True)
-        link = " " + interactive.save_csv(data, output_dir(find_root()), "fig-performance-lanes")
+        link = " " + interactive.save_csv(data, generated_dir(), "fig-performance-lanes")
     pages.figure(
         fig,
         "fig-performance-lanes",
@@ -211,7 +211,7 @@ def features_figure(orders: list[int], episodes: int):
             ],
             ignore_index=True,
         )
-        link = " " + interactive.save_csv(data, output_dir(find_root()), "fig-performance-features")
+        link = " " + interactive.save_csv(data, generated_dir(), "fig-performance-features")
     pages.figure(
         fig,
         "fig-performance-features",

@@ -35,7 +35,7 @@ from rl687.report import interactive
 from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
 from rl687.report.pages import common as pages
 from rl687.report.pages.page import Page
-from rl687.report.plan import find_root, output_dir
+from rl687.report.plan import generated_dir
 from rl687.report.tables import format_table, summarize
 from rl687.running.compute import compute
 from rl687.running.experiment import to_frame
@@ -407,7 +407,7 @@ class LambdaPage(Page):
         label = pages.figure_label("sarsa-lambda", "final")
         link = ""
         if pages.in_book():
-            link = " " + interactive.save_csv(self.final_rows(), output_dir(find_root()), label)
+            link = " " + interactive.save_csv(self.final_rows(), generated_dir(), label)
         pages.figure(
             fig,
             label,
