@@ -45,6 +45,7 @@ __all__ = [
     "judge_part",
     "rule_text",
     "scalar_verdict",
+    "timed_facts",
     "undecidable",
 ]
 
@@ -182,13 +183,46 @@ def _judge_fact(part: Part) -> Finding:
             f"; float32, compared at float32 precision: the study's "
             f"{', '.join(f'{x:g}' for x in said)} is {as32} in float32"
         )
-    exact = "timed, not exact" if part.fact in TIMED else "exact"
+    if part.fact in TIMED:
+        # a time is the machine's: the page shows its outcome against the rule, which
+        # reproduces, and the measured value apart (`timed_facts`)
+        shown = _timed_outcome(verdict, part.rule)
+        how = "timed on this machine; the measured times are under “Timings”"
+        exact = "timed, not exact"
+    else:
+        exact = "exact"
     return Finding(
         verdict,
         f"{part.label}: {shown} ({how}; {exact}{precision}); {rule_text(part.rule)}",
         f"{shown} ({exact})",
         label=part.label,
     )
+
+
+def _timed_outcome(verdict: str, rule: dict) -> str:
+    """A timed value written as its side of the rule's threshold, e.g. ``at or above 2``."""
+    name, value = next(iter(rule.items()))
+    sides = {"at_least": ("at or above", "below"), "at_most": ("at or below", "above")}
+    if name not in sides:
+        raise ValueError(f"a timed fact takes an at_least or at_most rule; got {name}")
+    held, failed = sides[name]
+    return f"{held if verdict == 'holds' else failed} {value:g}"
+
+
+def timed_facts(claims) -> list[tuple[str, str, float, str]]:
+    """Each timed fact the claims read: ``(claim id, label, value, how it was timed)``.
+
+    These values differ from one execution to the next (they are the machine's); the
+    verdict table gives only their side of the rule's threshold.
+    """
+    out = []
+    for c in claims:
+        for k in range(max(1, len(c.readings))):
+            for p in c.resolved(k if c.readings else None):
+                if p.fact in TIMED:
+                    value, how = fact(p.fact)
+                    out.append((c.id, p.label, float(value), how))
+    return out
 
 
 def judge_part(

@@ -23,6 +23,7 @@ from pypdf.generic import ContentStream
 
 from rl687.cli import commands as cli
 from rl687.report.pdf import CHROMIUM, PDF_NAME, PdfError, build_pdf, print_to_pdf
+from rl687.study.judging import VERDICTS
 
 pytestmark = pytest.mark.site
 
@@ -196,7 +197,7 @@ def _audit_table(built_site: BuiltSite) -> tuple[list[str], list[list[str]]]:
     soup = BeautifulSoup(html_file.read_text(encoding="utf-8"), "html.parser")
     for table in soup.select("article table"):
         header = [_words(th.get_text()) for th in table.select("thead th")]
-        if any(re.fullmatch(r"at \d+ runs", h) for h in header):
+        if any(re.match(r"at \d+ runs", h) for h in header):
             rows = [
                 [_words(td.get_text()) for td in tr.select("td")] for tr in table.select("tbody tr")
             ]
@@ -220,9 +221,14 @@ def test_pdf_has_the_audit_table_whole(
     assert not missing_columns, (
         f"columns of the audit table missing from the PDF: {missing_columns}"
     )
-    columns = [i for i, h in enumerate(header) if re.fullmatch(r"at \d+ runs", h)]
+    # a verdict cell is the verdict, then the number that decides it
+    columns = [i for i, h in enumerate(header) if re.match(r"at \d+ runs", h)]
     offset = len(header) - len(rows[0])
-    verdicts = Counter(row[i - offset].removesuffix(" changed") for row in rows for i in columns)
+
+    def verdict(cell: str) -> str:
+        return next(v for v in VERDICTS if cell.startswith(v))
+
+    verdicts = Counter(verdict(row[i - offset]) for row in rows for i in columns)
     short = {v: k for v, k in verdicts.items() if audit.count(v) < k}
     assert not short, f"verdicts of the audit (verdict: rows) not all in the PDF: {short}"
 

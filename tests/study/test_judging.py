@@ -72,10 +72,17 @@ def test_a_float32_bound_is_judged_at_float32_precision() -> None:
 def test_the_cost_claim_measures_time() -> None:
     part = audit_claims.Part("ratio", fact="acrobot_order3_time_ratio", rule={"at_least": 2})
     found = judging.judge_part(part, None, {}, 5)
-    assert found.number.endswith("(timed, not exact)") and "ms at order 3" in found.text
+    # the page gives a time's side of the threshold, which reproduces; the time apart
+    assert found.number in ("at or above 2 (timed, not exact)", "below 2 (timed, not exact)")
     assert found.verdict in ("holds", "does not hold")
+    [(cid, label, value, how)] = judging.timed_facts(
+        [audit_claims.Claim("cost", "4.2", "order 3 is slow", parts=(part,))]
+    )
+    assert cid == "cost" and value > 0 and "ms at order 3" in how
     never = audit_claims.Part("ratio", fact="acrobot_order3_time_ratio", rule={"at_least": 1e6})
-    assert judging.judge_part(never, None, {}, 5).verdict == "does not hold"  # it can fail
+    failed = judging.judge_part(never, None, {}, 5)
+    assert failed.verdict == "does not hold"  # it can fail
+    assert failed.number == "below 1e+06 (timed, not exact)"
 
 
 def test_a_fraction_five_runs_cannot_decide_says_so() -> None:

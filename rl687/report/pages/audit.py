@@ -27,7 +27,7 @@ from rl687.report.pages.common import engine_options, figure_label
 from rl687.report.pages.page import Page
 from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
-from rl687.study.judging import Judgement, config_of, counts, fetcher, judge
+from rl687.study.judging import Judgement, config_of, counts, fetcher, judge, timed_facts
 
 __all__ = [
     "BADGES",
@@ -505,3 +505,18 @@ class AuditPage(Page):
                 )
             )
         )
+
+    def timings(self) -> None:
+        """Show the values of the timed facts, as this execution measured them.
+
+        They are the machine's and differ between executions; the verdict table gives
+        only their side of the rule's threshold, which is what reproduces.
+        """
+        from IPython.display import Markdown, display
+
+        number = {c.id: i for i, c in enumerate(self.claims, 1)}
+        rows = [
+            f"- [claim {number[cid]}](#audit-{cid}), {label}: **{value:.3g}**; {how}."
+            for cid, label, value, how in timed_facts(self.claims)
+        ]
+        display(Markdown("\n".join(rows) if rows else "No claim is judged on a time."))
