@@ -17,11 +17,14 @@ from functools import cache
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["FACTS", "TIMED", "fact"]
+__all__ = ["FACTS", "TIMED", "TIMED_OUTCOMES", "fact"]
 
 #: The facts that are wall-clock timings: measured, not exact, and not the same on every
 #: machine or every build.
 TIMED = frozenset({"acrobot_order3_time_ratio"})
+#: Facts that are the outcome of a timing (1 if one time is below the others, else 0):
+#: their value reproduces where the times are far apart, but it is not exact.
+TIMED_OUTCOMES = frozenset({"sarsa_cartpole_order2_step_faster"})
 
 
 @cache

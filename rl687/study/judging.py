@@ -29,7 +29,7 @@ from rl687.study import comparing
 from rl687.study import settings as study
 from rl687.study.claims import Claim, Part
 from rl687.study.comparing import combine
-from rl687.study.facts import TIMED, fact
+from rl687.study.facts import TIMED, TIMED_OUTCOMES, fact
 from rl687.study.measuring import MEASURES, Values, interval_text, measure_setting
 
 __all__ = [
@@ -190,7 +190,7 @@ def _judge_fact(part: Part) -> Finding:
         how = "timed on this machine; the measured times are under “Timings”"
         exact = "timed, not exact"
     else:
-        exact = "exact"
+        exact = "timed, not exact" if part.fact in TIMED_OUTCOMES else "exact"
     return Finding(
         verdict,
         f"{part.label}: {shown} ({how}; {exact}{precision}); {rule_text(part.rule)}",

@@ -411,3 +411,16 @@ def test_the_claim_of_order_2_judges_its_run_time_and_its_convergence() -> None:
     assert j.verdict == "holds"  # faster a step than orders 3, 4; converges before order 1
     curves[2] = _rising(480, 500, 20.0, 500.0)  # now order 2 converges after order 1
     assert judging.judge(claim, _sweep_fetch(curves), sweeps, 30).verdict == "partly"
+
+
+def test_the_outcome_of_a_timing_is_not_called_exact(monkeypatch) -> None:
+    from rl687.study import facts
+
+    monkeypatch.setitem(
+        facts.FACTS, "sarsa_cartpole_order2_step_faster", lambda: (1.0, "timed on this machine")
+    )
+    facts.fact.cache_clear()
+    part = audit_claims.Part("t", fact="sarsa_cartpole_order2_step_faster", rule={"equals": 1})
+    found = judging.judge_part(part, None, {}, 5)
+    facts.fact.cache_clear()
+    assert found.verdict == "holds" and found.number == "1 (timed, not exact)"
