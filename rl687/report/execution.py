@@ -136,6 +136,11 @@ def _finish(path: Path, inputs: dict[str, Any] | None) -> None:
     nbformat.write(nb, path)
 
 
+#: The environment variable naming the folder of the executed notebooks
+#: (`rl687.report.plan.output_dir`), which a kernel reads to write files beside its own.
+GENERATED_ENV = "RL687_GENERATED_DIR"
+
+
 def execute_one(
     name: str,
     notebook: str,
@@ -154,8 +159,28 @@ def execute_one(
     the next execution that succeeds.
     """
     os.environ.update(env)
-    # the notebook's own files (its figures' CSV) go beside it, wherever it is written
-    os.environ["RL687_GENERATED_DIR"] = str(Path(output).parent)
+    # the notebook's own files (its figures' CSV) go beside it, wherever it is written;
+    # its kernel reads where from the environment, which is put back after it
+    previous = os.environ.get(GENERATED_ENV)
+    os.environ[GENERATED_ENV] = str(Path(output).parent)
+    try:
+        return _execute(name, notebook, output, parameters, cwd, inputs)
+    finally:
+        if previous is None:
+            os.environ.pop(GENERATED_ENV, None)
+        else:
+            os.environ[GENERATED_ENV] = previous
+
+
+def _execute(
+    name: str,
+    notebook: str,
+    output: str,
+    parameters: dict,
+    cwd: str,
+    inputs: dict[str, Any] | None,
+) -> tuple[str, bool, float, str]:
+    """`execute_one` with its environment set."""
     import papermill
     from papermill.exceptions import PapermillExecutionError
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from rl687.report import build
+from rl687.report import build, execution
 from rl687.report.execution import failures_notice, kept_failures
 from rl687.report.freshness import METADATA_KEY, fingerprint
 from rl687.report.plan import failed_path, load_report
@@ -197,3 +197,21 @@ def test_an_interrupted_report_stops_its_kernels_at_once_and_replaces_no_page_af
     assert not list((generated / ".partial").glob("*.ipynb"))
     time.sleep(3)  # nothing left running replaces a page later
     assert (generated / "slow.ipynb").read_bytes() == old["slow.ipynb"]
+
+
+def test_a_notebook_is_told_its_folder_and_the_environment_is_put_back(monkeypatch, tmp_path):
+    import os
+
+    monkeypatch.delenv(execution.GENERATED_ENV, raising=False)
+    seen = []
+
+    def fake(*args):
+        seen.append(os.environ[execution.GENERATED_ENV])
+        return "x", True, 0.0, ""
+
+    monkeypatch.setattr(execution, "_execute", fake)
+    out = tmp_path / "gen" / "x.ipynb"
+    assert execution.execute_one("x", "x.ipynb", str(out), {}, {}, str(tmp_path))[1]
+    assert seen == [str(out.parent)]
+    # a worker runs one execution after another: none may write into the one before's folder
+    assert execution.GENERATED_ENV not in os.environ
