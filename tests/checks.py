@@ -66,3 +66,31 @@ def assert_cache_entries_sound(directory: Path) -> None:
         with np.load(f, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files if k not in ("key", "checksum")}
             assert str(z["checksum"]) == cache.checksum(arrays), f
+
+
+def returns_frame(returns):
+    """The tidy rows of one setting whose runs returned ``returns`` (runs, episodes)."""
+    import pandas as pd
+
+    runs, episodes = returns.shape
+    return pd.DataFrame(
+        {
+            "run": np.repeat(np.arange(runs), episodes),
+            "episode": np.tile(np.arange(episodes), runs),
+            "return": returns.ravel(),
+            "length": np.where(np.isnan(returns), 0, np.abs(returns)).ravel().astype(int),
+            "diverged": np.isnan(returns).ravel(),
+        }
+    )
+
+
+def judge_sweep_part(part, data: dict, runs: int = 5):
+    """Judge ``part`` on ``data``: a sweep over alpha of SARSA on CartPole, runs per value."""
+    from rl687.study import judging
+
+    def fetch(setting, change):
+        return returns_frame(data[tuple(sorted(change.items()))])
+
+    return judging.judge_part(
+        part, fetch, {"sarsa_cartpole": {"alphas": sorted(a for ((_, a),) in data)}}, runs
+    )

@@ -3,25 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
+from checks import judge_sweep_part as _judge
+from checks import returns_frame as _frame
 
 from rl687.analysis import intervals
 from rl687.study import claims as audit_claims
 from rl687.study import judging
-
-
-def _frame(returns: np.ndarray) -> pd.DataFrame:
-    """The tidy rows of one setting whose runs returned ``returns`` (runs, episodes)."""
-    runs, episodes = returns.shape
-    return pd.DataFrame(
-        {
-            "run": np.repeat(np.arange(runs), episodes),
-            "episode": np.tile(np.arange(episodes), runs),
-            "return": returns.ravel(),
-            "length": np.where(np.isnan(returns), 0, np.abs(returns)).ravel().astype(int),
-            "diverged": np.isnan(returns).ravel(),
-        }
-    )
 
 
 def test_scalar_rules_follow_the_interval() -> None:
@@ -117,51 +104,6 @@ def test_compound_claims_split_into_partly() -> None:
     assert judging.combine(["undecided", "undecided"]) == "undecided"
 
 
-def _judge(part: audit_claims.Part, data: dict, runs: int = 5) -> judging.Finding:
-    def fetch(setting, change):
-        return _frame(data[tuple(sorted(change.items()))])
-
-    return judging.judge_part(
-        part, fetch, {"sarsa_cartpole": {"alphas": sorted(a for ((_, a),) in data)}}, runs
-    )
-
-
-def test_best_needs_every_rival_beaten_and_says_tied_when_it_cannot_tell() -> None:
-    rng = np.random.default_rng(0)
-    clear = {
-        (("alpha", 0.001),): 400 + rng.normal(0, 5, (5, 20)),
-        (("alpha", 0.01),): 300 + rng.normal(0, 5, (5, 20)),
-    }
-    part = audit_claims.Part(
-        "best",
-        setting="sarsa_cartpole",
-        sweep="alphas",
-        measure="mean_return",
-        rule={"best": 0.001},
-    )
-    assert _judge(part, clear).verdict == "holds"
-    tied = {
-        (("alpha", 0.001),): 400 + rng.normal(0, 50, (5, 20)),
-        (("alpha", 0.01),): 401 + rng.normal(0, 50, (5, 20)),
-    }
-    assert _judge(part, tied).verdict == "undecided"
-    worse = {
-        (("alpha", 0.001),): clear[(("alpha", 0.01),)],
-        (("alpha", 0.01),): clear[(("alpha", 0.001),)],
-    }
-    assert _judge(part, worse).verdict == "does not hold"
-    equal = {
-        (("alpha", 0.001),): np.full((5, 20), -500.0),
-        (("alpha", 0.01),): np.full((5, 20), -500.0),
-    }
-    assert _judge(part, equal).verdict == "partly"  # equal: tied for best, within the margin
-    diverged = {
-        (("alpha", 0.001),): np.full((5, 20), 100.0) + rng.normal(0, 1, (5, 20)),
-        (("alpha", 0.01),): np.full((5, 20), np.nan),
-    }
-    assert _judge(part, diverged).verdict == "holds"  # a diverged setting ranks last
-
-
 def test_the_same_outcome_gets_the_same_verdict() -> None:
     # both step sizes diverge in every run: one rule, one verdict, for each
     data = {(("alpha", a),): np.full((30, 10), np.nan) for a in (0.1, 1.0)}
@@ -216,87 +158,6 @@ def test_a_claim_whose_readings_split_is_partly() -> None:
     assert judging.judge(claim, fetch, {}, 5).verdict == "holds"
 
 
-def test_a_tie_within_the_margin_is_partly_best() -> None:
-    # SARSA on CartPole: alpha = 0.0001 and 0.001 end alike and differ by about 4.6 in mean
-    # return, well inside the margin of 10 (2% of 500); the runs share seeds, so they pair
-    rng = np.random.default_rng(2)
-    seed_effect = rng.normal(0, 40, (5, 1))
-    data = {
-        (("alpha", 0.0001),): 266.0 + seed_effect + rng.normal(0, 1, (5, 50)),
-        (("alpha", 0.001),): 270.6 + seed_effect + rng.normal(0, 1, (5, 50)),
-    }
-    part = audit_claims.Part(
-        "best",
-        setting="sarsa_cartpole",
-        sweep="alphas",
-        measure="mean_return",
-        rule={"best": 0.001},
-    )
-    found = _judge(part, data)
-    assert found.verdict == "partly"
-    assert "margin ±10): tied" in found.text and "paired over 5 runs" in found.text
-    assert "margin ±10, 5 runs" in found.number
-
-
-def _order_part(rule: dict, measure: str = "mean_return") -> audit_claims.Part:
-    return audit_claims.Part(
-        "order", setting="sarsa_cartpole", sweep="alphas", measure=measure, rule=rule
-    )
-
-
-def test_each_order_rule_returns_each_of_its_verdicts() -> None:
-    rng = np.random.default_rng(4)
-
-    def setting(mean: float, sd: float = 1.0) -> np.ndarray:
-        return mean + rng.normal(0, sd, (5, 20))
-
-    greater = _order_part({"greater": [0.01], "than": [0.001]})
-    less = _order_part({"less": [0.01], "than": [0.001]})
-    apart = {(("alpha", 0.01),): setting(400), (("alpha", 0.001),): setting(300)}
-    assert _judge(greater, apart).verdict == "holds"
-    assert _judge(less, apart).verdict == "does not hold"
-    tied = {(("alpha", 0.01),): setting(301), (("alpha", 0.001),): setting(300)}
-    assert _judge(greater, tied).verdict == "does not hold"  # a tie is not "above"
-    noisy = {(("alpha", 0.01),): setting(320, 80), (("alpha", 0.001),): setting(300, 80)}
-    assert _judge(greater, noisy).verdict == "undecided"
-    three = {
-        (("alpha", 0.01),): setting(400),
-        (("alpha", 0.001),): setting(300),
-        (("alpha", 0.1),): setting(500),
-    }
-    split = _order_part({"greater": [0.01], "than": [0.001, 0.1]})
-    assert _judge(split, three).verdict == "partly"
-
-
-def test_times_are_compared_as_censored_and_a_diverged_setting_is_not_fastest() -> None:
-    # order 3 reaches 500 around episode 10; order 1 diverges in its first episode
-    quick = np.full((5, 40), 100.0)
-    for run in range(5):
-        quick[run, 9 + run :] = 500.0
-    diverged = np.full((5, 40), np.nan)
-    data = {(("alpha", 0.01),): quick, (("alpha", 0.001),): diverged}
-    for measure in ("first_reaching", "steps_to_reach"):
-        less = _order_part({"less": [0.001], "than": [0.01]}, measure)
-        part = audit_claims.Part(**{**less.__dict__, "args": {"target": 500}})
-        found = _judge(part, data)
-        assert found.verdict == "does not hold", measure
-        assert "0 of 5 reached it" in found.text and "5 of 5 reached it" in found.text
-        assert "5 of 5 never reached (alpha = 0.001)" in found.number
-        reverse = audit_claims.Part(**{**part.__dict__, "rule": {"less": [0.01], "than": [0.001]}})
-        assert _judge(reverse, data).verdict == "holds", measure
-    one = audit_claims.Part(
-        "t",
-        setting="sarsa_cartpole",
-        change={"alpha": 0.01},
-        measure="first_reaching",
-        args={"target": 500},
-        rule={"between": [5, 20]},
-    )
-    found = _judge(one, data)
-    assert found.verdict == "holds" and found.number.startswith("median 12 [")
-    assert found.number.endswith(", 5 runs, 0 of 5 never reached")
-
-
 def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:
     g = np.full((5, 40), 100.0)
     g[0, 30:] = 500.0
@@ -313,22 +174,6 @@ def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:
     assert "no median (over half never reached" in found.text
     assert "2 of 5 runs reached it" in found.text and "3 never did" in found.text
     assert found.verdict == "does not hold"  # the median is later than episode 31 > 20
-
-
-def test_two_settings_that_never_reach_cannot_be_ordered() -> None:
-    never = np.full((5, 40), 100.0)
-    data = {(("alpha", 0.01),): never, (("alpha", 0.001),): never + 1}
-    part = audit_claims.Part(
-        "later",
-        setting="sarsa_cartpole",
-        sweep="alphas",
-        measure="first_reaching",
-        args={"target": 500},
-        rule={"greater": [0.01], "than": [0.001]},
-    )
-    found = _judge(part, data)
-    assert found.verdict == "undecided"
-    assert "neither has a median time" in found.text and "neither has a median" in found.number
 
 
 def test_a_reading_the_studys_text_fixes_is_the_one_that_counts() -> None:
