@@ -108,14 +108,6 @@ def _cartpole_terminal_reward():
     return _single(rewards), "the step that ended each of 20 episodes of a random policy"
 
 
-def _cartpole_max(index: int):
-    def read():
-        top = max(abs(float(obs[index])) for obs, *_ in _cartpole_rollouts(1000))
-        return top, "1000 episodes of a uniformly random policy (seed 0)"
-
-    return read
-
-
 def _acrobot_internal_state_size():
     env = gym.make("Acrobot-v1")
     env.reset(seed=0)
@@ -207,8 +199,6 @@ FACTS: dict[str, Callable[[], tuple[float, str]]] = {
         gym.make("CartPole-v1").observation_space.high[2],
         "the observation space",
     ),
-    "cartpole_max_speed": _cartpole_max(1),
-    "cartpole_max_angular_speed": _cartpole_max(3),
     "acrobot_order3_time_ratio": _acrobot_order3_time_ratio,
 }
 
