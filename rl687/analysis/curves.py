@@ -24,7 +24,6 @@ import numpy as np
 import pandas as pd
 
 from rl687.analysis.intervals import mean_interval, t_quantile
-from rl687.analysis.measures import return_range
 
 __all__ = [
     "by_columns",
@@ -293,7 +292,11 @@ def trailing_mean_per_run(df: pd.DataFrame, column: str, window: int) -> pd.Seri
 
 
 def sensitivity(
-    df: pd.DataFrame, param: str, first_n: int, by: str | Sequence[str] | None = None
+    df: pd.DataFrame,
+    param: str,
+    first_n: int,
+    by: str | Sequence[str] | None = None,
+    bounds: tuple[float, float] | None = None,
 ) -> pd.DataFrame:
     """Mean return over the first ``first_n`` episodes, per setting, with a 95% interval.
 
@@ -307,6 +310,8 @@ def sensitivity(
         Episodes averaged, counted from the first; at most the episodes run.
     by : str or sequence of str, optional
         Columns of the other swept hyperparameters (one line each), e.g. ``"n"``.
+    bounds : (low, high), optional
+        The range a return can take, to which each interval is clipped.
 
     Returns
     -------
@@ -338,7 +343,6 @@ def sensitivity(
     if not (isinstance(first_n, int) and 1 <= first_n <= episodes):
         raise ValueError(f"first_n must be an integer in 1..{episodes}; got {first_n!r}")
     keys = [*by_columns(by), param]
-    bounds = return_range(df["env_id"].iloc[0]) if "env_id" in df and len(df) else None
     head = df[df["episode"] < first_n]
     per_run = head.groupby([*keys, "run"], sort=True).agg(
         value=("return", lambda s: float(np.mean(s.to_numpy()))),

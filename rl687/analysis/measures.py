@@ -35,9 +35,6 @@ The measures and the claims they answer:
 
 from __future__ import annotations
 
-import math
-
-import gymnasium as gym
 import numpy as np
 import pandas as pd
 
@@ -56,7 +53,6 @@ __all__ = [
     "max_return",
     "max_smoothed_return",
     "mean_return",
-    "return_range",
     "settled_episode",
     "steps_to_reach",
     "truncated_fraction",
@@ -92,23 +88,6 @@ def matrices(df: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     returns = ordered["return"].to_numpy(dtype=float).reshape(shape)
     lengths = ordered["length"].to_numpy(dtype=float).reshape(shape)
     return returns, lengths
-
-
-def return_range(env_id: str) -> tuple[float, float]:
-    """The range an episode's undiscounted return can take on ``env_id``.
-
-    CartPole-v1 pays +1 a step up to its time limit, Acrobot-v1 −1 a step (0 on the
-    last), the GridWorld at most +10 and at least −10 a step; any other environment
-    is unbounded here.
-    """
-    cap = gym.spec(env_id).max_episode_steps or math.inf
-    if env_id == "CartPole-v1":
-        return (0.0, float(cap))
-    if env_id == "Acrobot-v1":
-        return (-float(cap), 0.0)
-    if env_id == "rl687/GridWorld687-v0":
-        return (-10.0 * cap, 10.0)
-    return (-math.inf, math.inf)
 
 
 def _returns(returns) -> np.ndarray:

@@ -148,7 +148,7 @@ class CommonConfig:
     def _validate_common(self) -> None:
         import gymnasium as gym
 
-        from rl687.envs import GRIDWORLD_ID
+        from rl687.envs import specs
 
         check(isinstance(self.env_id, str), "env_id", "a string", self.env_id)
         obs_space, _ = env_spaces(self.env_id)
@@ -161,12 +161,12 @@ class CommonConfig:
             "True or False",
             self.alpha_scaling,
         )
-        if isinstance(obs_space, gym.spaces.Discrete) and self.env_id != GRIDWORLD_ID:
+        if isinstance(obs_space, gym.spaces.Discrete) and not specs.get(self.env_id).cells:
             check(
                 self.features == "onehot",
                 "features",
                 f"'onehot' for {self.env_id} (Fourier inputs are defined for the "
-                f"GridWorld's cells only)",
+                f"cells of a grid only)",
                 self.features,
             )
         if self.features == "onehot":

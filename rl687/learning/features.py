@@ -27,15 +27,9 @@ import numpy as np
 from numba.core.errors import TypingError
 from numba.extending import overload
 
-from rl687.envs.batched import NATIVE, BatchedCartPole, BatchedGridWorld
+from rl687.envs import specs
 from rl687.errors import ConfigError
 from rl687.numerics.jit import INNER, JIT, compiled
-
-#: Fourier input bounds the study used for CartPole-v1 (x, v, θ, θ̇), its batched class's.
-CARTPOLE_BOUNDS = BatchedCartPole.bounds
-
-#: Fourier input bounds of the GridWorld's (row, column) coordinates, its batched class's.
-GRIDWORLD_BOUNDS = BatchedGridWorld.bounds
 
 #: Use the phasor form from this many features on (measured with ``rl687 bench``).
 PHASOR_MIN_FEATURES = 16
@@ -44,13 +38,13 @@ PHASOR_MIN_FEATURES = 16
 def default_bounds(env_id: str, obs_space: gym.Space) -> tuple[tuple[float, float], ...]:
     """Return the Fourier input bounds used for ``env_id`` when none are given.
 
-    Those its batched environment class gives (`NativeBatch.bounds`: the
+    Those its declaration gives (`rl687.envs.specs.Environment.bounds`: the
     study's ranges for CartPole, the coordinate range for the GridWorld), else
     its ``Box`` observation space, which must then be finite.
     """
-    native = NATIVE.get(gym.spec(env_id).entry_point)
-    if native is not None and native.bounds is not None:
-        return native.bounds
+    declared = specs.get(env_id).bounds
+    if declared is not None:
+        return declared
     if not isinstance(obs_space, gym.spaces.Box):
         raise ConfigError(
             f"bounds must be given for {env_id}: Fourier inputs are defined for Box "

@@ -39,7 +39,7 @@ from rl687.analysis.curves import (
     trailing_mean_per_run,
     until_divergence,
 )
-from rl687.analysis.measures import return_range
+from rl687.envs import specs
 from rl687.report.names import param_text, setting_name
 
 __all__ = [
@@ -196,9 +196,14 @@ def _reward_value(smooth: int):
     return lambda s: trailing_mean_per_run(s, "return", smooth)
 
 
+def sweep_bounds(df: pd.DataFrame) -> tuple[float, float] | None:
+    """The range of a return in the environment of ``df``'s first row (None: no rows)."""
+    return specs.get(df["env_id"].iloc[0]).return_range() if "env_id" in df and len(df) else None
+
+
 def _reward_bounds(df: pd.DataFrame):
     env_ids = df["env_id"].unique() if "env_id" in df else []
-    return return_range(env_ids[0]) if len(env_ids) == 1 else None
+    return specs.get(env_ids[0]).return_range() if len(env_ids) == 1 else None
 
 
 def curve_series(
@@ -374,7 +379,7 @@ def sensitivity_points(
     The name is the line's in the legend (`setting_name` of its ``by`` values, ``mean``
     without ``by``).
     """
-    table = sensitivity(df, param, first_n, by)
+    table = sensitivity(df, param, first_n, by, bounds=sweep_bounds(df))
     keys = by_columns(by)
     if not keys:
         return table.assign(setting="mean")

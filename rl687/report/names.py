@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rl687.envs import specs
 from rl687.learning import algorithms as registry
 
 __all__ = [
@@ -125,29 +126,18 @@ def setting_name(keys: Sequence[str], values: Sequence) -> str:
 
 
 def env_name(env_id: str) -> str:
-    """How the text names an environment: its gymnasium id, or ``the 687-GridWorld``."""
-    from rl687.envs import GRIDWORLD_ID
-
-    return "the 687-GridWorld" if env_id == GRIDWORLD_ID else env_id
-
-
-def _short_names() -> dict[str, str]:
-    from rl687.envs import GRIDWORLD_ID
-
-    return {"CartPole-v1": "CartPole", "Acrobot-v1": "Acrobot", GRIDWORLD_ID: "GridWorld"}
+    """How the text names an environment, its declaration's name: ``the 687-GridWorld``."""
+    return specs.get(env_id).name
 
 
 def env_short(env_id: str) -> str:
     """An environment's short name, ``GridWorld``; else its id up to the version, ``CartPole``."""
-    return _short_names().get(env_id) or env_id.split("-")[0]
+    return specs.get(env_id).short
 
 
 def env_slug(env_id: str) -> str:
     """An environment's part of page and figure labels, ``cartpole``; else its id, lower case."""
-    short = _short_names().get(env_id)
-    if short is not None:
-        return short.lower()
-    return re.sub(r"[^a-z0-9]+", "-", env_id.lower()).strip("-")
+    return specs.get(env_id).slug
 
 
 def mean_ci_text(m: float, lo: float, hi: float, digits: int) -> str:

@@ -34,8 +34,8 @@ from rl687.analysis.measures import (
     final_mean,
     first_reaching,
     matrices,
-    return_range,
 )
+from rl687.envs import specs
 from rl687.report.names import (
     algo_abbreviation,
     algo_label,
@@ -94,7 +94,7 @@ def summarize(
     keys = by_columns(by)
     rows = []
     for values, sub in groups(df, keys):
-        bounds = return_range(sub["env_id"].iloc[0]) if "env_id" in sub else None
+        bounds = specs.get(sub["env_id"].iloc[0]).return_range() if "env_id" in sub else None
         episodes = int(sub["episode"].max()) + 1
         w = window or max(1, episodes // 10)
         if not (isinstance(w, int) and 1 <= w <= episodes):
@@ -378,7 +378,7 @@ def sensitivity_grid(df: pd.DataFrame, param: str, first_n: int, by: str) -> pd.
         mean over runs with its 95% interval, ``m [low, high]``, or ``diverged (k/m)``
         where k of the m runs diverged within the first ``first_n`` episodes.
     """
-    table = sensitivity(df, param, first_n, by=by)
+    table = sensitivity(df, param, first_n, by=by, bounds=_bounds(df))
     cells = [
         f"diverged ({row.diverged}/{row.runs})"
         if row.diverged
@@ -395,6 +395,11 @@ def _last_cell(v: np.ndarray) -> str:
         return "diverged"
     ci = mean_interval(v)
     return mean_ci_text(ci.estimate, ci.low, ci.high, 1)
+
+
+def _bounds(df: pd.DataFrame) -> tuple[float, float] | None:
+    """The range of a return in the environment of ``df``'s first row (None: no rows)."""
+    return specs.get(df["env_id"].iloc[0]).return_range() if "env_id" in df and len(df) else None
 
 
 def compare_last(

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from rl687.analysis import intervals, measures, survival
+from rl687.envs import specs
 
 __all__ = [
     "MEASURES",
@@ -144,7 +145,7 @@ MEASURES: dict[str, Measure] = {
 
 
 def _bounds(kind: str, env_id: str, episodes: int) -> tuple[float, float] | None:
-    lo, hi = measures.return_range(env_id)
+    lo, hi = specs.get(env_id).return_range()
     cap = gym.spec(env_id).max_episode_steps or math.inf
     return {
         "episode": (1.0, episodes + 1.0),

@@ -78,11 +78,12 @@ def test_running_sum_and_trailing_mean_per_run() -> None:
 def test_sensitivity_averages_the_first_episodes_and_marks_diverged_settings() -> None:
     a = _frame(np.array([[10.0, 20.0, 90.0], [30.0, 40.0, 90.0]]), alpha=0.1, n=1)
     b = _frame(np.array([[10.0, np.nan, np.nan], [30.0, 40.0, 90.0]]), alpha=1.0, n=1)
-    s = curves.sensitivity(pd.concat([a, b], ignore_index=True), "alpha", 2, by="n")
+    both = pd.concat([a, b], ignore_index=True)
+    s = curves.sensitivity(both, "alpha", 2, by="n", bounds=(0.0, 500.0))
     assert s["alpha"].tolist() == [0.1, 1.0]
     assert s["mean"].iloc[0] == 25.0  # runs' means 15 and 35
     half = sps.t.ppf(0.975, 1) * np.std([15.0, 35.0], ddof=1) / np.sqrt(2)
-    assert s["low"].iloc[0] == pytest.approx(max(25.0 - half, 0.0))  # CartPole: >= 0
+    assert s["low"].iloc[0] == pytest.approx(max(25.0 - half, 0.0))  # clipped to the bounds
     assert s["diverged"].tolist() == [0, 1] and np.isnan(s["mean"].iloc[1])
     with pytest.raises(ValueError, match="first_n must be an integer in 1..3"):
         curves.sensitivity(a, "alpha", 4)

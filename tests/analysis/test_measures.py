@@ -98,9 +98,3 @@ def test_matrices_from_the_tidy_frame() -> None:
     assert n.tolist() == [[1.0, 2.0], [3.0, 4.0]]
     with pytest.raises(ValueError, match="one setting"):
         measures.matrices(df.iloc[:3])
-
-
-def test_return_ranges() -> None:
-    assert measures.return_range("CartPole-v1") == (0.0, 500.0)
-    assert measures.return_range("Acrobot-v1") == (-500.0, 0.0)
-    assert measures.return_range("rl687/GridWorld687-v0")[1] == 10.0

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import rl687
+from rl687.envs import specs
 from rl687.learning.features import (
-    CARTPOLE_BOUNDS,
     PHASOR_MIN_FEATURES,
     FourierBasis,
     make_features,
@@ -33,7 +33,7 @@ def test_direct_formula_by_hand():
 
 
 def test_states_are_scaled_by_bounds_and_clipped():
-    basis = FourierBasis(1, CARTPOLE_BOUNDS)
+    basis = FourierBasis(1, specs.get("CartPole-v1").bounds)
     s = np.array([4.8, -4.0, 0.0, 100.0])
     np.testing.assert_array_equal(basis.scale(s), [1.0, 0.0, 0.5, 1.0])
 

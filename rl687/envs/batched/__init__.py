@@ -9,8 +9,10 @@ Their interface, and the functions the compiled loops step them by, are in
 `rl687.envs.batched.base`.
 
 Adding a native environment is a module with its `NativeBatch` subclass (its
-``Arrays``, ``kernels`` and ``bounds``), and its line in `NATIVE`; from outside
-the package, `register`.
+``Arrays`` and ``kernels``), and its line in `NATIVE`; from outside
+the package, `register`. What the layers above ask of an environment besides
+its dynamics (its names, basis bounds, return range) is its declaration,
+`rl687.envs.specs`.
 """
 
 from __future__ import annotations

@@ -125,10 +125,7 @@ def observations(env):
 
 
 class BatchedAcrobot(StartedBatch):
-    """Acrobot-v1, batched: lanes of `AcrobotArrays` stepped by `step`.
-
-    Its Fourier inputs are bounded by its observation space (``bounds`` None).
-    """
+    """Acrobot-v1, batched: lanes of `AcrobotArrays` stepped by `step`."""
 
     env_class = AcrobotEnv
     Arrays = AcrobotArrays

@@ -157,9 +157,6 @@ class NativeBatch(BatchedEnv):
         the fields ``reward``, ``terminated`` and ``truncated`` (L,) at least;
     ``kernels``
         its `Kernels`;
-    ``bounds``
-        the Fourier input bounds used when a configuration gives none, or None
-        for the bounds of its observation space;
     ``_LANE_ARRAYS``
         the names of its lane arrays beyond those of every native batch, for `compact`;
 
@@ -170,7 +167,6 @@ class NativeBatch(BatchedEnv):
     env_class: ClassVar[type[gym.Env]]
     Arrays: ClassVar[type]
     kernels: ClassVar[Kernels]
-    bounds: ClassVar[tuple[tuple[float, float], ...] | None] = None
     _LANE_ARRAYS: ClassVar[tuple[str, ...]] = ()
 
     def __init_subclass__(cls, **kwargs) -> None:

@@ -19,9 +19,6 @@ from rl687.envs.batched.base import Kernels
 from rl687.envs.batched.started import StartedBatch, reset_from_start
 from rl687.numerics.jit import compiled
 
-#: Fourier input bounds the study used for (x, ẋ, θ, θ̇): the velocities are unbounded.
-BOUNDS = ((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5))
-
 # Physical constants, as gymnasium's class defines them.
 GRAVITY, MASSCART, MASSPOLE, LENGTH, FORCE_MAG, TAU = 9.8, 1.0, 0.1, 0.5, 10.0, 0.02
 TOTAL_MASS = MASSPOLE + MASSCART
@@ -87,7 +84,6 @@ class BatchedCartPole(StartedBatch):
     env_class = CartPoleEnv
     Arrays = CartPoleArrays
     kernels = Kernels(step, reset_from_start, observations)
-    bounds = BOUNDS
 
     def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
         super().__init__(rngs, max_episode_steps)

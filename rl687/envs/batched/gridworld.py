@@ -17,9 +17,6 @@ from rl687.envs.gridworld import GridWorld687Env
 from rl687.numerics.jit import borrowed, compiled
 from rl687.numerics.rng import next_uniform, pcg64_states
 
-#: Fourier input bounds of the (row, column) coordinates of a cell.
-BOUNDS = ((0.0, 4.0), (0.0, 4.0))
-
 
 class GridWorldArrays(NamedTuple):
     """A batch of GridWorld lanes as the compiled loops take it."""
@@ -87,7 +84,6 @@ class BatchedGridWorld(NativeBatch):
     env_class = GridWorld687Env
     Arrays = GridWorldArrays
     kernels = Kernels(step, reset, observations)
-    bounds = BOUNDS
     _LANE_ARRAYS = ("s", "rng")
 
     def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:

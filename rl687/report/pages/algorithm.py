@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from rl687.analysis import dp
-from rl687.envs import GRIDWORLD_ID
+from rl687.envs import specs
 from rl687.learning import algorithms as registry
 from rl687.learning.algorithms import make_config
 from rl687.learning.features import make_features
@@ -294,7 +294,7 @@ class AlgorithmPage(Page):
         claim = self.claims.get(self.env_id, {}).get(section, NO_CLAIM)
         found = describe(summary, by, self.params["target"])
         _markdown(f"**The study.** {claim}\n\n**This execution.**\n\n{found}")
-        if df is not None and self.env_id == GRIDWORLD_ID:
+        if df is not None and specs.get(self.env_id).own_time_limit:
             _markdown(pages.cap_note(df, by))
 
     def sensitivity(self) -> None:
@@ -368,7 +368,7 @@ class AlgorithmPage(Page):
         p = self.params
         results = learned(self.algo, **self.base, **self.engine)
         config = make_config(self.algo, **self.base)
-        if self.env_id == GRIDWORLD_ID and p["gamma"] < 1 and self.spec.gridworld:
+        if specs.get(self.env_id).model and p["gamma"] < 1 and self.spec.gridworld:
             self._gridworld_check(results, config)
         elif p["eval_episodes"]:
             self._greedy_table(results, config)

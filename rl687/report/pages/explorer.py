@@ -27,7 +27,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from rl687.analysis.intervals import t_quantile
-from rl687.analysis.measures import return_range
+from rl687.envs import specs
 from rl687.learning import algorithms as registry
 from rl687.learning.algorithms import make_config
 from rl687.report.figures import divergence_note
@@ -194,7 +194,7 @@ def explorer_data(chosen: Iterable[tuple[str, object]], results: Iterable[list])
         fields = swept_fields(algo)
         env_id = config.env_id
         if env_id not in envs:
-            low, high = return_range(env_id)
+            low, high = specs.get(env_id).return_range()
             envs[env_id] = {"name": env_name(env_id), "bounds": [number(low), number(high)]}
         if algo not in algos:
             algos[algo] = {

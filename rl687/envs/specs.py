@@ -1,0 +1,206 @@
+"""What the layers above ask of an environment, declared once per id.
+
+Gymnasium's `EnvSpec` says how to make an environment and when its episodes are cut
+(``gymnasium.spec(id).max_episode_steps``); an `Environment` says the rest that
+rl687's pages, measures and features ask of it: how the text names it, the bounds
+its Fourier basis scales the observation by, the range of an episode's return, the
+discount its exact model is solved at, which dimensions of its observation are
+angles, and whether it has an exact model. Code above this module asks `get`, never
+compares an id.
+
+An environment nobody declared still runs (any gymnasium id with ``Discrete``
+actions): `get` derives its declaration from gymnasium's spec, its names from its
+id, its basis bounds from its ``Box`` observation space, and an unbounded return.
+A declaration from outside the package is `register`-ed, or named in the
+``rl687.environments`` entry-point group of an installed distribution
+(``name = "package.module:ENVIRONMENT"``), as gymnasium finds its plug-ins.
+
+>>> from rl687.envs import specs
+>>> spec = specs.get("rl687/GridWorld687-v0")
+>>> spec.name, spec.short, spec.slug, spec.return_range()
+('the 687-GridWorld', 'GridWorld', 'gridworld', (-5000.0, 10.0))
+>>> specs.get("MountainCar-v0").short, specs.get("MountainCar-v0").return_range()
+('MountainCar', (-inf, inf))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass, field
+from importlib.metadata import entry_points
+
+from rl687.errors import ConfigError
+
+#: The entry-point group from which installed distributions add their declarations.
+ENTRY_POINT_GROUP = "rl687.environments"
+
+
+@dataclass(frozen=True)
+class Environment:
+    """One environment as rl687's layers know it, beside gymnasium's own spec of ``id``."""
+
+    id: str
+    """Its gymnasium id, registered with `gymnasium.register` (or gymnasium's own)."""
+    name: str = ""
+    """How a sentence names it, ``the 687-GridWorld`` (its id if empty)."""
+    short: str = ""
+    """Its short name in headings and tables, ``GridWorld`` (its id up to the version if empty)."""
+    slug: str = ""
+    """Its part of page and figure labels, ``gridworld`` (if empty: its short name in lower
+    case, or if that is empty too its id, ``mountaincar-v0``)."""
+    bounds: tuple[tuple[float, float], ...] | None = None
+    """The (low, high) of each input of its Fourier basis; None: its ``Box`` observation space."""
+    reward_range: tuple[float, float] = (-math.inf, math.inf)
+    """The least and the most reward of one step."""
+    best_return: float | None = None
+    """The most an episode can return, where that is less than a reward a step (a reward
+    that ends the episode); None: the most reward of a step times the time limit."""
+    discount: float = 1.0
+    """The discount γ its task is posed at, and its exact model solved at."""
+    angles: tuple[int, ...] = ()
+    """The dimensions of its observation that are angles, in radians."""
+    model: bool = False
+    """Whether its unwrapped environment has the exact model, ``P`` and ``R``, dynamic
+    programming solves (`rl687.analysis.dp`)."""
+    own_time_limit: bool = False
+    """Whether its time limit is rl687's, not the task's (which has none): its pages say
+    how many episodes the limit cut."""
+    cells: bool = False
+    """Whether its ``Discrete`` observation is a cell of a grid whose (row, column) the
+    Fourier basis takes as its inputs (else only one-hot features are defined for it)."""
+    extra: dict = field(default_factory=dict, compare=False, hash=False)
+    """Anything else a plug-in declares for its own pages."""
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            object.__setattr__(self, "name", self.id)
+        if not self.slug:
+            slug = self.short.lower() if self.short else self.id.lower()
+            object.__setattr__(self, "slug", re.sub(r"[^a-z0-9]+", "-", slug).strip("-"))
+        if not self.short:
+            object.__setattr__(self, "short", self.id.rsplit("/", 1)[-1].split("-")[0])
+
+    @property
+    def time_limit(self) -> int | None:
+        """Its registered time limit, ``gymnasium.spec(id).max_episode_steps``."""
+        import gymnasium as gym
+
+        import rl687.envs  # noqa: F401  (registers the GridWorld)
+
+        return gym.spec(self.id).max_episode_steps
+
+    def return_range(self) -> tuple[float, float]:
+        """The range of an episode's undiscounted return: a step's rewards over the time limit.
+
+        An episode has at least one step and at most the time limit, so the return lies
+        between the least reward a step times the limit (0 if that reward is not
+        negative) and the most times the limit, or `best_return`.
+        """
+        cap = float(self.time_limit or math.inf)
+        low, high = self.reward_range
+        least = low * cap if low < 0 else 0.0
+        most = self.best_return if self.best_return is not None else high * cap
+        return (float(least), float(most))
+
+
+#: The declared environments, by id.
+ENVIRONMENTS: dict[str, Environment] = {}
+
+_loaded_entry_points = False
+
+
+def register(spec: Environment) -> Environment:
+    """Declare ``spec`` for its id; a `ConfigError` if the id is declared already."""
+    if not isinstance(spec, Environment):
+        raise TypeError(f"spec must be an Environment; got {spec!r}")
+    if spec.id in ENVIRONMENTS:
+        raise ConfigError(f"an environment with id {spec.id!r} is declared already")
+    ENVIRONMENTS[spec.id] = spec
+    return spec
+
+
+def load_entry_points() -> None:
+    """Declare every environment of the ``rl687.environments`` entry-point group (once)."""
+    global _loaded_entry_points
+    if _loaded_entry_points:
+        return
+    _loaded_entry_points = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        spec = ep.load()
+        if isinstance(spec, Environment) and spec.id not in ENVIRONMENTS:
+            register(spec)
+
+
+def get(env_id: str) -> Environment:
+    """The declaration of ``env_id``: its own, else one derived from gymnasium's spec of it.
+
+    An undeclared id registered with the entry point of a declared one and no extra
+    arguments (CartPole-v0, say) is that environment under another time limit, and
+    takes its declaration; any other takes the defaults of `Environment`.
+    """
+    if env_id not in ENVIRONMENTS:
+        load_entry_points()
+    spec = ENVIRONMENTS.get(env_id)
+    if spec is None:
+        spec = _alike(env_id) or Environment(env_id)
+    return spec
+
+
+def _alike(env_id: str) -> Environment | None:
+    import gymnasium as gym
+
+    import rl687.envs  # noqa: F401  (registers the GridWorld)
+
+    if env_id not in gym.registry or gym.spec(env_id).kwargs:
+        return None
+    entry_point = gym.spec(env_id).entry_point
+    for spec in ENVIRONMENTS.values():
+        if spec.id in gym.registry and gym.spec(spec.id).entry_point == entry_point:
+            return dataclasses.replace(spec, id=env_id, name="", short="", slug="")
+    return None
+
+
+def declared() -> tuple[Environment, ...]:
+    """Every declared environment, in the order of declaration."""
+    load_entry_points()
+    return tuple(ENVIRONMENTS.values())
+
+
+# -- the environments rl687 batches natively ------------------------------------------------
+
+register(
+    Environment(
+        "CartPole-v1",
+        short="CartPole",
+        # x, v, θ, θ̇: the study's ranges (the observation space leaves v and θ̇ unbounded)
+        bounds=((-4.8, 4.8), (-4.0, 4.0), (-0.418, 0.418), (-2.5, 2.5)),
+        reward_range=(1.0, 1.0),
+        angles=(2,),
+    )
+)
+register(
+    Environment(
+        "Acrobot-v1",
+        short="Acrobot",
+        # a step costs −1 until the one that reaches the goal, which pays 0
+        reward_range=(-1.0, 0.0),
+    )
+)
+register(
+    Environment(
+        "rl687/GridWorld687-v0",
+        name="the 687-GridWorld",
+        short="GridWorld",
+        # (row, column) of the cell
+        bounds=((0.0, 4.0), (0.0, 4.0)),
+        # −10 for a step into the water, +10 for the one into the goal, which ends it
+        reward_range=(-10.0, 10.0),
+        best_return=10.0,
+        discount=0.9,
+        model=True,
+        own_time_limit=True,
+        cells=True,
+    )
+)
