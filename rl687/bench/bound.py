@@ -27,10 +27,10 @@ import numpy as np
 
 from rl687.bench.workloads import Workload
 from rl687.envs.batched import step_native
+from rl687.learning.algorithms import get
 from rl687.learning.config import env_spaces
 from rl687.learning.engine.lanes import make_env_and_features, observe, reset_lane, worth_dropping
 from rl687.learning.features import make_features
-from rl687.numerics.formulas import add_scaled, add_scaled_dots, dot, q_values
 from rl687.numerics.jit import borrowed, compiled
 
 #: Rows of the floor's fixed random policy, one per iteration, repeated (`replay`).
@@ -116,75 +116,22 @@ def replay(w: Workload, episode_lengths: list[np.ndarray]) -> tuple[float, int]:
     return time.perf_counter() - start, int(steps[0])
 
 
-@compiled
-def _sarsa_learning_run(w, phi, phi_next, gamma_powers, rewards, q, alpha, repeats):
-    """The arithmetic of ``repeats`` steps of n-step SARSA in every lane, alone.
-
-    Per lane and step: q̂(S′, ·, w) for every action (|A| dots), the n-step return
-    G = Σ_k γ^k R_k + γ^n q̂, and w_A ← w_A + α [G − w_A·φ(S)] φ(S): one more
-    dot and one update of F features. ``rewards`` are the n rewards of G.
-    """
-    w, phi, phi_next, gamma_powers, rewards, q, alpha = borrowed(
-        (w, phi, phi_next, gamma_powers, rewards, q, alpha)
-    )
-    n = rewards.shape[0]
-    total = 0.0
-    for _ in range(repeats):
-        for i in range(w.shape[0]):
-            q_values(w[i], phi_next[i], q)
-            G = 0.0
-            for k in range(n):
-                G += gamma_powers[k] * rewards[k]
-            G = G + gamma_powers[n] * q[0]
-            delta = G - dot(w[i, 0], phi[i])
-            add_scaled(w[i, 0], delta, alpha, phi[i])
-            total += delta
-    return total
-
-
-@compiled
-def _actor_critic_learning_run(w, theta, phi, phi_next, sizes, after, repeats):
-    """The arithmetic of ``repeats`` steps of one-step actor-critic in every lane, alone.
-
-    Per lane and step: v̂(S′, w) = w·φ(S′) for δ, then the update of w and of
-    every θ_a with the values at S′ the next step needs (v̂(S′, w) and the
-    preferences θ_a·φ(S′)), in the engine's one pass (`add_scaled_dots`).
-    """
-    w, theta, phi, phi_next, sizes, after = borrowed((w, theta, phi, phi_next, sizes, after))
-    total = 0.0
-    for _ in range(repeats):
-        for i in range(w.shape[0]):
-            total += dot(w[i], phi_next[i])
-            add_scaled_dots(w[i], theta[i], sizes, phi[i], phi_next[i], after)
-            total += after[0]
-    return total
-
-
 def learning(w: Workload, steps: int) -> tuple[float, int]:
     """The learning's run for ``w``'s lanes: seconds, and the lane steps it stood for.
 
-    `_sarsa_learning_run` or `_actor_critic_learning_run`, over about ``steps``
-    steps of the lanes (a whole number of steps of every lane), after one step
-    that compiles it. The weights, features and rewards are random and the step
-    sizes tiny, so that nothing overflows; the cost of the arithmetic does not
-    depend on the values.
+    The algorithm's own (`rl687.learning.algorithms.Algorithm.learning_bound`: its
+    ``learning_run`` over its ``learning_args``), over about ``steps`` steps of the
+    lanes (a whole number of steps of every lane), after one step that compiles it.
+    The weights, features and rewards are random and the step sizes tiny, so that
+    nothing overflows; the cost of the arithmetic does not depend on the values.
     """
     config = w.lanes[0][0]
     L = len(w.lanes)
     obs_space, action_space = env_spaces(config.env_id)
     F, n_actions = make_features(config, obs_space).n_features, int(action_space.n)
-    rng = np.random.default_rng(0)
-    phi, phi_next = rng.random((L, F)), rng.random((L, F))
+    run, make_args = get(config.algo).learning_bound
+    args = make_args(config, L, F, n_actions, np.random.default_rng(0))
     repeats = max(1, -(-steps // L))
-    if config.algo == "sarsa":
-        run = _sarsa_learning_run
-        gamma_powers = config.gamma ** np.arange(config.n + 1)
-        rewards, q, alpha = rng.random(config.n), np.empty(n_actions), np.array([1e-12])
-        args = (rng.random((L, n_actions, F)), phi, phi_next, gamma_powers, rewards, q, alpha)
-    else:
-        run = _actor_critic_learning_run
-        sizes, after = np.full(1 + n_actions, 1e-12), np.empty(1 + n_actions)
-        args = (rng.random((L, F)), rng.random((L, n_actions, F)), phi, phi_next, sizes, after)
     run(*args, 1)
     start = time.perf_counter()
     run(*args, repeats)

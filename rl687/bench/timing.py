@@ -22,17 +22,7 @@ import numpy as np
 
 from rl687.bench import bound
 from rl687.bench.workloads import Workload
-from rl687.learning.algorithms import run_lanes
-from rl687.learning.algorithms.actor_critic.reference import actor_critic_reference
-from rl687.learning.algorithms.sarsa.reference import sarsa_reference
-from rl687.learning.algorithms.sarsa_lambda.reference import sarsa_lambda_reference
-
-#: The reference loop of each algorithm, by name.
-REFERENCE = {
-    "sarsa": sarsa_reference,
-    "actor-critic": actor_critic_reference,
-    "sarsa-lambda": sarsa_lambda_reference,
-}
+from rl687.learning.algorithms import get, run_lanes
 
 
 def warm_up(w: Workload) -> None:
@@ -43,14 +33,14 @@ def warm_up(w: Workload) -> None:
     short = [(c.replace(episodes=1), run) for c, run in w.lanes[:2]]
     _, _, lengths = time_engine(Workload(w.name, short, 1, 1))
     time_floor(Workload(w.name, short, 1, 1), lengths)
-    REFERENCE[short[0][0].algo](short[0][0], 0)
+    get(short[0][0].algo).reference(short[0][0], 0)
 
 
 def time_reference(w: Workload) -> float:
     """µs per environment step of the reference loop on the first lanes of ``w``."""
     steps, start = 0, time.perf_counter()
     for config, run in w.lanes[: w.reference_lanes]:
-        out = REFERENCE[config.algo](config.replace(episodes=w.reference_episodes), run)
+        out = get(config.algo).reference(config.replace(episodes=w.reference_episodes), run)
         steps += int(out.lengths.sum())
     return (time.perf_counter() - start) / steps * 1e6
 

@@ -119,7 +119,7 @@ def _kind(cls: type, name: str, hint: Any) -> Any:
 def config_flags() -> list[Flag]:
     """One `Flag` per init field of every registered configuration, in order of appearance."""
     found: dict[str, dict] = {}
-    for algo, entry in registry.ALGORITHMS.items():
+    for algo, entry in registry.algorithms().items():
         cls = entry.config
         hints = typing.get_type_hints(cls)
         docs = field_docs(cls)

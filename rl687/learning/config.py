@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from rl687.errors import ConfigError
@@ -128,9 +128,9 @@ class CommonConfig:
 
     env_id: str = "CartPole-v1"
     """Gymnasium id of the environment (``rl687/GridWorld687-v0`` for the grid)."""
-    order: int = 1
+    order: int = field(default=1, metadata={"symbol": "order"})
     """Order k of the Fourier basis: (k + 1) ** d features."""
-    gamma: float = 1.0
+    gamma: float = field(default=1.0, metadata={"symbol": "γ"})
     """Discount factor γ in [0, 1]."""
     features: str = "fourier"
     """``fourier`` (cosine basis) or ``onehot`` (one feature per state, Discrete envs)."""
@@ -191,6 +191,22 @@ class CommonConfig:
         int_at_least("episodes", self.episodes, 1)
         int_at_least("runs", self.runs, 1)
         int_at_least("seed", self.seed, 0)
+
+    def weight_shapes(self, n_features: int, n_actions: int) -> dict[str, tuple[int, ...]]:
+        """The learned weights a run keeps, by name, and their shapes: here q̂'s, w (|A|, F).
+
+        An algorithm whose weights differ (an actor-critic's w and θ) overrides it; the
+        results cache checks an entry against it, and the memory budget counts it.
+        """
+        return {"w": (n_actions, n_features)}
+
+    def lane_state(self, n_features: int, n_actions: int) -> dict[str, tuple[int, str]]:
+        """The numbers a lane keeps besides its weights while it runs, by what they are.
+
+        Each is ``(count, parameter)``: how many numbers, and the parameter that makes
+        them many (for the memory budget's message). Here none.
+        """
+        return {}
 
     def replace(self, **changes: Any):
         """Return a copy with ``changes`` applied (and validated)."""

@@ -27,6 +27,7 @@ import rl687
 from rl687.bench.timing import least_timings, warm_up
 from rl687.bench.workloads import Workload
 from rl687.errors import ConfigError
+from rl687.learning.algorithms import get
 from rl687.report.build import find_root
 from rl687.running.cache import CACHE_ENV, recorded_steps
 from rl687.running.compute import CHUNK_LOG_ENV
@@ -164,7 +165,8 @@ def _group_rates(group: dict, lanes: int, episodes: int) -> tuple[float, float]:
     config = rl687.make_config(group["algo"], env_id=group["env_id"], **setting)
     w = Workload("sample", [(config, run) for run in range(lanes)], 1, 1)
     warm_up(w)
-    _, floor, learning, _ = least_timings(w, 2, learns=config.algo in ("sarsa", "actor-critic"))
+    learns = get(config.algo).learning_bound is not None
+    _, floor, learning, _ = least_timings(w, 2, learns=learns)
     return floor, learning
 
 

@@ -4,7 +4,9 @@ The one place the report's words for these are written. Tables, figures, page
 text, the audit and the command line all name a setting the same way, e.g.
 ``α = 0.001, n = 8``, and write a mean with its 95% interval as ``m [low, high]``.
 An algorithm's names (title, label, abbreviation, subject, slug) are fields of its
-registry entry (`rl687.learning.algorithms.Algorithm`), read here.
+registry entry (`rl687.learning.algorithms.Algorithm`), its parameters' symbols the
+metadata of its configuration's fields (`rl687.learning.algorithms.symbols`), and an
+environment's names its declaration (`rl687.envs.specs`): all read here.
 """
 
 from __future__ import annotations
@@ -18,7 +20,6 @@ from rl687.envs import specs
 from rl687.learning import algorithms as registry
 
 __all__ = [
-    "PARAM_NAMES",
     "algo_abbreviation",
     "algo_label",
     "algo_subject",
@@ -33,19 +34,6 @@ __all__ = [
     "symbols",
 ]
 
-#: How a hyperparameter is written in legends, tables and text.
-PARAM_NAMES = {
-    "alpha": "α",
-    "alpha_w": "α_w",
-    "alpha_theta": "α_θ",
-    "n": "n",
-    "order": "order",
-    "epsilon": "ε",
-    "sigma": "σ",
-    "gamma": "γ",
-    "lam": "λ",
-}
-
 
 def symbols(text: str) -> str:
     """Write the fields named in braces in ``text`` with their symbols: ``{alpha}`` is ``α``."""
@@ -54,7 +42,7 @@ def symbols(text: str) -> str:
 
 def _name(algo: str, kind: str) -> str:
     """The registry entry's name of ``kind`` for ``algo`` (``algo`` itself if unregistered)."""
-    entry = registry.ALGORITHMS.get(algo)
+    entry = registry.algorithms().get(algo)
     return getattr(entry, kind) if entry else algo
 
 
@@ -97,7 +85,7 @@ def param_text(param: str) -> str:
     -------
     str
     """
-    return PARAM_NAMES.get(param, param)
+    return registry.symbols().get(param, param)
 
 
 def setting_name(keys: Sequence[str], values: Sequence) -> str:

@@ -7,14 +7,17 @@ The estimate adds up what grows with the request:
   DataFrame made of them;
 - in each worker, the batch of lanes it runs: per lane the numbers its
   environment draws ahead and its generators' states (`AHEAD`), its episode
-  records, weights, features, and for n-step SARSA the ring of the last n + 1
-  feature vectors.
+  records, weights, features, and the state its algorithm keeps per lane
+  (``lane_state`` of its configuration: n-step SARSA's ring of the last n + 1
+  feature vectors, Sarsa(λ)'s traces).
 
 It is an estimate (within a small factor), meant to refuse at once what could
 never fit, rather than to fail after hours or be killed by the system.
 """
 
 from __future__ import annotations
+
+import math
 
 from rl687.errors import ConfigError
 
@@ -41,15 +44,31 @@ def _fmt(n: float) -> str:
 
 
 def weight_count(config, n_features: int, n_actions: int) -> int:
-    """Numbers in one run's learned parameters (w; and θ for actor-critic)."""
-    return n_actions * n_features + (n_features if config.algo == "actor-critic" else 0)
+    """Numbers in one run's learned weights, as its configuration declares them.
+
+    Its ``weight_shapes``: q̂'s w; the actor-critic's w and θ.
+    """
+    return sum(math.prod(shape) for shape in config.weight_shapes(n_features, n_actions).values())
 
 
 def lane_bytes(config, n_features: int, n_actions: int) -> tuple[int, int, int]:
-    """Memory of one lane while a worker runs it: (n-step ring, episode records, the rest)."""
-    ring = 8 * (config.n + 1) * n_features if config.algo == "sarsa" else 0
+    """Memory of one lane while a worker runs it: (its algorithm's state, records, the rest).
+
+    The algorithm's state is what its configuration declares a lane keeps (``lane_state``).
+    """
+    state = 8 * sum(count for count, _ in config.lane_state(n_features, n_actions).values())
     rest = 8 * (AHEAD + 2 * weight_count(config, n_features, n_actions) + 2 * n_features)
-    return ring, RECORD * config.episodes, rest
+    return state, RECORD * config.episodes, rest
+
+
+def _state_parameter(configs: list, dims) -> str:
+    """The parameter that makes the largest per-lane state of ``configs`` large."""
+    best, name = -1, "order"
+    for c in configs:
+        for count, parameter in c.lane_state(*dims(c)).values():
+            if count > best:
+                best, name = count, parameter
+    return name
 
 
 def estimate(configs: list, chunks: list[list], workers: int, dims) -> list[tuple[str, str, int]]:
@@ -75,13 +94,17 @@ def estimate(configs: list, chunks: list[list], workers: int, dims) -> list[tupl
         for ch in chunks
     ]
     running = sorted(per_chunk, key=sum, reverse=True)[:workers]
-    ring, lane_records, rest = (sum(p[k] for p in running) for k in range(3))
+    state, lane_records, rest = (sum(p[k] for p in running) for k in range(3))
     runs = sum(c.runs for c in configs)
     longest = max((c.episodes for c in configs), default=0)
     return [
         ("the results of every episode", "runs" if runs > longest else "episodes", records),
         ("the learned weights of every run", "order", weights),
-        ("the n-step rings of the lanes running at once", "n", ring),
+        (
+            "the algorithms' state of the lanes running at once",
+            _state_parameter(configs, dims),
+            state,
+        ),
         ("the episode records of the lanes running at once", "episodes", lane_records),
         ("the draws and weights of the lanes running at once", "workers", rest),
     ]

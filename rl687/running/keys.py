@@ -88,8 +88,4 @@ def dims(config) -> tuple[int, int]:
 
 def expected_entry(config) -> store.Expected:
     """What a valid cache entry of a run of ``config`` holds."""
-    n_features, n_actions = dims(config)
-    weights = {"w": (n_actions, n_features)}
-    if config.algo == "actor-critic":
-        weights = {"w": (n_features,), "theta": (n_actions, n_features)}
-    return store.Expected(config.episodes, weights)
+    return store.Expected(config.episodes, config.weight_shapes(*dims(config)))

@@ -11,7 +11,15 @@ An algorithm is one folder, ``rl687/learning/algorithms/<name>/``, with three mo
     the same algorithm for a batch of lanes, on the engine's lane driver;
 ``page.py`` (optional)
     ``PAGE``, a `PageSpec`: what its report page (`rl687.report.pages.algorithm`)
-    shows of it, its sweeps, its greedy weights and its check on the GridWorld.
+    shows of it, its sweeps, its greedy weights and its check on the GridWorld;
+``bound.py`` (optional)
+    ``learning_run`` and ``learning_args``: the arithmetic on its weights of one
+    step, alone, which the benchmark's bound adds to the floor (`rl687.bench.bound`).
+
+Its configuration declares the rest that the layers above ask of it: its
+parameters' symbols (each field's ``metadata["symbol"]``, `symbols`), the weights a
+run keeps (``weight_shapes``) and the state a lane keeps while it runs
+(``lane_state``), from which the cache checks entries and the budget counts memory.
 
 and one line below (or `register` from outside the package). Nothing is imported
 until it is asked for, so listing the algorithms (the command line's help, say)
@@ -25,6 +33,7 @@ label in legends and tables, ...) is a field of its entry, written once here.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -40,7 +49,7 @@ class Sweep(NamedTuple):
     """A section of an algorithm's page that varies its base setting, one value at a time.
 
     ``noun`` and ``name`` may name parameters by their field in braces (``step size
-    {alpha}``): the page writes each with its symbol (`rl687.report.names.PARAM_NAMES`).
+    {alpha}``): the page writes each with its symbol (`symbols`).
     """
 
     parameter: str  #: the page's parameter that lists the values, e.g. ``alphas``
@@ -118,6 +127,9 @@ class Algorithm:
     """Its part of the labels of its pages and figures, ``sarsa-cartpole`` (its name if empty)."""
     page: str | None = None
     """The module of its folder that holds ``PAGE``, its `PageSpec`; None: no such page."""
+    bound: str | None = None
+    """The module of its folder that holds its ``learning_run`` and ``learning_args`` for
+    the benchmark's bound; None: the bound counts no learning for it."""
 
     def __post_init__(self) -> None:
         for name, default in (
@@ -148,6 +160,13 @@ class Algorithm:
         return self._load("lanes", self.lanes_name)
 
     @property
+    def learning_bound(self) -> tuple[Callable, Callable] | None:
+        """Its ``(learning_run, learning_args)`` for the benchmark's bound, if it has them."""
+        if self.bound is None:
+            return None
+        return self._load(self.bound, "learning_run"), self._load(self.bound, "learning_args")
+
+    @property
     def page_spec(self) -> PageSpec:
         """Its report page's `PageSpec`; a `ConfigError` if it has no such page."""
         if self.page is None:
@@ -163,11 +182,11 @@ ALGORITHMS: dict[str, Algorithm] = {
     for a in (
         Algorithm("sarsa", "n-step SARSA", "rl687.learning.algorithms.sarsa",
                   "SarsaConfig", "sarsa_reference", "run_sarsa_batch",
-                  abbreviation="SARSA", page="page"),
+                  abbreviation="SARSA", page="page", bound="bound"),
         Algorithm("actor-critic", "one-step actor-critic", "rl687.learning.algorithms.actor_critic",
                   "ActorCriticConfig", "actor_critic_reference", "run_actor_critic_batch",
                   label="actor-critic", abbreviation="AC", subject="the actor-critic", slug="ac",
-                  page="page"),
+                  page="page", bound="bound"),
         Algorithm("sarsa-lambda", "Sarsa(λ)", "rl687.learning.algorithms.sarsa_lambda",
                   "SarsaLambdaConfig", "sarsa_lambda_reference", "run_sarsa_lambda_batch"),
     )
@@ -187,8 +206,61 @@ def register(algorithm: Algorithm) -> None:
     ALGORITHMS[algorithm.name] = algorithm
 
 
+#: The entry-point group from which installed distributions add their algorithms.
+ENTRY_POINT_GROUP = "rl687.algorithms"
+
+_loaded_entry_points = False
+
+
+def load_entry_points() -> None:
+    """Register every `Algorithm` of the ``rl687.algorithms`` entry-point group (once).
+
+    A distribution names each in its metadata, ``my-algo = "my_package:ALGORITHM"``
+    (``[project.entry-points."rl687.algorithms"]`` in its ``pyproject.toml``).
+    """
+    global _loaded_entry_points
+    if _loaded_entry_points:
+        return
+    _loaded_entry_points = True
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        algorithm = ep.load()
+        if isinstance(algorithm, Algorithm) and algorithm.name not in ALGORITHMS:
+            register(algorithm)
+
+
+def algorithms() -> dict[str, Algorithm]:
+    """Every registered algorithm by name, those of the entry-point group included."""
+    load_entry_points()
+    return ALGORITHMS
+
+
+def symbols() -> dict[str, str]:
+    """How each parameter is written, from its field's ``metadata["symbol"]``: ``alpha`` is α.
+
+    Over the fields every configuration shares and those of every registered algorithm.
+    """
+    load_entry_points()
+    return _symbols(tuple(ALGORITHMS.values()))
+
+
+@functools.cache
+def _symbols(algorithms: tuple[Algorithm, ...]) -> dict[str, str]:
+    from rl687.learning.config import CommonConfig
+
+    out: dict[str, str] = {}
+    for cls in (CommonConfig, *(a.config for a in algorithms)):
+        for f in dataclasses.fields(cls):
+            if "symbol" in f.metadata:
+                out.setdefault(f.name, f.metadata["symbol"])
+    return out
+
+
 def get(name: str) -> Algorithm:
     """The algorithm called ``name``; a `ConfigError` naming the known ones otherwise."""
+    if name not in ALGORITHMS:
+        load_entry_points()
     if name not in ALGORITHMS:
         raise ConfigError(f"algo must be one of {tuple(ALGORITHMS)}; got {name!r}")
     return ALGORITHMS[name]

@@ -90,10 +90,10 @@ def page_slug(algo: str, env_id: str) -> str:
     actor-critic), any other name as it is; the environment's is
     `rl687.report.names.env_slug`.
     """
-    from rl687.learning.algorithms import ALGORITHMS
+    from rl687.learning.algorithms import algorithms
     from rl687.report.names import env_slug
 
-    entry = ALGORITHMS.get(algo)
+    entry = algorithms().get(algo)
     return f"{entry.slug if entry else algo}-{env_slug(env_id)}"
 
 

@@ -15,11 +15,11 @@ class SarsaConfig(CommonConfig):
     epsilon_decay · ⌊e / decay_every⌋) in episode e (counted from 0).
     """
 
-    alpha: float = 0.001
+    alpha: float = field(default=0.001, metadata={"symbol": "α"})
     """Step size α > 0."""
-    n: int = 8
+    n: int = field(default=8, metadata={"symbol": "n"})
     """Number of steps n >= 1 in the n-step return."""
-    epsilon: float = 0.9
+    epsilon: float = field(default=0.9, metadata={"symbol": "ε"})
     """Initial exploration probability ε in [0, 1]."""
     epsilon_decay: float = 0.0
     """Amount subtracted from ε every ``decay_every`` episodes, in [0, 1]."""
@@ -28,6 +28,10 @@ class SarsaConfig(CommonConfig):
     epsilon_min: float = 0.0
     """Floor of ε, in [0, 1]."""
     algo: str = field(default="sarsa", init=False)
+
+    def lane_state(self, n_features: int, n_actions: int) -> dict[str, tuple[int, str]]:
+        """The ring of the last n + 1 feature vectors φ(S_τ) … φ(S_τ+n) of the n-step return."""
+        return {"n-step ring": ((self.n + 1) * n_features, "n")}
 
     def __post_init__(self) -> None:
         self._validate_common()

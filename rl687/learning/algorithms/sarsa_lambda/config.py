@@ -15,7 +15,7 @@ class EpsilonSchedule:
     (counted from 0), as `rl687.numerics.formulas.epsilon_at` computes it.
     """
 
-    epsilon: float = 0.9
+    epsilon: float = field(default=0.9, metadata={"symbol": "ε"})
     """Initial exploration probability ε in [0, 1]."""
     epsilon_decay: float = 0.0
     """Amount subtracted from ε every ``decay_every`` episodes, in [0, 1]."""
@@ -39,11 +39,18 @@ class SarsaLambdaConfig(EpsilonSchedule, CommonConfig):
     Osentoski & Thomas (2011) ran Sarsa(λ) with the Fourier basis.
     """
 
-    alpha: float = 0.001
+    alpha: float = field(default=0.001, metadata={"symbol": "α"})
     """Step size α > 0."""
-    lam: float = 0.9
+    lam: float = field(default=0.9, metadata={"symbol": "λ"})
     """Trace-decay rate λ in [0, 1]: 0 is one-step SARSA, 1 a Monte Carlo-like update."""
     algo: str = field(default="sarsa-lambda", init=False)
+
+    def lane_state(self, n_features: int, n_actions: int) -> dict[str, tuple[int, str]]:
+        """The eligibility trace z (|A|, F) and the two feature vectors φ(S), φ(S′)."""
+        return {
+            "eligibility traces": (n_actions * n_features, "order"),
+            "feature ring": (2 * n_features, "order"),
+        }
 
     def __post_init__(self) -> None:
         self._validate_common()
