@@ -26,15 +26,7 @@ import sys
 import tempfile
 import time
 
-#: The first run of each: (algorithm, environment). One-episode, one-run, no results cache.
-FIRST_RUNS = (
-    ("sarsa", "CartPole-v1"),
-    ("actor-critic", "CartPole-v1"),
-    ("sarsa", "Acrobot-v1"),
-    ("actor-critic", "Acrobot-v1"),
-    ("sarsa", "rl687/GridWorld687-v0"),
-    ("actor-critic", "rl687/GridWorld687-v0"),
-)
+from rl687.bench.workloads import FIRST_RUNS
 
 _CODE = """
 import sys

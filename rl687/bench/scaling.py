@@ -6,9 +6,8 @@ Each point times the reference loop, the engine and the floor once
 
 from __future__ import annotations
 
-import rl687
 from rl687.bench.timing import time_engine, time_floor, time_reference, warm_up
-from rl687.bench.workloads import Workload, sarsa_cartpole
+from rl687.bench.workloads import Workload, features_config, sarsa_cartpole
 
 
 def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 1) -> list[dict]:
@@ -19,14 +18,7 @@ def scaling_with_features(orders=(1, 2, 3, 4), lanes: int = 10, episodes: int = 
     """
     rows = []
     for order in orders:
-        c = rl687.make_config(
-            "actor-critic",
-            env_id="Acrobot-v1",
-            order=order,
-            alpha_w=0.001,
-            alpha_theta=0.001,
-            episodes=episodes,
-        )
+        c = features_config(order, episodes)
         w = Workload(f"order {order}", [(c, run) for run in range(lanes)], 1, episodes)
         if order == orders[0]:
             warm_up(w)

@@ -15,6 +15,17 @@ from dataclasses import dataclass
 import rl687
 from rl687.study import settings as study
 
+#: The cold start's first runs (`rl687.bench.coldstart`): (algorithm, environment), each
+#: one episode of one run with the results cache off.
+FIRST_RUNS = (
+    ("sarsa", "CartPole-v1"),
+    ("actor-critic", "CartPole-v1"),
+    ("sarsa", "Acrobot-v1"),
+    ("actor-critic", "Acrobot-v1"),
+    ("sarsa", "rl687/GridWorld687-v0"),
+    ("actor-critic", "rl687/GridWorld687-v0"),
+)
+
 
 @dataclass
 class Workload:
@@ -84,6 +95,18 @@ def workloads(quick: bool = False) -> list[Workload]:
         ),
         Workload("(c) SARSA · GridWorld, order 1, n 8, 20 lanes", c, 2, episodes(300)),
     ]
+
+
+def features_config(order: int, episodes: int):
+    """The performance page's cost against features: the actor-critic of (b) at ``order``."""
+    return rl687.make_config(
+        "actor-critic",
+        env_id="Acrobot-v1",
+        order=order,
+        alpha_w=0.001,
+        alpha_theta=0.001,
+        episodes=episodes,
+    )
 
 
 def many_lanes_workload(lanes: int = 1000, episodes: int = 1) -> Workload:

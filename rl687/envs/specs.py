@@ -94,14 +94,16 @@ class Environment:
     def return_range(self) -> tuple[float, float]:
         """The range of an episode's undiscounted return: a step's rewards over the time limit.
 
-        An episode has at least one step and at most the time limit, so the return lies
-        between the least reward a step times the limit (0 if that reward is not
-        negative) and the most times the limit, or `best_return`.
+        An episode has at most the time limit of steps, so the return lies between the
+        least reward a step times the limit (0 if that reward is not negative) and the
+        most times the limit (0 if it is not positive), or `best_return`.
         """
         cap = float(self.time_limit or math.inf)
         low, high = self.reward_range
         least = low * cap if low < 0 else 0.0
-        most = self.best_return if self.best_return is not None else high * cap
+        most = high * cap if high > 0 else 0.0
+        if self.best_return is not None:
+            most = self.best_return
         return (float(least), float(most))
 
 

@@ -85,8 +85,10 @@ def env_spaces(env_id: str) -> tuple[gym.Space, gym.Space]:
     """
     import gymnasium as gym
 
-    import rl687.envs  # noqa: F401  (registers the GridWorld)
+    from rl687.envs import specs  # registers the GridWorld
 
+    if env_id not in gym.registry:
+        specs.load_entry_points()  # a plug-in's module registers its ids with gymnasium
     if env_id not in gym.registry:
         raise ConfigError(
             f"env_id must be a registered gymnasium environment with Discrete "

@@ -406,7 +406,7 @@ def compare_last(
     pairs: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]],
     last: int,
     *,
-    algos: tuple[str, str] = ("sarsa", "actor-critic"),
+    algos: tuple[str, str],
 ) -> tuple[pd.DataFrame, str]:
     r"""Compare two settings by each run's mean return over its last ``last`` episodes.
 

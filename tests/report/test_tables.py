@@ -145,11 +145,14 @@ def test_sensitivity_grid_has_a_row_per_n_and_a_column_per_alpha() -> None:
     assert grid["α = 0.1"].iloc[1] == "diverged (1/2)"
 
 
+PAIR = ("sarsa", "actor-critic")
+
+
 def test_compare_last_gives_the_difference_and_says_which_ends_higher() -> None:
     x = np.array([[1.0, 10.0, 11.0], [1.0, 12.0, 13.0], [1.0, 11.0, 12.0]])
     y = x - 10.0
     table, verdicts = tables.compare_last(
-        {"CartPole-v1": (_frame(x, algo="sarsa"), _frame(y, algo="actor-critic"))}, 2
+        {"CartPole-v1": (_frame(x, algo="sarsa"), _frame(y, algo="actor-critic"))}, 2, algos=PAIR
     )
     row = table.iloc[0]
     assert row["environment"] == "CartPole-v1"
@@ -157,9 +160,9 @@ def test_compare_last_gives_the_difference_and_says_which_ends_higher() -> None:
     assert row["SARSA − AC"].startswith("10.0 [")
     assert row["P(SARSA run > AC run)"] == "1.00"
     assert verdicts.startswith("- CartPole-v1: n-step SARSA ends higher, by 10.0")
-    same, words = tables.compare_last({"e": (_frame(x), _frame(x))}, 2)
+    same, words = tables.compare_last({"e": (_frame(x), _frame(x))}, 2, algos=PAIR)
     assert "contains 0" in words and same["P(SARSA run > AC run)"].iloc[0] == "0.50"
     x[0, -1] = np.nan
-    cut, said = tables.compare_last({"e": (_frame(x), _frame(y))}, 2)
+    cut, said = tables.compare_last({"e": (_frame(x), _frame(y))}, 2, algos=PAIR)
     assert cut["n-step SARSA"].iloc[0] == "diverged" and cut["SARSA − AC"].iloc[0] == "–"
     assert said == "- e: not compared, a run diverged or too few runs."

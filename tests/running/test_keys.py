@@ -21,11 +21,12 @@ def test_minus_zero_and_zero_are_one_setting():
 
 
 def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
-    # written down before −0 was read as 0: the pages' runs are read back under these keys
+    # written down with the code that decides results as it is (its digest is in the key):
+    # the pages' runs are read back under these keys
     a = rl687.make_config("sarsa", alpha=0.01)
     b = rl687.make_config("actor-critic", env_id="Acrobot-v1", gamma=0.0, order=2)
     c = rl687.make_config("sarsa", epsilon_decay=0, bounds=((-4.8, 4.8), (-4, 4), (-1, 1), (0, 1)))
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["c11ecfe7799b5fc68cd4203f", "8ff28642049f77fedadee76b", "ea8516fb2ec6d94a23b8a3ad"]
+KEYS = ["6d4b405bcc1be4a9c6d91ff2", "f409586924ac106ad81c48b8", "54fc3814e5c25d07d91cc387"]

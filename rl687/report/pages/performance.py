@@ -20,6 +20,7 @@ from rl687.analysis import intervals
 from rl687.bench.scaling import scaling_with_features, scaling_with_lanes
 from rl687.bench.table import measure
 from rl687.bench.timing import default_cores
+from rl687.bench.workloads import features_config
 from rl687.errors import ConfigError
 from rl687.report import interactive
 from rl687.report.names import algo_subject
@@ -186,6 +187,7 @@ def features_figure(orders: list[int], episodes: int):
     with engine / floor.
     """
     feats = pd.DataFrame(scaling_with_features(tuple(orders), episodes=episodes))
+    studied = features_config(orders[0], episodes)
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for col, label, style in _COSTS:
         ax.plot(feats["features"], feats[col], style, label=label)
@@ -215,8 +217,8 @@ def features_figure(orders: list[int], episodes: int):
     pages.figure(
         fig,
         "fig-performance-features",
-        f"**Not in the study.** Cost of an environment step of {algo_subject('actor-critic')} on "
-        "Acrobot-v1 "
+        f"**Not in the study.** Cost of an environment step of {algo_subject(studied.algo)} on "
+        f"{studied.env_id} "
         f"against the number of features, for Fourier orders {', '.join(map(str, orders))}: "
         f"reference loop, batched engine and floor, one measurement each, in µs per step.{link}",
         "Log-log line chart of microseconds per environment step (y) against the number of "
