@@ -195,7 +195,7 @@ class CommonConfig:
         int_at_least("seed", self.seed, 0)
 
     def weight_shapes(self, n_features: int, n_actions: int) -> dict[str, tuple[int, ...]]:
-        """The learned weights a run keeps, by name, and their shapes: here q̂'s, w (|A|, F).
+        """The learned weights a run keeps, by name, with their shapes: q̂'s w, ``(|A|, F)``.
 
         An algorithm whose weights differ (an actor-critic's w and θ) overrides it; the
         results cache checks an entry against it, and the memory budget counts it.

@@ -24,7 +24,7 @@ class ActorCriticConfig(CommonConfig):
     algo: str = field(default="actor-critic", init=False)
 
     def weight_shapes(self, n_features: int, n_actions: int) -> dict[str, tuple[int, ...]]:
-        """The critic's w (F,) of v̂(s, w) = w·φ(s) and the actor's θ (|A|, F)."""
+        """The critic's w (F,) of v̂(s, w) = w·φ(s) and the actor's θ, ``(|A|, F)``."""
         return {"w": (n_features,), "theta": (n_actions, n_features)}
 
     def __post_init__(self) -> None:

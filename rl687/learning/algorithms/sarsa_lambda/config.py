@@ -46,7 +46,7 @@ class SarsaLambdaConfig(EpsilonSchedule, CommonConfig):
     algo: str = field(default="sarsa-lambda", init=False)
 
     def lane_state(self, n_features: int, n_actions: int) -> dict[str, tuple[int, str]]:
-        """The eligibility trace z (|A|, F) and the two feature vectors φ(S), φ(S′)."""
+        """The eligibility trace z, ``(|A|, F)``, and the two feature vectors φ(S), φ(S′)."""
         return {
             "eligibility traces": (n_actions * n_features, "order"),
             "feature ring": (2 * n_features, "order"),
