@@ -5,7 +5,8 @@ string that is an algorithm's name or a declared environment's id, or a comparis
 with the GridWorld's id, is allowed only in that algorithm's folder and the
 registry (``rl687/learning/algorithms/``), the environments' folder
 (``rl687/envs/``), and the benchmark's one list of workloads
-(``rl687/bench/workloads.py``). The study's data is YAML and is not read here.
+(``rl687/bench/workloads.py``), and the study's folder (``rl687/study/cmpsci687/``:
+its data, and the facts of its environments its claims read).
 
 `NOT_YET` lists, site by site, what is still known by name: each entry is a debt
 with its reason, and the test fails as soon as a site is added or one is paid
@@ -25,7 +26,12 @@ from rl687.learning import algorithms as registry
 
 PACKAGE = ROOT / "rl687"
 
-ALLOWED = ("rl687/learning/algorithms/", "rl687/envs/", "rl687/bench/workloads.py")
+ALLOWED = (
+    "rl687/learning/algorithms/",
+    "rl687/envs/",
+    "rl687/bench/workloads.py",
+    "rl687/study/cmpsci687/",
+)
 
 #: What is still known by name, by module: how many sites. Each needs its declaration.
 NOT_YET = {
@@ -38,8 +44,6 @@ NOT_YET = {
     "rl687/report/pages/explorer.py": 1,
     # the Sarsa(λ) page, against n-step SARSA: not yet the one algorithm page
     "rl687/report/pages/sarsa_lambda.py": 11,
-    # the facts of CartPole and Acrobot that the study's claims read
-    "rl687/study/facts.py": 21,
 }
 
 

@@ -193,6 +193,7 @@ def test_configurations_and_errors_never_import_the_package_root():
     assert graph.find_modules_directly_imported_by("rl687.learning.config") <= {
         "rl687.errors",
         "rl687.envs",
+        "rl687.envs.specs",  # the environments' declarations, asked when a value is checked
     }
 
 

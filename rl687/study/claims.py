@@ -3,7 +3,7 @@
 The claims are data, in the study folder's ``claims.yml`` (the CMPSCI 687 study's
 header documents every field). `load_claims` reads and checks them against the
 study's settings (`rl687.study.settings.setting_keys`), the facts
-(`rl687.study.facts.FACTS`) and the measures (`rl687.study.measuring.MEASURES`);
+(`rl687.study.cmpsci687.facts.FACTS`) and the measures (`rl687.study.measuring.MEASURES`);
 `check_claims` checks that every setting and sweep value they name is run, and
 `needed` lists the (setting, change) pairs a judgement reads.
 """
@@ -21,7 +21,7 @@ import yaml
 
 from rl687.errors import ConfigError
 from rl687.study import settings as study
-from rl687.study.facts import FACTS
+from rl687.study.cmpsci687.facts import FACTS
 from rl687.study.measuring import MEASURES
 
 __all__ = [

@@ -1,7 +1,7 @@
 """Judging a study's claims: rules on measured intervals, verdicts, and the runs they read.
 
 A part of a claim (`rl687.study.claims.Part`) is measured on its setting's runs
-(`rl687.study.measuring`) or read off an environment (`rl687.study.facts`), and
+(`rl687.study.measuring`) or read off an environment (`rl687.study.cmpsci687.facts`), and
 its rule turns the 95% interval into a verdict:
 
 - *holds* when the interval supports the claim,
@@ -28,8 +28,8 @@ from rl687.analysis import intervals
 from rl687.study import comparing
 from rl687.study import settings as study
 from rl687.study.claims import Claim, Part
+from rl687.study.cmpsci687.facts import TIMED, TIMED_OUTCOMES, fact
 from rl687.study.comparing import combine
-from rl687.study.facts import TIMED, TIMED_OUTCOMES, fact
 from rl687.study.measuring import MEASURES, Values, interval_text, measure_setting
 
 __all__ = [

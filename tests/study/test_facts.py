@@ -1,12 +1,12 @@
-"""rl687.study.facts: the facts of the study's definitions, read off the environments."""
+"""rl687.study.cmpsci687.facts: the facts of the study's definitions, read off the environments."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import pytest
 
-from rl687.study import facts
 from rl687.study.claims import load_claims
+from rl687.study.cmpsci687 import facts
 from rl687.study.judging import judge
 
 

@@ -259,7 +259,7 @@ def test_the_claim_of_order_2_judges_its_run_time_and_its_convergence() -> None:
 
 
 def test_the_outcome_of_a_timing_is_not_called_exact(monkeypatch) -> None:
-    from rl687.study import facts
+    from rl687.study.cmpsci687 import facts
 
     monkeypatch.setitem(
         facts.FACTS, "sarsa_cartpole_order2_step_faster", lambda: (1.0, "timed on this machine")

@@ -24,7 +24,7 @@
 #   why       why the claim is read (and judged) this way
 #
 # Fields of a part:
-#   fact      a name of rl687.study.facts.FACTS: a number read off an environment, exactly;
+#   fact      a name of rl687.study.cmpsci687.facts.FACTS: a number read off an environment, exactly;
 #             or
 #   setting   a key of the audit's `settings` (the study's setting of one algorithm on one
 #             environment), changed by `change`
