@@ -61,9 +61,36 @@ def _load(folder: Path | str | None = None) -> dict:
     return _read(folder_of(folder).resolve() / "study.yml")
 
 
+#: The key of ``study.yml`` that names the algorithms its comparison sets side by side;
+#: every other key is an algorithm.
+COMPARED = "compared"
+
+
+def _algorithms(folder: Path | str | None = None) -> dict:
+    return {k: v for k, v in _load(folder).items() if k != COMPARED}
+
+
 def pages(folder: Path | str | None = None) -> list[tuple[str, str]]:
     """Every (algorithm, environment id) the study ran."""
-    return [(algo, env) for algo, envs in _load(folder).items() for env in envs]
+    return [(algo, env) for algo, envs in _algorithms(folder).items() for env in envs]
+
+
+def compared(folder: Path | str | None = None) -> tuple[str, str]:
+    """The two algorithms the study compares, in its order (``compared`` in ``study.yml``).
+
+    Raises
+    ------
+    ConfigError
+        If the study names no such pair, or one of them it did not run.
+    """
+    pair = _load(folder).get(COMPARED)
+    algos = _algorithms(folder)
+    if not (isinstance(pair, list) and len(pair) == 2 and all(a in algos for a in pair)):
+        raise ConfigError(
+            f"study.yml: {COMPARED} must be a list of two of its algorithms "
+            f"({', '.join(algos)}); got {pair!r}"
+        )
+    return pair[0], pair[1]
 
 
 def page(algo: str, env_id: str, folder: Path | str | None = None) -> dict[str, Any]:
@@ -74,7 +101,7 @@ def page(algo: str, env_id: str, folder: Path | str | None = None) -> dict[str, 
     ConfigError
         If the study did not run ``algo`` on ``env_id``.
     """
-    data = _load(folder)
+    data = _algorithms(folder)
     envs = data.get(algo)
     if envs is None:
         raise ConfigError(f"algo must be one of {', '.join(data)}; got {algo!r}")

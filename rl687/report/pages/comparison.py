@@ -22,19 +22,29 @@ from rl687.report.pages.common import (
 )
 from rl687.report.pages.page import Page
 
-__all__ = ["ComparisonPage", "comparison_configs", "comparison_figure"]
+__all__ = ["ComparisonPage", "compared", "comparison_configs", "comparison_figure"]
 
-#: The two algorithms the page compares, and the parameter that gives each one's settings.
-ALGOS = (("sarsa", "sarsa"), ("actor_critic", "actor-critic"))
+
+def compared() -> tuple[tuple[str, str], tuple[str, str]]:
+    """The two algorithms the page sets side by side, each after its parameter's name.
+
+    As the study names them (`rl687.study.settings.compared`); the parameter that gives
+    an algorithm's settings is its name with ``_`` for ``-`` (``actor_critic``).
+    """
+    from rl687.study import settings as study
+
+    first, second = study.compared()
+    return (first.replace("-", "_"), first), (second.replace("-", "_"), second)
 
 
 def comparison_configs(
-    *, envs, sarsa, actor_critic, runs, seed, episodes, last, smooth
+    *, envs, runs, seed, episodes, last, smooth, **settings
 ) -> dict[tuple[str, str], object]:
     """Check the comparison page's parameters and return the configuration of each setting.
 
-    ``sarsa`` and ``actor_critic`` map each environment to a setting; None takes the
-    study's (`rl687.study.settings`). ``runs`` None is the study's (5); ``episodes`` None keeps
+    ``settings`` has a parameter per compared algorithm (`compared`: ``sarsa`` and
+    ``actor_critic``), mapping each environment to a setting; None takes the study's
+    (`rl687.study.settings`). ``runs`` None is the study's (5); ``episodes`` None keeps
     each setting's own.
 
     Returns
@@ -58,10 +68,9 @@ def comparison_configs(
     budget = {"runs": study.runs() if runs is None else runs, "seed": seed}
     if episodes is not None:
         budget["episodes"] = episodes
-    given = {"sarsa": sarsa, "actor_critic": actor_critic}
     configs = {}
-    for name, algo in ALGOS:
-        table = given[name]
+    for name, algo in compared():
+        table = settings[name]
         if table is None:
             table = {e: study.page(algo, e)["setting"] for e in envs}
         _require(isinstance(table, dict), name, "a mapping of environment ids to settings", table)
@@ -84,7 +93,7 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     Parameters
     ----------
     first, second : DataFrame
-        Rows of `rl687.run` of each algorithm's setting on ``env_id`` (`ALGOS`' order).
+        Rows of `rl687.run` of each algorithm's setting on ``env_id`` (`compared`'s order).
     env_id : str
     smooth : int
         Each run's trailing mean over this many episodes.
@@ -97,7 +106,7 @@ def comparison_figure(first, second, env_id: str, smooth: int) -> None:
     from rl687.report.names import algo_subject, algo_title, env_name
     from rl687.report.plan import generated_dir
 
-    (_, a), (_, b) = ALGOS
+    (_, a), (_, b) = compared()
     df = pd.concat([first, second], ignore_index=True)
     runs = int(first["run"].nunique())
     name = env_name(env_id)
@@ -131,7 +140,11 @@ class ComparisonPage(Page):
         Naming the parameter, for any bad value, before anything runs.
     """
 
-    PARAMETERS = ("envs", "sarsa", "actor_critic", "episodes", "runs", "seed", "last", "smooth")
+    @classmethod
+    def parameter_names(cls, *args: Any) -> tuple[str, ...]:
+        """``envs``, a setting per compared algorithm (`compared`), then the budget and table's."""
+        algos = tuple(name for name, _ in compared())
+        return ("envs", *algos, "episodes", "runs", "seed", "last", "smooth")
 
     @classmethod
     def check(cls, params: dict[str, Any]) -> dict[str, Any]:
@@ -167,7 +180,7 @@ class ComparisonPage(Page):
 
     def figures(self) -> None:
         """One figure per environment: both algorithms' return per episode (`comparison_figure`)."""
-        (_, a), (_, b) = ALGOS
+        (_, a), (_, b) = compared()
         for env_id in self.params["envs"]:
             comparison_figure(
                 self.frames[env_id, a], self.frames[env_id, b], env_id, self.params["smooth"]
@@ -181,7 +194,7 @@ class ComparisonPage(Page):
         from rl687.report.names import env_name
         from rl687.report.pages.common import show
 
-        (_, a), (_, b) = ALGOS
+        (_, a), (_, b) = compared()
         envs = self.params["envs"]
         pairs = {env_name(e): (self.frames[e, a], self.frames[e, b]) for e in envs}
         table, verdicts = tables.compare_last(pairs, self.last, algos=(a, b))

@@ -13,6 +13,9 @@
 #   curves    the curves the study drew of each section
 #   figures   the study's figure number of each plot, <section>_<curve>
 
+# The two algorithms the comparison page sets side by side, in its order.
+compared: [sarsa, actor-critic]
+
 sarsa:
   CartPole-v1:
     key: sarsa_cartpole
