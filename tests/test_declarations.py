@@ -38,10 +38,6 @@ NOT_YET = {
     # the configuration's default environment, which the command line's help shows
     # without importing gymnasium (the declarations import it)
     "rl687/learning/config.py": 1,
-    # the explorer's λ sweep of the Sarsa(λ) page, which is not an algorithm page yet
-    "rl687/report/pages/explorer.py": 1,
-    # the Sarsa(λ) page, against n-step SARSA: not yet the one algorithm page
-    "rl687/report/pages/sarsa_lambda.py": 11,
 }
 
 

@@ -319,8 +319,7 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
     import pandas as pd
 
     from rl687.cli.output import check_out, write_out
-    from rl687.running.compute import compute
-    from rl687.running.experiment import settings, to_frame
+    from rl687.running.experiment import run_settings, settings
     from rl687.running.progress import Progress
 
     many = args.command == "sweep"
@@ -335,20 +334,17 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
         client = connect(args.scheduler)
     start = time.perf_counter()
     try:
-        results = compute(
+        df = run_settings(
             configs,
             workers=args.workers,
             cache=not args.no_cache,
-            stats=stats,
             client=client,
+            stats=stats,
             progress=Progress(),
         )
     finally:
         if client is not None:
             client.close()
-    df = pd.concat(
-        [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
-    )
     elapsed = time.perf_counter() - start
     report = sys.stderr if args.out == "-" else sys.stdout  # keep stdout for the CSV
     with pd.option_context("display.width", 200, "display.max_columns", 20):

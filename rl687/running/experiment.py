@@ -204,8 +204,26 @@ def sweep(
     {(1, 0.001): 28.0, (1, 0.01): 15.33, (4, 0.001): 17.0, (4, 0.01): 17.0}
     """
     configs = settings(algo, env_id, **params)
+    return run_settings(configs, workers=workers, cache=cache, client=client)
+
+
+def run_settings(
+    configs: list,
+    *,
+    workers: int | None = None,
+    cache: bool = True,
+    client=None,
+    stats: dict | None = None,
+    progress=None,
+) -> pd.DataFrame:
+    """The rows of every run of ``configs`` (as `settings` makes them), their lanes batched.
+
+    What `sweep` does once its settings are made, and the command line's ``run`` and
+    ``sweep`` after theirs: ``workers``, ``cache`` and ``client`` are as in `run`;
+    ``stats`` and ``progress`` are `rl687.running.compute.compute`'s.
+    """
     engine = engine_options(workers, cache, client)
-    results = compute(configs, **engine)
+    results = compute(configs, **engine, stats=stats, progress=progress)
     return pd.concat(
         [to_frame(c, r) for c, r in zip(configs, results, strict=True)], ignore_index=True
     )

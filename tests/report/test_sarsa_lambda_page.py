@@ -19,18 +19,20 @@ from rl687.report.pages import sarsa_lambda as lambda_page  # noqa: E402
 from rl687.report.pages.sarsa_lambda import (  # noqa: E402
     PARAMETERS,
     LambdaPage,
+    Pair,
     findings,
-    lambda_name,
     num,
     numbers_table,
     same_runs,
-    sarsa_name,
-    versus_sarsa,
+    versus,
 )
 from rl687.report.plan import notebook_parameters  # noqa: E402
 from rl687.report.tables import summarize  # noqa: E402
 
 OFF = {"cache": False, "workers": 1}
+ALGO = "sarsa-lambda"
+PAIR = Pair.of(ALGO)
+lambda_name, sarsa_name = PAIR.name, PAIR.against_name
 
 
 def _params(**given) -> dict:
@@ -76,7 +78,7 @@ FRAME = pd.concat(
 
 
 def test_the_difference_from_n_step_sarsa_is_welchs_interval() -> None:
-    d = versus_sarsa(FRAME)
+    d = versus(PAIR, FRAME)
     assert list(d) == [lambda_name(0.5), lambda_name(0.9), lambda_name(1.0)]
     # λ = 0.5: 12 − 6 = 6; both variances 4, so se² = 4/3 + 4/3 = 8/3 and ν = 4
     v = d[lambda_name(0.5)]
@@ -89,7 +91,7 @@ def test_the_difference_from_n_step_sarsa_is_welchs_interval() -> None:
 
 def test_the_table_of_one_environment() -> None:
     summary = summarize(FRAME, "algo")
-    table = numbers_table(summary, versus_sarsa(FRAME))
+    table = numbers_table(PAIR, summary, versus(PAIR, FRAME))
     assert list(table.columns) == [
         "algorithm",
         "runs",
@@ -114,7 +116,7 @@ def test_the_table_of_one_environment() -> None:
 
 def test_what_the_runs_say() -> None:
     summary = summarize(FRAME, "algo")
-    text = findings("CartPole-v1", summary, versus_sarsa(FRAME))
+    text = findings(PAIR, "CartPole-v1", summary, versus(PAIR, FRAME))
     # λ = 0.5 and λ = 0.9 tie at 12.0 as shown; both lie above n-step SARSA
     assert text == (
         "- **CartPole-v1**: the highest final mean return of Sarsa(λ), 12.0, is that of "
@@ -125,7 +127,7 @@ def test_what_the_runs_say() -> None:
     )
     gone = FRAME[FRAME["algo"] != lambda_name(0.5)].copy()
     gone.loc[gone["algo"] == lambda_name(0.9), "algo"] = lambda_name(1.0)
-    text = findings("X", summarize(gone, "algo"), {lambda_name(1.0): None})
+    text = findings(PAIR, "X", summarize(gone, "algo"), {lambda_name(1.0): None})
     assert text.startswith("- **X**: every λ had a diverged run. Above n-step SARSA")
 
 
@@ -155,7 +157,7 @@ def test_the_page_parameters_are_those_of_the_notebooks_parameters_cell() -> Non
 def test_lambda_zero_repeats_one_step_sarsa(monkeypatch, capsys) -> None:
     shown = []
     monkeypatch.setattr(lambda_page, "_markdown", shown.append)
-    page = LambdaPage(_params(lams=[0.0, 0.9], episodes=8, runs=2), engine=OFF)
+    page = LambdaPage(ALGO, _params(lams=[0.0, 0.9], episodes=8, runs=2), engine=OFF)
     assert [c.lam for c in page.sweep["Acrobot-v1"]] == [0.0, 0.9]
     assert page.sarsa["CartPole-v1"].n == 8 and page.runs == 2
     page.lambda_zero_check()
@@ -167,10 +169,10 @@ def test_lambda_zero_repeats_one_step_sarsa(monkeypatch, capsys) -> None:
     ]
     # with no λ = 0, or with the step size scaled, there is nothing to compare
     LambdaPage(
-        _params(lams=[0.9], envs=["CartPole-v1"], episodes=2, runs=2), OFF
+        ALGO, _params(lams=[0.9], envs=["CartPole-v1"], episodes=2, runs=2), OFF
     ).lambda_zero_check()
     page = LambdaPage(
-        _params(lams=[0.0], envs=["CartPole-v1"], episodes=2, runs=2, alpha_scaling=True), OFF
+        ALGO, _params(lams=[0.0], envs=["CartPole-v1"], episodes=2, runs=2, alpha_scaling=True), OFF
     )
     page.lambda_zero_check()
     out = capsys.readouterr().out
@@ -202,7 +204,7 @@ def test_a_bad_parameter_stops_the_page_before_any_run(monkeypatch, given, messa
 
     monkeypatch.setattr(lambda_page, "compute", no_runs)
     with pytest.raises(ConfigError) as err:
-        LambdaPage(_params(**given), engine=OFF)
+        LambdaPage(ALGO, _params(**given), engine=OFF)
     assert message in str(err.value)
 
 
@@ -210,7 +212,7 @@ def test_a_page_needs_every_parameter() -> None:
     params = _params()
     del params["smooth"]
     with pytest.raises(ConfigError, match="params must be a dict with envs, lams"):
-        LambdaPage(params, engine=OFF)
+        LambdaPage(ALGO, params, engine=OFF)
 
 
 @pytest.mark.parametrize(
@@ -243,11 +245,12 @@ def test_the_final_figure_csv_holds_the_points_and_the_line_it_draws(tmp_path) -
 
     summary = summarize(FRAME, "algo")
     _, ax = plt.subplots()
-    lambda_page.plot_final(ax, summary, [0.5, 0.9, 1.0], "CartPole")
+    lambda_page.plot_final(PAIR, ax, summary, [0.5, 0.9, 1.0], "CartPole")
     page = SimpleNamespace(
         envs=["CartPole-v1"],
         sweep={"CartPole-v1": [SimpleNamespace(lam=lam) for lam in (0.5, 0.9, 1.0)]},
         summaries={"CartPole-v1": summary},
+        pair=PAIR,
     )
     rows = LambdaPage.final_rows(page)
     back = pd.read_csv(interactive.write_csv(rows, tmp_path, "fig-final"))

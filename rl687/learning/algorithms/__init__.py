@@ -127,6 +127,9 @@ class Algorithm:
     """Its part of the labels of its pages and figures, ``sarsa-cartpole`` (its name if empty)."""
     page: str | None = None
     """The module of its folder that holds ``PAGE``, its `PageSpec`; None: no such page."""
+    against: str | None = None
+    """The algorithm its report page sets it against, each at the study's setting of that
+    algorithm (Sarsa(λ)'s: n-step SARSA, `rl687.report.pages.sarsa_lambda`); None: no such page."""
     bound: str | None = None
     """The module of its folder that holds its ``learning_run`` and ``learning_args`` for
     the benchmark's bound; None: the bound counts no learning for it."""
@@ -188,7 +191,8 @@ ALGORITHMS: dict[str, Algorithm] = {
                   label="actor-critic", abbreviation="AC", subject="the actor-critic", slug="ac",
                   page="page", bound="bound"),
         Algorithm("sarsa-lambda", "Sarsa(λ)", "rl687.learning.algorithms.sarsa_lambda",
-                  "SarsaLambdaConfig", "sarsa_lambda_reference", "run_sarsa_lambda_batch"),
+                  "SarsaLambdaConfig", "sarsa_lambda_reference", "run_sarsa_lambda_batch",
+                  against="sarsa"),
     )
 }  # fmt: skip
 

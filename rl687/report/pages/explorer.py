@@ -38,6 +38,7 @@ from rl687.report.pages.page import Page
 from rl687.running.compute import compute
 from rl687.running.experiment import to_frame
 from rl687.study import settings as study
+from rl687.study.claims import SWEEPS
 
 __all__ = [
     "ExplorerPage",
@@ -53,18 +54,24 @@ __all__ = [
 #: The windows of the trailing mean the reader can choose (1: the raw returns).
 SMOOTHING = (1, 5, 10, 20, 50, 100)
 
-#: Sarsa(λ)'s sweep, which its page runs at n-step SARSA's setting with n replaced by λ.
-_LAMBDA = "sarsa-lambda"
-
 
 def swept_fields(algo: str) -> tuple[str, ...]:
-    """The parameters the report sweeps of ``algo``, in its page's order (α, n, order...)."""
-    if algo == _LAMBDA:
-        return ("lam",)
-    out: list[str] = []
-    for sweep in registry.get(algo).page_spec.sweeps.values():
-        out += [f for f in sweep.fields if f not in out]
-    return tuple(out)
+    """The parameters the report sweeps of ``algo``, in its page's order (α, n, order...).
+
+    An algorithm with an algorithm page sweeps its page's sweeps; one without (Sarsa(λ),
+    whose page sets a sweep of it against another algorithm) the study's sweeps of it.
+    """
+    entry = registry.get(algo)
+    if entry.page is None:
+        names = [name for a, e in study.pages() if a == algo for name in _study_sweeps(a, e)]
+        fields = [f for name in names for f in SWEEPS[name]]
+    else:
+        fields = [f for sweep in entry.page_spec.sweeps.values() for f in sweep.fields]
+    return tuple(dict.fromkeys(fields))
+
+
+def _study_sweeps(algo: str, env_id: str) -> dict[str, list]:
+    return {k: v for k, v in (study.page(algo, env_id).get("sweeps") or {}).items() if v}
 
 
 def _page_configs(algo: str, env_id: str, runs, seed: int) -> list:
@@ -82,16 +89,23 @@ def _page_configs(algo: str, env_id: str, runs, seed: int) -> list:
     return out
 
 
-def _lambda_configs(env_id: str, runs, seed: int) -> list:
-    """The λ sweep of the Sarsa(λ) page on ``env_id``, its setting's λ first (`LambdaPage`)."""
-    mine = study.page(_LAMBDA, env_id)
+def _study_configs(algo: str, env_id: str, runs, seed: int) -> list:
+    """The study's sweeps of ``algo`` on ``env_id``, each its setting's value first.
+
+    The settings of an algorithm without an algorithm page (the λ sweep of the Sarsa(λ)
+    page, `LambdaPage`), as its page runs them.
+    """
+    mine = study.page(algo, env_id)
     budget = {"runs": mine["runs"] if runs is None else runs, "seed": seed}
-    base = mine["setting"]["lam"]  # first, as the other pages' base settings are
-    lams = [base] + [lam for lam in mine["sweeps"]["lams"] if lam != base]
-    return [
-        make_config(_LAMBDA, env_id=env_id, **{**mine["setting"], **budget, "lam": lam})
-        for lam in lams
-    ]
+    out = []
+    for name, values in _study_sweeps(algo, env_id).items():
+        (field,) = SWEEPS[name]
+        base = mine["setting"][field]  # first, as the other pages' base settings are
+        for value in [base] + [v for v in values if v != base]:
+            out.append(
+                make_config(algo, env_id=env_id, **{**mine["setting"], **budget, field: value})
+            )
+    return out
 
 
 def explorer_settings(runs: int | None = None, seed: int = 0) -> list[tuple[str, object]]:
@@ -107,8 +121,8 @@ def explorer_settings(runs: int | None = None, seed: int = 0) -> list[tuple[str,
     out, seen = [], set()
     for algo, env_id in study.pages():
         configs = (
-            _lambda_configs(env_id, runs, seed)
-            if algo == _LAMBDA
+            _study_configs(algo, env_id, runs, seed)
+            if registry.get(algo).page is None
             else _page_configs(algo, env_id, runs, seed)
         )
         for config in configs:

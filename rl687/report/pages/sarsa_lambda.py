@@ -3,8 +3,12 @@
 Sarsa(λ) with accumulating traces (Sutton & Barto, 2018, §12.7) runs at the
 setting the study chose for n-step SARSA on each environment (§10.2), with n
 replaced by λ, for each λ of a sweep; n-step SARSA at the study's own setting is
-the comparison point. The page notebook holds its parameters and its prose;
-`LambdaPage` does the rest, a method per part of the page:
+the comparison point. Which two algorithms those are is declared, not written
+here: the notebook opens the page with its algorithm (``LambdaPage.open(globals(),
+"sarsa-lambda")``), whose registry entry names the one it is set against
+(`rl687.learning.algorithms.Algorithm.against`); `Pair` holds both. The page
+notebook holds its parameters and its prose; `LambdaPage` does the rest, a method
+per part of the page:
 
 - `LambdaPage.curves`: the return per episode of every λ and of n-step SARSA, one
   captioned figure per environment (`rl687.report.pages.common.draw_curves`);
@@ -22,6 +26,7 @@ Every parameter is checked and every configuration made when the page is made
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import matplotlib.transforms as mtransforms
@@ -30,6 +35,7 @@ import pandas as pd
 
 from rl687.analysis.intervals import Interval, difference_interval
 from rl687.analysis.measures import final_mean, matrices
+from rl687.learning import algorithms as registry
 from rl687.learning.config import check
 from rl687.report import interactive
 from rl687.report.names import algo_label, algo_title, env_name, param_text, setting_name
@@ -43,39 +49,71 @@ from rl687.study import settings as study
 
 __all__ = [
     "LambdaPage",
+    "Pair",
     "check_parameters",
     "findings",
-    "lambda_name",
     "num",
     "numbers_table",
     "plot_final",
     "same_runs",
-    "sarsa_name",
     "setting_text",
-    "versus_sarsa",
+    "versus",
 ]
 
-#: How the names of the Sarsa(λ) settings begin, in the column ``algo``.
-LAMBDA_PREFIX = f"{algo_label('sarsa-lambda')}, "
 
-#: How the name of the n-step SARSA setting begins, in the column ``algo``.
-SARSA_PREFIX = f"{algo_label('sarsa')}, "
+class Pair(NamedTuple):
+    """The page's algorithm (Sarsa(λ)) and the one it is set against (n-step SARSA).
 
-#: The titles of the two algorithms the page compares.
-_LAMBDA, _SARSA = algo_title("sarsa-lambda"), algo_title("sarsa")
+    A run's setting is named in the column ``algo`` by its algorithm's label and its
+    λ (`name`), or the other's label and its n (`against_name`).
+    """
+
+    algo: str
+    against: str
+
+    @classmethod
+    def of(cls, algo: str) -> Pair:
+        """``algo`` and the algorithm its registry entry declares it is set against."""
+        entry = registry.get(algo)
+        check(
+            entry.against is not None,
+            "algo",
+            "an algorithm whose registry entry names the one its page sets it against",
+            algo,
+        )
+        return cls(algo, entry.against)
+
+    @property
+    def prefix(self) -> str:
+        """How the names of the page's algorithm's settings begin, ``Sarsa(λ), ``."""
+        return f"{algo_label(self.algo)}, "
+
+    @property
+    def against_prefix(self) -> str:
+        """How the name of the other algorithm's setting begins, ``n-step SARSA, ``."""
+        return f"{algo_label(self.against)}, "
+
+    @property
+    def title(self) -> str:
+        """The page's algorithm's title, ``Sarsa(λ)``."""
+        return algo_title(self.algo)
+
+    @property
+    def against_title(self) -> str:
+        """The other algorithm's title, ``n-step SARSA``."""
+        return algo_title(self.against)
+
+    def name(self, lam: float) -> str:
+        """The name of a setting of the sweep, e.g. ``Sarsa(λ), λ = 0.9``."""
+        return self.prefix + setting_name(["lam"], [lam])
+
+    def against_name(self, n: int) -> str:
+        """The name of the other algorithm's setting, e.g. ``n-step SARSA, n = 8``."""
+        return self.against_prefix + setting_name(["n"], [n])
+
 
 #: The page's parameters (the names of its ``parameters`` cell).
 PARAMETERS = ("envs", "lams", "alpha", "alpha_scaling", "episodes", "runs", "seed", "smooth")
-
-
-def lambda_name(lam: float) -> str:
-    """The name of a Sarsa(λ) setting, e.g. ``Sarsa(λ), λ = 0.9``."""
-    return LAMBDA_PREFIX + setting_name(["lam"], [lam])
-
-
-def sarsa_name(n: int) -> str:
-    """The name of the n-step SARSA setting, e.g. ``n-step SARSA, n = 8``."""
-    return SARSA_PREFIX + setting_name(["n"], [n])
 
 
 def num(x: float) -> str:
@@ -84,7 +122,7 @@ def num(x: float) -> str:
     return "0.0" if text == "-0.0" else text
 
 
-def setting_text(c, alpha_scaling: bool = False) -> str:
+def setting_text(pair: Pair, c, alpha_scaling: bool = False) -> str:
     """The shared setting of an environment's runs, in words, from n-step SARSA's config."""
     schedule = (
         f"{setting_name(['epsilon'], [c.epsilon])} lowered by {c.epsilon_decay:g} every "
@@ -92,7 +130,7 @@ def setting_text(c, alpha_scaling: bool = False) -> str:
         if c.epsilon_decay
         else setting_name(["epsilon"], [c.epsilon])
     )
-    scaled = f" (scaled by 1/‖c‖ for {_LAMBDA})" if alpha_scaling else ""
+    scaled = f" (scaled by 1/‖c‖ for {pair.title})" if alpha_scaling else ""
     return (
         f"{setting_name(['alpha'], [c.alpha])}{scaled}, order {c.order}, {schedule}, "
         f"{setting_name(['gamma'], [c.gamma])}, "
@@ -118,7 +156,7 @@ def check_parameters(envs, lams, smooth) -> None:
     pages.whole("smooth", smooth, 1)
 
 
-def lambda_configs(params: dict) -> tuple[dict[str, list], dict[str, object]]:
+def lambda_configs(pair: Pair, params: dict) -> tuple[dict[str, list], dict[str, object]]:
     """Per environment: the Sarsa(λ) configurations of the λ sweep, and n-step SARSA's.
 
     A parameter left at None takes the study's value for each environment; every
@@ -132,13 +170,13 @@ def lambda_configs(params: dict) -> tuple[dict[str, list], dict[str, object]]:
     sweep: dict[str, list] = {}
     sarsa: dict[str, object] = {}
     for env_id in p["envs"]:
-        mine, theirs = study.page("sarsa-lambda", env_id), study.page("sarsa", env_id)
+        mine, theirs = study.page(pair.algo, env_id), study.page(pair.against, env_id)
         budget = {"runs": mine["runs"], "seed": p["seed"], **given}
-        sarsa[env_id] = make_checked("sarsa", env_id=env_id, **{**theirs["setting"], **budget})
+        sarsa[env_id] = make_checked(pair.against, env_id=env_id, **{**theirs["setting"], **budget})
         lams = mine["sweeps"]["lams"] if p["lams"] is None else p["lams"]
         sweep[env_id] = [
             make_checked(
-                "sarsa-lambda",
+                pair.algo,
                 env_id=env_id,
                 **{**mine["setting"], **budget, "lam": lam, "alpha_scaling": p["alpha_scaling"]},
             )
@@ -153,7 +191,7 @@ def _final_means(df: pd.DataFrame) -> np.ndarray:
     return final_mean(returns, max(1, returns.shape[1] // 10))
 
 
-def versus_sarsa(df: pd.DataFrame) -> dict[str, Interval | None]:
+def versus(pair: Pair, df: pd.DataFrame) -> dict[str, Interval | None]:
     r"""Per Sarsa(λ) setting: its final mean return minus n-step SARSA's.
 
     Each run's final mean return is its mean over the last tenth of its episodes
@@ -165,7 +203,7 @@ def versus_sarsa(df: pd.DataFrame) -> dict[str, Interval | None]:
     ----------
     df : DataFrame
         The rows of one environment, the settings named in the column ``algo``
-        (`lambda_name`, `sarsa_name`).
+        (`Pair.name`, `Pair.against_name`).
 
     Returns
     -------
@@ -173,16 +211,18 @@ def versus_sarsa(df: pd.DataFrame) -> dict[str, Interval | None]:
         By setting name, the `Interval` of the difference; None where a run of
         either setting diverged.
     """
-    y = _final_means(df[df["algo"].str.startswith(SARSA_PREFIX)])
+    y = _final_means(df[df["algo"].str.startswith(pair.against_prefix)])
     out: dict[str, Interval | None] = {}
-    for name, sub in df[df["algo"].str.startswith(LAMBDA_PREFIX)].groupby("algo"):
+    for name, sub in df[df["algo"].str.startswith(pair.prefix)].groupby("algo"):
         x = _final_means(sub)
         ok = np.all(np.isfinite(x)) and np.all(np.isfinite(y))
         out[name] = difference_interval(x, y) if ok else None
     return out
 
 
-def numbers_table(summary: pd.DataFrame, versus: Mapping[str, Interval | None]) -> pd.DataFrame:
+def numbers_table(
+    pair: Pair, summary: pd.DataFrame, versus: Mapping[str, Interval | None]
+) -> pd.DataFrame:
     """The page's table of one environment, strings only.
 
     Parameters
@@ -190,7 +230,7 @@ def numbers_table(summary: pd.DataFrame, versus: Mapping[str, Interval | None]) 
     summary : DataFrame
         `rl687.report.tables.summarize` of the environment's rows by ``algo``.
     versus : mapping
-        `versus_sarsa` of the same rows.
+        `versus` of the same rows.
 
     Returns
     -------
@@ -205,13 +245,15 @@ def numbers_table(summary: pd.DataFrame, versus: Mapping[str, Interval | None]) 
     keep = ("algorithm", "runs", "diverged runs")
     table = table[[c for c in table.columns if c in keep or c.startswith("mean return")]]
     d = [versus.get(name, "") for name in summary["algo"]]
-    table[f"minus {_SARSA}, last ep."] = [
+    table[f"minus {pair.against_title}, last ep."] = [
         "–" if not v else f"{num(v.estimate)} [{num(v.low)}, {num(v.high)}]" for v in d
     ]
     return table
 
 
-def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | None]) -> str:
+def findings(
+    pair: Pair, name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | None]
+) -> str:
     """What the runs on one environment say, as one Markdown list item.
 
     The λ with the highest final mean return as shown (all of them where they tie
@@ -226,32 +268,35 @@ def findings(name: str, summary: pd.DataFrame, versus: Mapping[str, Interval | N
     summary : DataFrame
         `rl687.report.tables.summarize` of the environment's rows by ``algo``.
     versus : mapping
-        `versus_sarsa` of the same rows.
+        `versus` of the same rows.
     """
-    mine = summary[summary["algo"].str.startswith(LAMBDA_PREFIX)]
-    ref = summary[summary["algo"].str.startswith(SARSA_PREFIX)].iloc[0]
+    mine = summary[summary["algo"].str.startswith(pair.prefix)]
+    ref = summary[summary["algo"].str.startswith(pair.against_prefix)].iloc[0]
     ranked = mine[np.isfinite(mine["last_mean"])]
     text = f"- **{name}**: "
     if ranked.empty:
         text += f"every {param_text('lam')} had a diverged run. "
     else:
         shown = ranked["last_mean"].round(1)
-        top = ranked[shown == shown.max()]["algo"].str.removeprefix(LAMBDA_PREFIX)
-        n = ref["algo"].removeprefix(SARSA_PREFIX)
-        text += f"the highest final mean return of {_LAMBDA}, {num(shown.max())}, is that of "
-        text += f"{', '.join(top)}; {_SARSA} ({n}) ends at {num(ref['last_mean'])}. "
+        top = ranked[shown == shown.max()]["algo"].str.removeprefix(pair.prefix)
+        n = ref["algo"].removeprefix(pair.against_prefix)
+        text += f"the highest final mean return of {pair.title}, {num(shown.max())}, is that of "
+        text += f"{', '.join(top)}; {pair.against_title} ({n}) ends at {num(ref['last_mean'])}. "
     for word, pick in (("Above", lambda v: v.low > 0), ("Below", lambda v: v.high < 0)):
         names = [
-            k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is not None and pick(v)
+            k.removeprefix(pair.prefix) for k, v in versus.items() if v is not None and pick(v)
         ]
-        text += f"{word} {_SARSA} beyond the spread between runs: {', '.join(names) or 'none'}. "
-    bad = [k.removeprefix(LAMBDA_PREFIX) for k, v in versus.items() if v is None]
+        text += (
+            f"{word} {pair.against_title} beyond the spread between runs: "
+            f"{', '.join(names) or 'none'}. "
+        )
+    bad = [k.removeprefix(pair.prefix) for k, v in versus.items() if v is None]
     if bad:
         text += f"Not compared, a run diverged: {', '.join(bad)}."
     return text.strip()
 
 
-def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> None:
+def plot_final(pair: Pair, ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> None:
     """Mean return over the last episodes against λ, with n-step SARSA's as a line and band.
 
     A λ in which a run diverged has no mean and is marked ✗ near the bottom of the axes.
@@ -262,10 +307,10 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
     summary : DataFrame
         `rl687.report.tables.summarize` of one environment's rows by ``algo``.
     lams : sequence of float
-        The λ of the sweep, as named in ``algo`` (`lambda_name`).
+        The λ of the sweep, as named in ``algo`` (`Pair.name`).
     title : str
     """
-    lam_of = {lambda_name(lam): lam for lam in lams}
+    lam_of = {pair.name(lam): lam for lam in lams}
     mine = summary[summary["algo"].isin(lam_of)].assign(lam=lambda t: t["algo"].map(lam_of))
     ok, bad = mine[np.isfinite(mine["last_mean"])], mine[~np.isfinite(mine["last_mean"])]
     err = [ok["last_mean"] - ok["last_low"], ok["last_high"] - ok["last_mean"]]
@@ -275,7 +320,7 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
         yerr=err,
         marker="o",
         capsize=3,
-        label=algo_label("sarsa-lambda"),
+        label=algo_label(pair.algo),
     )
     blend = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
     ax.plot(
@@ -288,7 +333,7 @@ def plot_final(ax, summary: pd.DataFrame, lams: Sequence[float], title: str) -> 
         transform=blend,
         label="a run diverged" if len(bad) else None,
     )
-    ref = summary[~summary["algo"].str.startswith(LAMBDA_PREFIX)].iloc[0]
+    ref = summary[~summary["algo"].str.startswith(pair.prefix)].iloc[0]
     if np.isfinite(ref["last_mean"]):
         ax.axhline(ref["last_mean"], color="C1", label=ref["algo"])
         ax.axhspan(ref["last_low"], ref["last_high"], color="C1", alpha=0.2, lw=0)
@@ -317,6 +362,8 @@ class LambdaPage(Page):
 
     Parameters
     ----------
+    algo : str
+        The page's algorithm, whose registry entry names the one it is set against (`Pair`).
     params : dict
         The page's parameters (`PARAMETERS`): ``envs``, ``lams`` (None: the study's
         sweep per environment), ``alpha``, ``episodes``, ``runs`` (None: the study's
@@ -333,16 +380,18 @@ class LambdaPage(Page):
 
     PARAMETERS = PARAMETERS
 
-    def __init__(self, params: dict, engine: dict | None = None):
+    def __init__(self, algo: str, params: dict, engine: dict | None = None):
         from myst_nb import glue
 
         missing = [k for k in PARAMETERS if k not in params]
         check(not missing, "params", f"a dict with {', '.join(PARAMETERS)}", sorted(params))
-        super().__init__(params)
+        super().__init__(params, algo)
+        #: the page's algorithm and the one it is set against
+        self.pair = Pair.of(algo)
         p = self.params
         self.envs = list(p["envs"])
         #: per environment: the Sarsa(λ) configurations, and n-step SARSA's
-        self.sweep, self.sarsa = lambda_configs(p)
+        self.sweep, self.sarsa = lambda_configs(self.pair, p)
         self.runs = self.sarsa[self.envs[0]].runs
         self.engine = pages.engine_options() if engine is None else engine
         configs = [c for e in self.envs for c in (*self.sweep[e], self.sarsa[e])]
@@ -350,11 +399,11 @@ class LambdaPage(Page):
         #: per environment: every run's rows, their `summarize` table, `versus_sarsa`
         self.frames = {e: self.frame(e) for e in self.envs}
         self.summaries = {e: summarize(self.frames[e], "algo") for e in self.envs}
-        self.versus = {e: versus_sarsa(self.frames[e]) for e in self.envs}
+        self.versus = {e: versus(self.pair, self.frames[e]) for e in self.envs}
         glue("runs", self.runs, display=False)
 
     @classmethod
-    def check(cls, params: dict) -> dict:
+    def check(cls, params: dict, algo: str) -> dict:
         """The page's own parameters, every setting made, and its results' memory.
 
         `check_parameters`, then `lambda_configs` and `rl687.running.experiment.check_memory`.
@@ -362,22 +411,23 @@ class LambdaPage(Page):
         from rl687.running.experiment import check_memory
 
         check_parameters(params["envs"], params["lams"], params["smooth"])
-        sweep, sarsa = lambda_configs(params)
+        sweep, sarsa = lambda_configs(Pair.of(algo), params)
         check_memory([c for e in params["envs"] for c in (*sweep[e], sarsa[e])])
         return dict(params)
 
     def frame(self, env_id: str) -> pd.DataFrame:
         """Every run on ``env_id``, the settings told apart by name in the column ``algo``."""
         parts = [
-            to_frame(c, self.results[c]).assign(algo=lambda_name(c.lam)) for c in self.sweep[env_id]
+            to_frame(c, self.results[c]).assign(algo=self.pair.name(c.lam))
+            for c in self.sweep[env_id]
         ]
         c = self.sarsa[env_id]
-        parts.append(to_frame(c, self.results[c]).assign(algo=sarsa_name(c.n)))
+        parts.append(to_frame(c, self.results[c]).assign(algo=self.pair.against_name(c.n)))
         return pd.concat(parts, ignore_index=True)
 
     def setting_text(self, env_id: str) -> str:
         """The shared setting of the runs on ``env_id``, in words."""
-        return setting_text(self.sarsa[env_id], self.params["alpha_scaling"])
+        return setting_text(self.pair, self.sarsa[env_id], self.params["alpha_scaling"])
 
     # -- the parts of the page ----------------------------------------------------------------
 
@@ -388,10 +438,10 @@ class LambdaPage(Page):
                 self.frames[env_id],
                 "algo",
                 curves=["reward"],
-                slug="sarsa-lambda",
+                slug=registry.get(self.pair.algo).slug,
                 section=pages.page_slug("env", env_id),
                 figures={},
-                title=f"{_LAMBDA} and {_SARSA} on {env_name(env_id)}",
+                title=f"{self.pair.title} and {self.pair.against_title} on {env_name(env_id)}",
                 what=f"by {param_text('lam')} ({self.setting_text(env_id)})",
                 smooth=self.params["smooth"],
             )
@@ -402,9 +452,9 @@ class LambdaPage(Page):
         fig, axes = plt.subplots(len(envs), 1, figsize=(6.4, 0.4 + 2.6 * len(envs)), squeeze=False)
         for ax, env_id in zip(axes[:, 0], envs, strict=True):
             lams = [c.lam for c in self.sweep[env_id]]
-            plot_final(ax, self.summaries[env_id], lams, env_name(env_id))
+            plot_final(self.pair, ax, self.summaries[env_id], lams, env_name(env_id))
         fig.tight_layout()
-        label = pages.figure_label("sarsa-lambda", "final")
+        label = pages.figure_label(registry.get(self.pair.algo).slug, "final")
         link = ""
         if pages.in_book():
             link = " " + interactive.save_csv(self.final_rows(), generated_dir(), label)
@@ -413,20 +463,23 @@ class LambdaPage(Page):
             label,
             f"**Not in the study.** Mean return over the last tenth of the episodes against "
             f"{param_text('lam')}, "
-            f"{_LAMBDA} with accumulating traces at the study's {_SARSA} setting of each "
+            f"{self.pair.title} with accumulating traces at the study's "
+            f"{self.pair.against_title} setting of each "
             f"environment: the mean over {self.runs} runs with a 95% t-interval; the horizontal "
-            f"line and band are {_SARSA} at the study's setting, with its 95% interval. ✗: a "
+            f"line and band are {self.pair.against_title} at the study's setting, with its 95% "
+            "interval. ✗: a "
             f"run of that {param_text('lam')} diverged.{link}",
             f"One panel per environment, one above the other ({', '.join(map(env_name, envs))}): "
             "points with error bars of the final mean return (y) against "
-            f"{param_text('lam')} (x), a horizontal line with a shaded band for {_SARSA}.",
+            f"{param_text('lam')} (x), a horizontal line with a shaded band for "
+            f"{self.pair.against_title}.",
         )
 
     def final_rows(self) -> pd.DataFrame:
         """The numbers `final_figure` draws: each setting's final mean, with its λ if it has one."""
         parts = []
         for env_id in self.envs:
-            lam_of = {lambda_name(c.lam): c.lam for c in self.sweep[env_id]}
+            lam_of = {self.pair.name(c.lam): c.lam for c in self.sweep[env_id]}
             rows = interactive.last_rows(self.summaries[env_id], env_name(env_id))
             rows.insert(2, "lam", rows["setting"].map(lam_of))
             parts.append(rows)
@@ -435,7 +488,7 @@ class LambdaPage(Page):
     def tables(self) -> None:
         """Per environment, its setting in words and its `numbers_table`."""
         for env_id in self.envs:
-            table = numbers_table(self.summaries[env_id], self.versus[env_id])
+            table = numbers_table(self.pair, self.summaries[env_id], self.versus[env_id])
             _markdown(
                 f"**{env_name(env_id)}** ({self.setting_text(env_id)})\n\n"
                 + table.to_markdown(index=False)
@@ -463,12 +516,15 @@ class LambdaPage(Page):
             same = same_runs(self.results[lam0[env_id]], sarsa_runs[env_id])
             checks.append(f"- {env_name(env_id)}: **{'the same' if same else 'NOT the same'}**")
         _markdown(
-            f"The {self.runs} runs of {setting_name(['lam'], [0])} against those of {_SARSA} with "
+            f"The {self.runs} runs of {setting_name(['lam'], [0])} against those of "
+            f"{self.pair.against_title} with "
             f"{setting_name(['n'], [1])} (returns, "
             "lengths and final weights, compared exactly):\n\n" + "\n".join(checks)
         )
 
     def findings(self) -> None:
         """What the runs say, one list item per environment (`findings`)."""
-        lines = [findings(env_name(e), self.summaries[e], self.versus[e]) for e in self.envs]
+        lines = [
+            findings(self.pair, env_name(e), self.summaries[e], self.versus[e]) for e in self.envs
+        ]
         _markdown("\n".join(lines))
