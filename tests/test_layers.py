@@ -170,8 +170,18 @@ def test_no_import_is_ignored_and_every_folder_has_its_layers():
         if graph.find_children(m) and not m.startswith("rl687.learning.algorithms.")
     ]
     assert "rl687.report.pages" in packages  # the check below is not vacuous
+    # a folder whose children a wildcard contract covers (every algorithm's folder) needs
+    # no list of them
+    covered = {
+        m.removesuffix(".*")
+        for c in contracts
+        for m in c.get("modules", ())
+        if m.endswith(".*")
+    }
+    assert "rl687.learning.algorithms" in covered
     for package in packages:
-        assert graph.find_children(package) <= layered, package
+        if package not in covered:
+            assert graph.find_children(package) <= layered, package
 
 
 def test_configurations_and_errors_never_import_the_package_root():
