@@ -173,10 +173,7 @@ def test_no_import_is_ignored_and_every_folder_has_its_layers():
     # a folder whose children a wildcard contract covers (every algorithm's folder) needs
     # no list of them
     covered = {
-        m.removesuffix(".*")
-        for c in contracts
-        for m in c.get("modules", ())
-        if m.endswith(".*")
+        m.removesuffix(".*") for c in contracts for m in c.get("modules", ()) if m.endswith(".*")
     }
     assert "rl687.learning.algorithms" in covered
     for package in packages:

@@ -1,9 +1,11 @@
-"""``rl687 report``: the plan checked, the stale notebooks executed, then the book built.
+"""``rl687 report``: the plan checked, its runs computed, the notebooks executed, the book built.
 
 The steps are modules of their own: `rl687.report.plan` reads ``report.yml`` and
 the ``--set`` overrides, `rl687.report.checks` checks every execution's parameters
-before any notebook runs, `rl687.report.execution` executes the executions that
-`rl687.report.freshness` finds stale, and `rl687.report.book` builds the book.
+before any notebook runs, `rl687.report.runs` computes in one batch every run the
+pages of the stale executions read, `rl687.report.execution` executes the
+executions that `rl687.report.freshness` finds stale, from the warm results cache,
+and `rl687.report.book` builds the book.
 Overrides make the executions whose parameters they change stale, and no other;
 ``--no-cache`` executes everything again.
 """
@@ -17,6 +19,7 @@ from rl687.errors import ConfigError
 from rl687.report.book import build_book, built_overrides
 from rl687.report.checks import check_executions
 from rl687.report.execution import execute, failures_notice, write_timing
+from rl687.report.freshness import stale_reasons
 from rl687.report.plan import (
     apply_overrides,
     find_root,
@@ -58,10 +61,17 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     planned = load_report(root)
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)
-    check_executions(executions, root, parsed)
+    checked = check_executions(executions, root, parsed)
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
+    if cache:  # without the cache every notebook computes its own runs afresh
+        from rl687.report import runs
+
+        stale = [e for e in executions if stale_reasons(e, root)]
+        configs = runs.planned(stale, checked)
+        if configs:
+            runs.compute_planned(configs, root, workers or default_workers())
     timings: dict[str, float] = {}
     counted: dict[str, int] = {}
 

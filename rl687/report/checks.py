@@ -150,7 +150,7 @@ def _named(err: ConfigError, keys: list[str]) -> str | None:
 
 def check_executions(
     executions: list[Execution], root: Path, overrides: dict[str, Any] | None = None
-) -> None:
+) -> dict[str, tuple[type, tuple, dict[str, Any]]]:
     """Check every execution's parameters, as the notebook would, before any notebook runs.
 
     Each parameter must be of the kind of its default in the notebook, and the page
@@ -159,12 +159,21 @@ def check_executions(
     in the range compiled code takes, and checks that their results fit in memory),
     so a bad value fails here, in a second, and not minutes later inside a kernel.
 
+    Returns
+    -------
+    dict
+        By execution, the page its notebook opens, the arguments it opens it with, and
+        its parameters as the page's check returns them (the study's values filled in):
+        what `rl687.report.runs.planned` asks each page for its runs. An execution
+        whose notebook opens no page is not in it.
+
     Raises
     ------
     ConfigError
         One line: the ``--set`` key (or the execution) and what is allowed.
     """
     overrides = overrides or {}
+    checked: dict[str, tuple[type, tuple, dict[str, Any]]] = {}
     for e in executions:
         defaults = notebook_parameters(root / e.notebook)
         merged = {**defaults, **e.parameters}
@@ -191,9 +200,12 @@ def check_executions(
                 f"{REPORT_FILE}, execution {e.name}: the parameters cell of {e.notebook} "
                 f"lacks {', '.join(missing)}"
             )
+        given = {k: merged[k] for k in names}
         try:
-            page.check({k: merged[k] for k in names}, *args, **options)
+            filled = page.check(given, *args, **options)
         except ConfigError as err:
             named = _named(err, [k for k in overrides if k in names])
             where = f"--set {named}" if named else f"{REPORT_FILE}, execution {e.name}"
             raise ConfigError(f"{where}: {err}") from None
+        checked[e.name] = (page, args, dict(filled) if filled is not None else given)
+    return checked

@@ -115,6 +115,37 @@ class _Model(NamedTuple):
     live: np.ndarray
 
 
+def page_configs(algo: str, params: dict) -> list:
+    """Every configuration the page of ``algo`` runs: the base, each sweep's, the sensitivity's.
+
+    ``params`` are the page's, checked and with the study's values filled in
+    (`AlgorithmPage.check`).
+    """
+    spec = registry.get(algo).page_spec
+    base = {k: params[k] for k in pages.base_fields(algo)}
+    out = [make_config(algo, **base)]
+    for s in spec.sweeps.values():
+        out += [
+            make_config(algo, **{**base, **pages.sweep_value(s, v)}) for v in params[s.parameter]
+        ]
+    if spec.sensitivity and params["sensitivity_episodes"]:
+        x, by = (spec.sweeps[k] for k in spec.sensitivity)
+        out += [
+            make_config(
+                algo,
+                **{
+                    **base,
+                    x.fields[0]: a,
+                    by.fields[0]: m,
+                    "episodes": params["sensitivity_episodes"],
+                },
+            )
+            for a in params[x.parameter]
+            for m in params[by.parameter]
+        ]
+    return out
+
+
 class AlgorithmPage(Page):
     """The page of one algorithm on one environment, from the page's parameters.
 
@@ -204,26 +235,12 @@ class AlgorithmPage(Page):
 
     def configs(self) -> list:
         """Every configuration the page runs: the base, each sweep's, the sensitivity's."""
-        p, base = self.params, self.base
-        out = [make_config(self.algo, **base)]
-        for section in self.spec.sweeps:
-            out += self._sweep_configs(section)
-        if self.spec.sensitivity and p["sensitivity_episodes"]:
-            x, by = (self.spec.sweeps[k] for k in self.spec.sensitivity)
-            out += [
-                make_config(
-                    self.algo,
-                    **{
-                        **base,
-                        x.fields[0]: a,
-                        by.fields[0]: m,
-                        "episodes": p["sensitivity_episodes"],
-                    },
-                )
-                for a in p[x.parameter]
-                for m in p[by.parameter]
-            ]
-        return out
+        return page_configs(self.algo, self.params)
+
+    @classmethod
+    def planned(cls, params: dict, algo: str, study: Path | str | None = None) -> list:
+        """`configs` of the page of ``algo`` with the checked ``params``."""
+        return page_configs(algo, params)
 
     def _frame(self, section: str) -> pd.DataFrame:
         if section == "base":

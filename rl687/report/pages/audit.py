@@ -460,9 +460,15 @@ class AuditPage(Page):
             episodes=p["episodes"],
             other_seed=p["other_seed"],
         )
-        seeds = [p["seed"]] if p["other_seed"] is None else [p["seed"], p["other_seed"]]
-        check_memory([c for s in seeds for c in audit_configs(p, s).values()])
+        check_memory(cls.planned(p))
         return p
+
+    @classmethod
+    def planned(cls, params: dict[str, Any]) -> list:
+        """Every setting a claim is judged on, at ``more_runs`` runs, from both base seeds."""
+        p = params
+        seeds = [p["seed"]] if p["other_seed"] is None else [p["seed"], p["other_seed"]]
+        return [c for s in seeds for c in audit_configs(p, s).values()]
 
     def verdicts(self) -> None:
         """Show how many claims got each verdict at each number of runs, then the table."""

@@ -154,6 +154,11 @@ class ComparisonPage(Page):
         check_memory(list(comparison_configs(**params).values()))
         return params
 
+    @classmethod
+    def planned(cls, params: dict[str, Any]) -> list:
+        """Every setting of the page (`comparison_configs`)."""
+        return list(comparison_configs(**params).values())
+
     def __init__(self, params: dict[str, Any], engine: dict | None = None):
         super().__init__(params)
         #: ``(env_id, algo) -> configuration`` of every setting

@@ -277,13 +277,24 @@ class ExplorerPage(Page):
 
     PARAMETERS = ("runs", "seed", "smooth", "more_runs")
 
+    @classmethod
+    def settings_of(cls, params: dict) -> list[tuple[str, object]]:
+        """Every (algorithm, configuration) the page holds (`explorer_settings`, more runs)."""
+        chosen = explorer_settings(params["runs"], params["seed"])
+        if params["more_runs"]:
+            chosen = with_more_runs(chosen, params["more_runs"], params["seed"])
+        return chosen
+
+    @classmethod
+    def planned(cls, params: dict) -> list:
+        """The configuration of every setting the page holds (`settings_of`)."""
+        return [c for _, c in cls.settings_of(params)]
+
     def __init__(self, params: dict, engine: dict | None = None):
         super().__init__(params)
         p = self.params
         self.engine = pages.engine_options() if engine is None else engine
-        chosen = explorer_settings(p["runs"], p["seed"])
-        if p["more_runs"]:
-            chosen = with_more_runs(chosen, p["more_runs"], p["seed"])
+        chosen = self.settings_of(p)
         #: every (algorithm, configuration) the page holds, and its runs
         self.chosen = chosen
         self.results = compute([c for _, c in chosen], **self.engine)

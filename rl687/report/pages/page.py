@@ -103,6 +103,17 @@ class Page:
         return params
 
     @classmethod
+    def planned(cls, params: dict[str, Any], *args: Any) -> list:
+        """The configurations whose runs the page reads, from its checked ``params``.
+
+        ``rl687 report`` asks every page to be executed for these before any notebook
+        starts and computes them all in one batch (`rl687.report.runs`), so that the
+        notebooks read them from the results cache; a page run alone computes whatever
+        it lacks, so a page that plans nothing (here) is still right, only slower.
+        """
+        return []
+
+    @classmethod
     def open(cls, namespace: Mapping[str, Any], *args: Any, **kwargs: Any):
         """Set up the plots and make the page from the values of its notebook's parameters.
 

@@ -415,6 +415,19 @@ class LambdaPage(Page):
         check_memory([c for e in params["envs"] for c in (*sweep[e], sarsa[e])])
         return dict(params)
 
+    @classmethod
+    def planned(cls, params: dict, algo: str) -> list:
+        """The runs the page reads, per environment: its sweep and the other's setting.
+
+        `lambda_configs`; and the one-step runs `lambda_zero_check` sets λ = 0 against.
+        """
+        sweep, against = lambda_configs(Pair.of(algo), params)
+        envs = list(params["envs"])
+        out = [c for e in envs for c in (*sweep[e], against[e])]
+        if not params["alpha_scaling"] and all(any(c.lam == 0 for c in sweep[e]) for e in envs):
+            out += [against[e].replace(n=1) for e in envs]
+        return out
+
     def frame(self, env_id: str) -> pd.DataFrame:
         """Every run on ``env_id``, the settings told apart by name in the column ``algo``."""
         parts = [
