@@ -85,12 +85,12 @@ class Pair(NamedTuple):
 
     @property
     def prefix(self) -> str:
-        """How the names of the page's algorithm's settings begin, ``Sarsa(λ), ``."""
+        """How the names of the page's algorithm's settings begin: its label and a comma."""
         return f"{algo_label(self.algo)}, "
 
     @property
     def against_prefix(self) -> str:
-        """How the name of the other algorithm's setting begins, ``n-step SARSA, ``."""
+        """How the name of the other algorithm's setting begins: its label and a comma."""
         return f"{algo_label(self.against)}, "
 
     @property
