@@ -6,8 +6,9 @@
 #   parameters  values for the notebook's `parameters` cell (the rest keep its defaults; an
 #               algorithm page's parameters left at None take the study's value for its
 #               env_id, from rl687/study/cmpsci687/study.yml, where the study's settings are written once)
-#   after       executions to finish first (optional): the comparison reuses their
-#               cached runs instead of computing the same ones at the same time
+#   after       executions to finish first (optional): only where a page needs another's
+#               output; runs are shared without it, as `rl687 report` computes every run
+#               the pages read in one batch before any notebook (rl687/report/runs.py)
 #   reads       the data files the notebook reads (optional): an edit to one makes
 #               the page stale, as an edit to its notebook, its parameters or the code
 #               it imports does (rl687/report/freshness.py); nothing else does
@@ -60,10 +61,9 @@ executions:
     reads: *study_and_paragraphs
 
   # Sarsa(λ) against n-step SARSA; the n-step SARSA runs it shows are those of the
-  # SARSA pages, read back from the cache.
+  # SARSA pages.
   - name: sarsa_lambda
     notebook: notebooks/sarsa_lambda.ipynb
-    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld]
     reads: *study
 
   - name: gridworld_dp
@@ -71,12 +71,11 @@ executions:
     parameters:
       gamma: 0.9
 
-  # The audit judges every claim at the study's 5 runs, which it reads back from the
-  # pages' results, and again at 30 runs of the same settings, which it computes; every
-  # claim on runs a third time, at 30 runs from base seed 1, computed with them.
+  # The audit judges every claim at the study's 5 runs, those of the pages, and again at
+  # 30 runs of the same settings; every claim on runs a third time, at 30 runs from base
+  # seed 1.
   - name: audit
     notebook: notebooks/audit.ipynb
-    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld]
     parameters:
       more_runs: 30
       other_seed: 1
@@ -84,17 +83,14 @@ executions:
 
   - name: comparison
     notebook: notebooks/comparison.ipynb
-    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld]
     parameters:
       last: 100
     reads: *study
 
-  # Every setting of the pages above, for the reader to pick and compare: it reads their
-  # runs back from the cache, and the audit's 30 of the settings the claims are judged on.
+  # Every setting of the pages above, for the reader to pick and compare, and the audit's
+  # 30 runs of the settings the claims are judged on.
   - name: explorer
     notebook: notebooks/explorer.ipynb
-    after: [sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot, ac_gridworld,
-            sarsa_lambda, audit]
     parameters:
       more_runs: 30
     reads: *study_and_claims

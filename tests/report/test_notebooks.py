@@ -1,11 +1,12 @@
 """The report's notebooks: stored clean, validated parameters, and outputs that reproduce.
 
 The reproduction test re-executes every executed notebook of ``book/_generated/``
-with nbval against a new, empty results cache (``RL687_CACHE_DIR`` in a temporary
-directory), so every number is computed again from nothing, and fails if the text
-of any cell's output differs from the stored one (strict mode, not
-``--nbval-lax``). The notebooks of one test session share that new cache, so a run
-that two pages show is recomputed once, not once per page.
+with nbval against a new results cache (``RL687_CACHE_DIR`` in a temporary
+directory), which the report's planned runs fill first from nothing, in one batch,
+so every number is computed again, and fails if the text of any cell's output
+differs from the stored one (strict mode, not ``--nbval-lax``). The notebooks of
+one test session share that new cache, so a run that two pages show is recomputed
+once, not once per page.
 The notebooks are first brought up to date with ``rl687 report --no-build``, which
 executes only those whose output is missing or stale.
 """
@@ -216,8 +217,25 @@ def executed_notebooks() -> Path:
 
 @pytest.fixture(scope="session")
 def fresh_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """An empty results cache for the re-executions, shared by the session's notebooks."""
-    return tmp_path_factory.mktemp("rl687-cache")
+    """A new results cache for the re-executions, filled from nothing by the report's plan.
+
+    Every run the report's pages read (`rl687.report.runs.planned`) is computed into an
+    empty cache in one batch, on every worker, as ``rl687 report`` computes them; the
+    notebooks then re-execute from it, so each number is computed again from nothing,
+    once, whichever page shows it.
+    """
+    from rl687.report import checks, runs
+    from rl687.running.cache import CACHE_ENV
+    from rl687.running.compute import default_workers
+
+    directory = tmp_path_factory.mktemp("rl687-cache")
+    executions = load_report(ROOT)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv(CACHE_ENV, str(directory))
+        checked = checks.check_executions(executions, ROOT)
+        done = runs.compute_planned(runs.planned(executions, checked), ROOT, default_workers())
+    assert done["cached"] == 0, "the cache was not empty"
+    return directory
 
 
 @pytest.mark.parametrize("name", _report_names())
