@@ -140,7 +140,9 @@ def get(env_id: str) -> Environment:
 
     An undeclared id registered with the entry point of a declared one and no extra
     arguments (CartPole-v0, say) is that environment under another time limit, and
-    takes its declaration; any other takes the defaults of `Environment`.
+    takes its declaration; with extra arguments, which may change its dynamics or
+    rewards, it takes the basis bounds alone; any other takes the defaults of
+    `Environment`.
     """
     if env_id not in ENVIRONMENTS:
         load_entry_points()
@@ -155,11 +157,13 @@ def _alike(env_id: str) -> Environment | None:
 
     import rl687.envs  # noqa: F401  (registers the GridWorld)
 
-    if env_id not in gym.registry or gym.spec(env_id).kwargs:
+    if env_id not in gym.registry:
         return None
-    entry_point = gym.spec(env_id).entry_point
+    mine = gym.spec(env_id)
     for spec in ENVIRONMENTS.values():
-        if spec.id in gym.registry and gym.spec(spec.id).entry_point == entry_point:
+        if spec.id in gym.registry and gym.spec(spec.id).entry_point == mine.entry_point:
+            if mine.kwargs:  # its dynamics or rewards may differ: the basis bounds alone
+                return Environment(env_id, bounds=spec.bounds, angles=spec.angles)
             return dataclasses.replace(spec, id=env_id, name="", short="", slug="")
     return None
 

@@ -29,4 +29,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["6d4b405bcc1be4a9c6d91ff2", "f409586924ac106ad81c48b8", "54fc3814e5c25d07d91cc387"]
+KEYS = ["35c345caca08ceb5db179ce7", "e70550238e2c04d1981f2973", "04273de6f027d42a198de1f9"]
