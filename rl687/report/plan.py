@@ -253,8 +253,27 @@ def _check_acyclic(executions: list[Execution]) -> None:
         visit(name, [name])
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML's safe loader, with the numbers a user writes that YAML 1.1 reads as strings.
+
+    YAML 1.1 wants a dot and a signed exponent in a float (``1.0e-3``): ``1e-3``,
+    ``1E-3``, ``2e3`` and ``1.e3`` are read here as the floats they are.
+    """
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
 def parse_overrides(overrides: list[str]) -> dict[str, Any]:
     """Parse ``KEY=VALUE`` strings; each value is read as YAML (``0.01``, ``[1, 2]``, ``true``).
+
+    Numbers are read as a user writes them: ``1e-3``, ``1E-3``, ``.5`` and ``-2e+3``
+    are floats, in a list too (``[1e-3, 1e-2]``), though YAML 1.1 reads the first
+    two and the last as strings.
 
     An empty value (``--set runs=``) is refused: YAML reads it as null, which would
     quietly leave every notebook at its default.
@@ -277,7 +296,7 @@ def parse_overrides(overrides: list[str]) -> dict[str, Any]:
                 f"(null sets None, where the notebook's default is None)"
             )
         try:
-            out[key] = yaml.safe_load(value)
+            out[key] = yaml.load(value, Loader=_Loader)  # a safe loader
         except yaml.YAMLError as err:
             raise ConfigError(f"--set {key}: the value is not valid YAML ({err})") from None
     return out
