@@ -5,7 +5,8 @@ the ``--set`` overrides, `rl687.report.checks` checks every execution's paramete
 before any notebook runs, `rl687.report.execution` executes the executions that
 `rl687.report.freshness` finds stale, and `rl687.report.book` builds the book.
 Overrides make the executions whose parameters they change stale, and no other;
-``--no-cache`` executes everything again.
+``--no-cache`` executes everything again. One build runs at a time in a checkout
+(`rl687.report.lock`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from rl687.errors import ConfigError
 from rl687.report.book import build_book, built_overrides
 from rl687.report.checks import check_executions
 from rl687.report.execution import execute, failures_notice, write_timing
+from rl687.report.lock import one_build
 from rl687.report.plan import (
     apply_overrides,
     find_root,
@@ -48,13 +50,25 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     Raises
     ------
     ConfigError
-        For a bad ``report.yml``, override or ``workers``, before any work.
+        For a bad ``report.yml``, override or ``workers``, or another build of the
+        checkout running (`rl687.report.lock`), before any work.
     """
-    from rl687.running.compute import default_workers
-
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers must be an integer >= 1; got {workers!r}")
     root = find_root()
+    with one_build(root, command(overrides)):
+        return _main(root, overrides, build, cache, workers)
+
+
+def command(overrides: list[str]) -> str:
+    """The command line of a build, as another build names it."""
+    return " ".join(["rl687 report", *(f"--set {o}" for o in overrides)])
+
+
+def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | None) -> int:
+    """`main` with its build lock held."""
+    from rl687.running.compute import default_workers
+
     planned = load_report(root)
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)

@@ -292,6 +292,16 @@ def report_with_pdf(overrides: list[str], cache: bool, workers: int | None) -> i
     int
         0 on success, 1 if a notebook, the PDF or the build failed.
     """
+    from rl687.report.build import command
+    from rl687.report.lock import one_build
+    from rl687.report.plan import find_root
+
+    with one_build(find_root(), command(overrides) + " --pdf"):
+        return _report_with_pdf(overrides, cache, workers)
+
+
+def _report_with_pdf(overrides: list[str], cache: bool, workers: int | None) -> int:
+    """`report_with_pdf` with the build lock held."""
     from rl687.report.book import build_book, built_overrides
     from rl687.report.build import main
     from rl687.report.plan import find_root, load_report
