@@ -17,7 +17,13 @@ import time
 from rl687.errors import ConfigError
 from rl687.report.book import build_book, built_overrides
 from rl687.report.checks import check_executions
-from rl687.report.execution import execute, failures_notice, write_timing
+from rl687.report.execution import (
+    cache_notices,
+    execute,
+    failures_notice,
+    notices_path,
+    write_timing,
+)
 from rl687.report.lock import one_build
 from rl687.report.plan import (
     apply_overrides,
@@ -73,6 +79,10 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)
     check_executions(executions, root, parsed)
+    if cache:  # refused here in one line, not by every kernel in turn
+        from rl687.running.cache import cache_dir, check_writable
+
+        check_writable(cache_dir())
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
@@ -84,6 +94,12 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
         timings[name] = seconds
         write_timing(root, timings, time.perf_counter() - start, since, counted)
 
+    notices = notices_path(root)  # what the kernels could not cache: said here, once
+    try:
+        notices.parent.mkdir(parents=True, exist_ok=True)
+        notices.write_text("", encoding="utf-8")
+    except OSError:
+        notices = None
     failures = execute(
         executions,
         root,
@@ -91,9 +107,14 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
         cache=cache,
         force=not cache,
         on_done=done,
+        notices=notices,
     )
     executed = time.perf_counter() - start
     print(f"notebooks: {executed:.0f} s")
+    if notices is not None:
+        for line in cache_notices(notices):
+            print(f"rl687 report: warning: {line}", file=sys.stderr)
+        notices.unlink(missing_ok=True)
     if failures:
         for name, message in failures:
             print(

@@ -38,7 +38,14 @@ from typing import Any
 
 from rl687.report.freshness import fingerprint, set_fingerprint, stale_reasons
 from rl687.report.pages.common import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
-from rl687.report.plan import FAILED_DIR, Execution, failed_path, output_dir, partial_path
+from rl687.report.plan import (
+    FAILED_DIR,
+    PARTIAL_DIR,
+    Execution,
+    failed_path,
+    output_dir,
+    partial_path,
+)
 
 #: Seconds between the lines that say which notebooks are still executing.
 PROGRESS_SECONDS = 30.0
@@ -116,6 +123,43 @@ def failures_notice(root: Path) -> str | None:
         f"{_shown(output_dir(root) / FAILED_DIR, root)}/: "
         f"{', '.join(names)} — rl687 report re-executes {'them' if many else 'it'}"
     )
+
+
+def notices_path(root: Path) -> Path:
+    """The file a build's kernels append cache notices to (`rl687.running.cache.NOTICES_ENV`).
+
+    In the folder of executions running, which the book leaves out.
+    """
+    return output_dir(root) / PARTIAL_DIR / "cache-notices.tsv"
+
+
+def cache_notices(path: Path) -> list[str]:
+    """What a build's notebooks could not cache, and the damaged entries they met: a line each.
+
+    Read from the notices file its kernels appended to (`notices_path`); the runs not
+    cached are counted over every notebook, and said with the commonest reason.
+    """
+    from rl687.running.cache import read_notices, unwritten_line
+
+    notices = read_notices(path)
+    lines = []
+    if unwritten := notices.get("unwritten"):
+        counts: dict[tuple[str, str], int] = {}
+        for count, text in unwritten:
+            reason, _, directory = text.partition("\t")
+            counts[reason, directory] = counts.get((reason, directory), 0) + count
+        (reason, directory), _ = max(counts.items(), key=lambda kv: kv[1])
+        total = sum(counts.values())
+        lines.append(
+            unwritten_line(total, reason, directory, "the pages are complete", "the next build")
+        )
+    if damaged := notices.get("entry"):
+        total = sum(count for count, _ in damaged)
+        lines.append(
+            f"{total} damaged cache entr{'ies were' if total != 1 else 'y was'} met and "
+            f"computed again; the first: {damaged[0][1]}"
+        )
+    return lines
 
 
 def _finish(path: Path, inputs: dict[str, Any] | None) -> None:
@@ -282,10 +326,13 @@ def execute(
     cache: bool,
     force: bool,
     on_done: Callable[[str, float], None] | None = None,
+    notices: Path | None = None,
 ) -> list[tuple[str, str]]:
     """Execute the stale executions (all with ``force``), up to ``workers`` processes in all.
 
-    Each execution that runs says why (`rl687.report.freshness.stale_reasons`).
+    Each execution that runs says why (`rl687.report.freshness.stale_reasons`). With
+    ``notices``, the kernels append what they could not cache to that file
+    (`cache_notices`) instead of warning of it in their pages.
 
     Returns
     -------
@@ -306,6 +353,10 @@ def execute(
     env = {WORKERS_ENV: str(workers), BOOK_ENV: "1"}
     if not cache:
         env[NO_CACHE_ENV] = "1"
+    if notices is not None:
+        from rl687.running.cache import NOTICES_ENV
+
+        env[NOTICES_ENV] = str(notices)
     print(
         f"executing {len(todo)} notebook(s), {at_once} at a time, "
         f"{env[WORKERS_ENV]} engine worker(s) each{'' if cache else ', cache off'}"

@@ -11,11 +11,16 @@ entry leave one valid entry. Entries are read with ``allow_pickle=False``: nothi
 is unpickled. An entry that cannot be parsed, holds arrays of the wrong name,
 type or shape, was written for another key, or fails its checksum is reported
 once with a `CacheWarning` naming the file, and the run is computed again (its
-new entry replaces the bad one). The names, types and shapes an entry declares
-(its zip directory and each array's header) are checked before any array is
-decompressed, so an entry that would decompress to far more than a run holds
-costs nothing to reject. Something else where an entry should be, such as a
-directory, is reported and replaced by the entry.
+new entry replaces the bad one). The runs of one computation that could not be
+written (a full disk) are reported together, in one `CacheWarning`
+(`report_unwritten`); where `NOTICES_ENV` names a file, as in the kernels of
+``rl687 report``, both kinds go to it instead, for the command to report once.
+
+The names, types and shapes an entry declares (its zip directory and each
+array's header) are checked before any array is decompressed, so an entry that
+would decompress to far more than a run holds costs nothing to reject. Something
+else where an entry should be, such as a directory, is reported and replaced by
+the entry.
 """
 
 from __future__ import annotations
@@ -88,12 +93,14 @@ def _arrays(run: Episodes) -> dict[str, np.ndarray]:
     return arrays
 
 
-def save(directory: Path, key: str, run: Episodes) -> bool:
+def save(directory: Path, key: str, run: Episodes, unwritten: list[str] | None = None) -> bool:
     """Write the entry of ``run`` under ``key``, atomically; return True if it was written.
 
     A failed write (a full disk, a directory made read-only meanwhile) leaves no
-    file behind and is reported as a `CacheWarning`: the result itself is not lost,
-    only not kept.
+    file behind; the result itself is not lost, only not kept. Its reason (the
+    system's, such as "No space left on device") is appended to ``unwritten``,
+    for the caller to report once for all its runs (`report_unwritten`); without
+    ``unwritten`` it is reported at once, as a `CacheWarning`.
     """
     arrays = _arrays(run)
     path = directory / f"{key}.npz"
@@ -108,11 +115,79 @@ def save(directory: Path, key: str, run: Episodes) -> bool:
         return True
     except OSError as err:
         _discard(tmp)
-        _report(path, f"could not be written ({err.strerror or err}); the run is not cached")
+        if unwritten is not None:
+            unwritten.append(str(err.strerror or err))
+        else:
+            _report(path, f"could not be written ({err.strerror or err}); the run is not cached")
         return False
     except BaseException:  # an interrupt: no temporary file is left behind
         _discard(tmp)
         raise
+
+
+#: The environment variable naming a file to which the runs a process could not
+#: cache, and the entries it found damaged, are appended instead of being warned of
+#: (`report_unwritten`): ``rl687 report`` sets it for its notebooks' kernels, so
+#: that what one build could not cache is said once, by the command, and never
+#: becomes a page's output.
+NOTICES_ENV = "RL687_CACHE_NOTICES"
+
+
+def _notice(kind: str, count: int, *fields: str) -> bool:
+    """Append a line ``kind, count, fields`` to the file of `NOTICES_ENV`; False if none is set."""
+    path = os.environ.get(NOTICES_ENV)
+    if not path:
+        return False
+    line = "\t".join([kind, str(count), *(" ".join(f.split()) for f in fields)]) + "\n"
+    try:
+        with open(path, "a", encoding="utf-8") as f:  # one short write: no lines mix
+            f.write(line)
+    except OSError:  # nowhere to say it either: the pages are complete all the same
+        pass
+    return True
+
+
+def unwritten_line(
+    count: int, reason: str, directory: Path | str, what: str = "the results are complete",
+    then: str = "the next run",
+) -> str:  # fmt: skip
+    """The one line that says ``count`` runs could not be cached in ``directory``, and why."""
+    runs = f"{count} run{'s' if count != 1 else ''}"
+    return (
+        f"{runs} could not be cached: {reason[:1].lower() + reason[1:]} at {str(directory)!r}; "
+        f"{what}, {then} computes {'them' if count != 1 else 'it'} again"
+    )
+
+
+def report_unwritten(directory: Path, unwritten: list[str]) -> None:
+    """Say once that the runs of ``unwritten`` (their reasons, from `save`) were not cached.
+
+    To the file of `NOTICES_ENV` if it is set; otherwise as one `CacheWarning`.
+    """
+    if not unwritten:
+        return
+    reason = max(set(unwritten), key=unwritten.count)  # the commonest, as a full disk is
+    if _notice("unwritten", len(unwritten), reason, str(directory)):
+        return
+    warnings.warn(
+        CacheWarning(unwritten_line(len(unwritten), reason, directory)),
+        stacklevel=3,
+    )
+
+
+def read_notices(path: Path) -> dict[str, list[tuple[int, str]]]:
+    """The lines of a notices file (`NOTICES_ENV`), by kind: (count, text) each; {} if none."""
+    out: dict[str, list[tuple[int, str]]] = {}
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return out
+    for line in lines:
+        kind, _, rest = line.partition("\t")
+        count, _, text = rest.partition("\t")
+        if count.isdigit():
+            out.setdefault(kind, []).append((int(count), text))
+    return out
 
 
 def _remove_directory(path: Path) -> None:
@@ -253,6 +328,8 @@ def _report(path: Path, problem: str) -> None:
     if (str(path), problem) in _reported:
         return
     _reported.add((str(path), problem))
+    if _notice("entry", 1, f"cache entry {str(path)!r} {problem}"):
+        return
     warnings.warn(CacheWarning(f"cache entry {str(path)!r} {problem}"), stacklevel=3)
 
 
@@ -285,10 +362,24 @@ def info(directory: Path) -> dict:
 
 
 def clear(directory: Path) -> int:
-    """Remove every entry (and any temporary file left by a killed write); return how many."""
+    """Remove every entry (and any temporary file left by a killed write); return how many.
+
+    Raises
+    ------
+    ConfigError
+        If an entry cannot be removed (a read-only cache): one line, naming the
+        directory, the reason and how many files were removed before.
+    """
     if not directory.is_dir():
         return 0
     files = entries(directory) + sorted(directory.glob(f"*{TMP_SUFFIX}"))
-    for f in files:
-        f.unlink(missing_ok=True)
+    for k, f in enumerate(files):
+        try:
+            f.unlink(missing_ok=True)
+        except OSError as err:
+            raise ConfigError(
+                f"the results cache {str(directory)!r} cannot be cleared "
+                f"({err.strerror or err}); {k} of {len(files)} files removed; make it "
+                f"writable, or set {CACHE_ENV} to use another"
+            ) from None
     return len(files)

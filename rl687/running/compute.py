@@ -120,7 +120,10 @@ def compute(
     asker gets its own copy. ``stats``, if given, is kept up to date as the work
     goes, so that it is right even after an interrupt: ``runs`` (of all settings,
     each distinct run once), ``cached`` (read from the cache), ``saved`` (computed
-    and cached), ``steps`` (environment steps taken) and ``lanes`` (lanes run).
+    and cached), ``steps`` (environment steps taken) and ``lanes`` (lanes run);
+    ``unwritten``, at the end, the runs that could not be cached, which one
+    `rl687.running.cache.CacheWarning` reports together (a full disk is one line,
+    not one a run).
 
     Raises
     ------
@@ -169,6 +172,7 @@ def compute(
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     say = progress.say if progress is not None else None
+    unwritten: list[str] = []  # why each run not cached was not: said once, at the end
     if client is None:
         results = _local_chunks(lane_lists, workers, say)
     else:
@@ -187,13 +191,15 @@ def compute(
                     out[i][run] = ep
                     if (i, run) in again:
                         _copy_to(out, i, run, again)
-                    if cache and store.save(directory, run_key(c, run, keys[i]), ep):
+                    if cache and store.save(directory, run_key(c, run, keys[i]), ep, unwritten):
                         stats["saved"] += 1
             if progress is not None:
                 progress.update(len(episodes), n_steps)
     finally:
         if progress is not None:
             progress.close()
+        stats["unwritten"] = len(unwritten)
+        store.report_unwritten(directory, unwritten)
     return out
 
 

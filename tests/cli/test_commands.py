@@ -252,3 +252,28 @@ def test_the_interrupt_message_ends_with_its_newline_in_one_write(tmp_path, monk
     # written whole, its newline with it: a second interrupt cannot leave the line open
     assert message.endswith("compute only the other 6\n"), err.writes
     assert all(w.endswith("\n") for w in err.writes), err.writes
+
+
+def test_a_sweep_on_a_full_cache_disk_says_so_in_one_line(tmp_path, monkeypatch, capsys):
+    import errno
+
+    from rl687.running import cache
+
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    made = cache.tempfile.mkstemp
+
+    def full(*args, prefix=None, **kwargs):  # an entry's file cannot be made; the probe can
+        if prefix is not None:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return made(*args, **kwargs)
+
+    monkeypatch.setattr(cache.tempfile, "mkstemp", full)
+    args = ["sweep", "--algo", "sarsa", "--env", "rl687/GridWorld687-v0", "--episodes", "2"]
+    args += ["--alpha", "0.01,0.02,0.03", "--n", "1,2", "--runs", "2", "--workers", "1"]
+    assert main(args) == 0
+    out = capsys.readouterr()
+    said = [line for line in out.err.splitlines() if "cache" in line]
+    assert said == [
+        f"rl687: warning: 12 runs could not be cached: no space left on device at "
+        f"{str(tmp_path)!r}; the results are complete, the next run computes them again"
+    ], out.err

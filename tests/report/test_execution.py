@@ -9,6 +9,8 @@ the page executes successfully.
 
 from __future__ import annotations
 
+import json
+import os
 import signal
 from pathlib import Path
 
@@ -215,3 +217,80 @@ def test_a_notebook_is_told_its_folder_and_the_environment_is_put_back(monkeypat
     assert seen == [str(out.parent)]
     # a worker runs one execution after another: none may write into the one before's folder
     assert execution.GENERATED_ENV not in os.environ
+
+
+#: Every Python process started with this folder on its path (a kernel too) finds its
+#: cache's disk full: an entry's file is made, its data cannot be written.
+FULL_DISK = """
+import errno, os, tempfile
+
+_mkstemp = tempfile.mkstemp
+
+
+def mkstemp(suffix=None, prefix=None, dir=None, text=False):
+    full = os.environ.get("FULL_DISK_DIR")
+    if full and dir is not None and str(dir).startswith(full) and prefix not in (None, "tmp"):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    return _mkstemp(suffix, prefix, dir, text)
+
+
+tempfile.mkstemp = mkstemp
+"""
+
+RUNS = [
+    ("runs = 2", ["parameters"]),
+    (
+        "import warnings\n"
+        "warnings.simplefilter('always')\n"
+        "import rl687\n"
+        "df = rl687.run('sarsa', 'rl687/GridWorld687-v0', episodes=2, runs=runs, seed=0,"
+        " workers=1)\n"
+        "print(len(df), 'episodes')",
+        [],
+    ),
+]
+
+
+def test_a_full_cache_disk_is_one_line_of_the_command_and_no_page_output(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    hooks = tmp_path / "hooks"
+    hooks.mkdir()
+    (hooks / "sitecustomize.py").write_text(FULL_DISK, encoding="utf-8")
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("FULL_DISK_DIR", str(cache))
+    monkeypatch.setenv(
+        "PYTHONPATH", os.pathsep.join(filter(None, [str(hooks), os.environ.get("PYTHONPATH")]))
+    )
+    monkeypatch.setenv("RL687_CACHE_DIR", str(cache))
+    monkeypatch.delenv("RL687_GENERATED_DIR", raising=False)
+    (tmp_path / "notebooks").mkdir()
+    cells = [nbformat.v4.new_code_cell(src, metadata={"tags": tags}) for src, tags in RUNS]
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, tmp_path / "notebooks" / "runs.ipynb")
+    (tmp_path / "report.yml").write_text(
+        "executions:\n"
+        "  - name: two\n    notebook: notebooks/runs.ipynb\n"
+        "  - name: three\n    notebook: notebooks/runs.ipynb\n    parameters: {runs: 3}\n",
+        encoding="utf-8",
+    )
+    monkeypatch.chdir(tmp_path)
+    status = build.main(overrides=[], build=False, cache=True, workers=1)
+    out = capsys.readouterr()
+    assert status == 0, out.out + out.err
+    said = [line for line in (out.out + out.err).splitlines() if "cache" in line]
+    assert said == [
+        f"rl687 report: warning: 5 runs could not be cached: no space left on device at "
+        f"'{cache}'; the pages are complete, the next build computes them again"
+    ], out.out + out.err
+    for name in ("two", "three"):
+        executed = nbformat.read(tmp_path / "book" / "_generated" / f"{name}.ipynb", as_version=4)
+        outputs = json.dumps([c.get("outputs", []) for c in executed.cells])
+        assert "episodes" in outputs
+        assert "cache" not in outputs.lower() and "warning" not in outputs.lower(), outputs
+    assert not list(cache.glob("*.npz"))

@@ -227,7 +227,7 @@ def test_a_run_that_cannot_be_cached_is_still_returned(cache_path, monkeypatch):
         warnings.simplefilter("always")
         runs = compute([config], workers=1)[0]
     messages = [str(w.message) for w in caught]
-    assert any("could not be written" in m for m in messages), messages
+    assert any("1 run could not be cached: no space left on device" in m for m in messages)
     assert all(r is not None for r in runs)
     pd.testing.assert_frame_equal(
         to_frame(config, runs),
@@ -339,3 +339,47 @@ def test_a_directory_where_an_entry_should_be_is_reported_once_and_replaced(
         compute([config], workers=1, stats=stats)
     assert stats["cached"] == 3
     assert not list(cache_path.glob(f"*{cache.TMP_SUFFIX}"))
+
+
+def test_a_full_disk_is_one_warning_for_all_the_runs_not_cached(cache_path, monkeypatch):
+    import errno
+
+    cache_path.mkdir()
+    made = cache.tempfile.mkstemp
+
+    def full(*args, prefix=None, **kwargs):  # an entry's file cannot be made; the probe can
+        if prefix is not None:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return made(*args, **kwargs)
+
+    monkeypatch.setattr(cache.tempfile, "mkstemp", full)
+    config = _config().replace(runs=6)
+    stats: dict = {}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        runs = compute([config], workers=1, stats=stats)[0]
+    assert [str(w.message) for w in caught] == [
+        f"6 runs could not be cached: no space left on device at {str(cache_path)!r}; the "
+        f"results are complete, the next run computes them again"
+    ]
+    assert stats["unwritten"] == 6 and stats["saved"] == 0
+    assert all(r is not None for r in runs) and not list(cache_path.iterdir())
+
+
+def test_clearing_a_cache_that_cannot_be_written_is_one_line(cache_path, monkeypatch, capsys):
+    from rl687.cli.commands import main
+
+    rl687.run("sarsa", workers=1, **SETTING)
+    assert cache.entries(cache_path)
+
+    def refuse(self, missing_ok=False):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(cache.Path, "unlink", refuse)
+    assert main(["cache", "clear"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith(
+        f"rl687 cache: error: the results cache {str(cache_path)!r} cannot be cleared "
+        f"(Permission denied); 0 of 3 files removed"
+    ), err
