@@ -21,6 +21,7 @@ import concurrent.futures
 import contextlib
 import logging
 import os
+import re
 from collections.abc import Callable, Iterator
 
 from rl687.errors import ConfigError
@@ -47,14 +48,44 @@ class SchedulerLost(Exception):
         )
 
 
-def connect(address: str, timeout: float = 5.0):
-    """A ``distributed.Client`` of the scheduler at ``address`` (one per address and process).
+#: The form of a scheduler's address: ``[protocol://]host:port`` (a host name, an IPv4
+#: address or an IPv6 one in brackets), or Dask's in-process ``inproc://...``.
+_ADDRESS = re.compile(
+    r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9_.-]+|\[[0-9A-Fa-f:.]+\]):(\d{1,5})/?$"
+    r"|^inproc://\S+$"
+)
+
+
+def check_address(address: str) -> None:
+    """Refuse an address that is not of a scheduler's form, before trying to reach it.
 
     Raises
     ------
     ConfigError
-        If ``dask.distributed`` is not installed or no scheduler answers there.
+        Naming the address and the form allowed.
     """
+    match = _ADDRESS.match(address) if isinstance(address, str) else None
+    port = match.group(1) if match else None
+    if match is None or (port is not None and not 1 <= int(port) <= 65535):
+        raise ConfigError(
+            f"scheduler must be an address PROTOCOL://HOST:PORT of a Dask scheduler, with "
+            f"PORT in 1..65535 (e.g. tcp://127.0.0.1:8786); got {address!r}"
+        )
+
+
+def connect(address: str, timeout: float = 5.0):
+    """A ``distributed.Client`` of the scheduler at ``address`` (one per address and process).
+
+    The address's form is checked first (`check_address`), in no time: a malformed
+    one would otherwise leave a half-made client whose clean-up hangs for seconds.
+
+    Raises
+    ------
+    ConfigError
+        If the address is malformed, ``dask.distributed`` is not installed or no
+        scheduler answers there.
+    """
+    check_address(address)
     try:
         from distributed import Client
     except ImportError:

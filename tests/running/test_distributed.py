@@ -81,6 +81,35 @@ def test_the_scheduler_option_refuses_an_address_with_no_scheduler(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.parametrize("address", ["not a url", "tcp://host", "tcp://h:0", "http//x:1"])
+@pytest.mark.parametrize("command", ["sweep", "report"])
+def test_a_malformed_scheduler_address_is_one_line_at_once(tmp_path, address, command):
+    import subprocess
+    import sys
+
+    args = ["--algo", "sarsa", "--env", "CartPole-v1", "--episodes", "2"]
+    started = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl687", command, *(args if command == "sweep" else []),
+         "--scheduler", address],
+        capture_output=True, text=True, timeout=60, cwd=tmp_path,
+        env=dict(os.environ, RL687_CACHE_DIR=str(tmp_path)),
+    )  # fmt: skip
+    assert time.perf_counter() - started < 5
+    assert proc.returncode == 2
+    assert proc.stderr == (
+        f"rl687 {command}: error: scheduler must be an address PROTOCOL://HOST:PORT of a Dask "
+        f"scheduler, with PORT in 1..65535 (e.g. tcp://127.0.0.1:8786); got {address!r}\n"
+    )
+
+
+def test_well_formed_addresses_pass_the_form_check():
+    from rl687.running.distributed import check_address
+
+    for address in ("tcp://10.0.0.1:8786", "127.0.0.1:8786", "tls://[::1]:8786", "inproc://a/1/2"):
+        check_address(address)
+
+
 def test_rl687_sweep_scheduler_equals_the_local_command(client, tmp_path):
     import subprocess
     import sys
