@@ -63,8 +63,9 @@ def _cache_dir() -> str | None:
     """Where numba keeps rl687's compiled code, or None if nowhere is writable.
 
     The first writable of: ``$NUMBA_CACHE_DIR``, the package's ``__pycache__``,
-    ``$XDG_CACHE_HOME/rl687`` (``~/.cache/rl687``), and the temporary directory,
-    each in a subdirectory named after the source hash.
+    ``$XDG_CACHE_HOME/rl687`` (``~/.cache/rl687``), and the temporary directory
+    (if there is one Python can write to), each in a subdirectory named after the
+    source hash.
     """
     name = f"numba-{digest()}-{numba.__version__}"
     candidates = []
@@ -76,9 +77,12 @@ def _cache_dir() -> str | None:
         candidates.append(Path(xdg) / "rl687" if xdg else Path.home() / ".cache" / "rl687")
     except RuntimeError:  # no home directory to be found
         pass
-    candidates.append(
-        Path(tempfile.gettempdir()) / f"rl687-{os.getuid() if hasattr(os, 'getuid') else 0}"
-    )
+    try:  # with no writable temporary directory at all, Python raises FileNotFoundError
+        temp = tempfile.gettempdir()
+    except OSError:
+        temp = None
+    if temp is not None:
+        candidates.append(Path(temp) / f"rl687-{os.getuid() if hasattr(os, 'getuid') else 0}")
     for base in candidates:
         if _writable(base / name):
             return str(base / name)

@@ -52,3 +52,23 @@ def test_a_borrowed_array_is_the_same_memory():
     x = np.zeros((4, 3))
     assert _fill_rows_borrowed(x) == 4
     np.testing.assert_array_equal(x, np.repeat(np.arange(4.0), 3).reshape(4, 3))
+
+
+def test_with_nowhere_writable_not_even_a_temporary_directory_nothing_is_cached(
+    tmp_path, monkeypatch
+):
+    import tempfile
+
+    from rl687.numerics import jit
+
+    blocker = tmp_path / "a-file"  # nothing can be made under a file
+    blocker.write_text("")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(blocker))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    monkeypatch.setattr(jit, "_PACKAGE", blocker)
+
+    def no_temporary_directory():
+        raise FileNotFoundError(2, "No usable temporary directory found")
+
+    monkeypatch.setattr(tempfile, "gettempdir", no_temporary_directory)
+    assert jit._cache_dir() is None  # so the engine compiles in every process
