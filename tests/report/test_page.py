@@ -87,3 +87,51 @@ def test_every_page_notebook_opens_its_page_in_the_cell_after_its_parameters() -
         after = [c for c in code if "remove-input" not in c.metadata.get("tags", [])]
         # the algorithm pages' study text (a hidden cell of no output) may sit between
         assert after[1] is opening[0], path.name
+
+
+def test_a_value_papermill_gives_for_a_name_the_parameters_cell_lacks_is_refused() -> None:
+    inputs = ["", "a = 1  # the first\nb = None", "# Parameters\nalpha = 0.5\nbb = 3\n"]
+    with pytest.raises(ConfigError) as err:
+        _Page.open({"a": 1, "b": None, "In": inputs})
+    assert str(err.value) == (
+        "the notebook has no parameter alpha, bb (did you mean b?); its parameters: a, b"
+    )
+    inputs[2] = "# Parameters\na = 2\n"  # a name the cell has: taken
+    assert _Page.open({"a": 2, "b": None, "In": inputs}).params == {"a": 2, "b": 2}
+    assert _Page.open({"a": 2, "b": None, "In": inputs[:2]}).params == {"a": 2, "b": 2}
+
+
+PAPERMILL = [
+    (["-p", "runs", "-1"], "ConfigError: runs must be an integer >= 1; got -1"),
+    (
+        ["-p", "alhpa", "0.01"],
+        "ConfigError: the notebook has no parameter alhpa (did you mean alpha?); "
+        "its parameters: env_id, alpha, n,",
+    ),
+]
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("given,line", PAPERMILL)
+def test_the_papermill_route_refuses_a_bad_or_unknown_parameter_in_one_line(
+    tmp_path, given, line
+) -> None:
+    import os
+    import subprocess
+    import sys
+
+    papermill = os.path.join(os.path.dirname(sys.executable), "papermill")
+    proc = subprocess.run(
+        [papermill, "notebooks/sarsa.ipynb", str(tmp_path / "out.ipynb"), *given],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    said = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert line in said
+    # the notebook's own part is the one line: no frame of the library's checks under it
+    cell = said.split('Exception encountered at "In [')[1]
+    assert cell.strip().count("\n") == 1 and "rl687/" not in cell, cell
+    assert len(said.splitlines()) < 45

@@ -117,8 +117,52 @@ class Page:
         missing = [k for k in names if k not in namespace]
         if missing:
             raise ConfigError(f"the notebook's parameters cell lacks {', '.join(missing)}")
+        check_injected(namespace)
         setup_plots()
         return cls(*args, {k: namespace[k] for k in names}, **kwargs)
+
+
+#: The first line of the cell papermill injects after a notebook's parameters cell.
+INJECTED_HEADER = "# Parameters"
+
+
+def check_injected(namespace: Mapping[str, Any]) -> None:
+    """Refuse a value papermill was given for a name the notebook's parameters cell lacks.
+
+    papermill (``-p alhpa 0.01``) only warns of such a name, and the notebook runs
+    on with the default; so, in a kernel, the cells run so far (IPython's ``In``)
+    are read: papermill's injected cell (its first line `INJECTED_HEADER`) follows
+    the notebook's parameters cell, and every name it assigns must be one that cell
+    assigns. Outside IPython, or where nothing was injected, this checks nothing.
+
+    Raises
+    ------
+    ConfigError
+        Naming the unknown names, the likeliest meant, and the notebook's parameters.
+    """
+    import difflib
+
+    inputs = namespace.get("In")
+    if not isinstance(inputs, list):
+        return
+    for k, source in enumerate(inputs):
+        if k == 0 or not isinstance(source, str):
+            continue
+        if source.lstrip().split("\n", 1)[0].strip() != INJECTED_HEADER:
+            continue
+        try:
+            given, known = _assignments(source), _assignments(inputs[k - 1])
+        except SyntaxError:
+            return
+        unknown = sorted(set(given) - set(known))
+        if not known or not unknown:
+            return
+        meant = [m for u in unknown for m in difflib.get_close_matches(u, known, n=1)]
+        raise ConfigError(
+            f"the notebook has no parameter {', '.join(unknown)}"
+            + (f" (did you mean {', '.join(meant)}?)" if meant else "")
+            + f"; its parameters: {', '.join(known)}"
+        )
 
 
 def _tags(cell) -> list[str]:
