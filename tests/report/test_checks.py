@@ -45,6 +45,9 @@ def test_the_reports_own_parameters_pass():
         ("more_runs=99999999999999999999", "more_runs must be an integer"),
         ("tol=.nan", "tol must be"),
         ("smooth=null", "smooth must be int like the default 10; got None"),
+        ("scaling_episodes=1000000000000", "scaling_episodes must be an integer in [1, 10]"),
+        ("scaling_episodes=100000", "scaling_episodes must be an integer in [1, 10]"),
+        ("repeats=100000", "repeats must be an integer in [2, 20]"),
     ],
 )
 def test_a_bad_override_is_one_line_naming_its_key(override, says):
@@ -101,3 +104,22 @@ def test_a_page_opened_with_an_imported_name_is_checked_with_it():
         for name in [n for n in sys.modules if n.split(".")[0] == "toy_algorithm"]:
             del sys.modules[name]
     assert page is AlgorithmPage and args == ("toy-sarsa",) and kwargs == {"claims": {}}
+
+
+@pytest.mark.notebook
+def test_papermill_refuses_a_page_parameter_out_of_range_with_the_report_checks_line(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    with pytest.raises(rl687.ConfigError) as err:
+        _check("scaling_episodes=100000")
+    line = str(err.value).removeprefix("--set scaling_episodes: ")
+    papermill = os.path.join(os.path.dirname(sys.executable), "papermill")
+    proc = subprocess.run(
+        [papermill, "notebooks/performance.ipynb", str(tmp_path / "out.ipynb")]
+        + ["-p", "scaling_episodes", "100000"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode != 0
+    assert f"ConfigError: {line}\n" in proc.stdout + proc.stderr

@@ -18,8 +18,9 @@ def test_parameters_are_checked_by_name() -> None:
         ("quick", 1, "quick must be True or False"),
         ("lane_counts", [], r"lane_counts must be a non-empty list of integers in \[1, 4096\]"),
         ("orders", [5], r"orders must be a non-empty list of integers in \[0, 4\]"),
-        ("repeats", 1, "repeats must be an integer >= 2"),
-        ("scaling_episodes", 0, "scaling_episodes must be an integer >= 1"),
+        ("repeats", 1, r"repeats must be an integer in \[2, 20\]"),
+        ("repeats", 21, r"repeats must be an integer in \[2, 20\]"),
+        ("scaling_episodes", 0, r"scaling_episodes must be an integer in \[1, 10\]"),
     ):
         with pytest.raises(ConfigError, match=message):
             page.check_parameters(**{**GOOD, name: value})

@@ -61,8 +61,19 @@ def _integers(name: str, values, low: int, high: int) -> None:
         )
 
 
+#: The most each count may be: a step's cost is measured as well with few, and each
+#: costs time (every order's episodes also run on one lane of the reference loop).
+LIMITS = {"scaling_episodes": 10, "repeats": 20}
+
+
+def _count(name: str, value, low: int) -> None:
+    ok = isinstance(value, int) and not isinstance(value, bool) and low <= value <= LIMITS[name]
+    if not ok:
+        raise ConfigError(f"{name} must be an integer in [{low}, {LIMITS[name]}]; got {value!r}")
+
+
 def check_parameters(*, quick, lane_counts, orders, scaling_episodes, repeats) -> None:
-    """Check the page's parameters before anything is measured.
+    """Check the page's parameters before anything is measured (counts within `LIMITS`).
 
     Raises
     ------
@@ -73,8 +84,8 @@ def check_parameters(*, quick, lane_counts, orders, scaling_episodes, repeats) -
         raise ConfigError(f"quick must be True or False; got {quick!r}")
     _integers("lane_counts", lane_counts, 1, 4096)
     _integers("orders", orders, 0, 4)
-    pages.whole("repeats", repeats, 2)  # an interval needs two
-    pages.whole("scaling_episodes", scaling_episodes, 1)
+    _count("repeats", repeats, 2)  # an interval needs two
+    _count("scaling_episodes", scaling_episodes, 1)
 
 
 def machine() -> str:
