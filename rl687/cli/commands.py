@@ -24,10 +24,13 @@ from typing import TYPE_CHECKING
 
 from rl687 import __version__
 from rl687.cli.flags import (
+    MAX_SETTINGS,
+    STATE_SETTINGS,
     Flag,
     UsageError,
     add_config_flags,
     attach_dash_values,
+    check_sweep_size,
     config_flags,
     params_of,
     value_options,
@@ -108,6 +111,12 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
         "batched together. The other flags take one value.",
     )
     _add_run_flags(sweep, flags, many=True)
+    sweep.add_argument(
+        "--max-settings",
+        type=int,
+        default=MAX_SETTINGS,
+        help=f"refuse a sweep of more settings than this (default {MAX_SETTINGS:,})",
+    )
     sub.add_parser(
         "compile",
         help="compile the engine for every algorithm and environment of the study, once",
@@ -325,6 +334,10 @@ def _run_or_sweep(args, flags: list[Flag], stats: dict) -> int:
 
     many = args.command == "sweep"
     params = params_of(args, flags, many)
+    if many:  # counted and said, or refused, before a second is spent checking them
+        n, shape = check_sweep_size(params, args.max_settings)
+        if n >= STATE_SETTINGS:
+            _line(f"rl687 sweep: {n:,} settings ({shape}); checking them ...")
     configs = settings(args.algo, args.env_id, **params)  # validates everything first
     if args.out is not None:  # an empty --out is refused, not taken as no --out
         check_out(args.out)

@@ -19,6 +19,7 @@ import argparse
 import ast
 import dataclasses
 import functools
+import math
 import sys
 import types
 import typing
@@ -280,6 +281,45 @@ def add_config_flags(p: argparse.ArgumentParser, flags: list[Flag], many: bool) 
         else:
             metavar = f"{flag.metavar},..." if many and flag.takes_list else flag.metavar
             group.add_argument(flag.option, dest=flag.name, metavar=metavar, help=help_text(flag))
+
+
+#: The most settings ``rl687 sweep`` runs unless ``--max-settings`` allows more: each
+#: costs milliseconds of checks, frames and summary, besides its runs, so a sweep of a
+#: million settings spends minutes before its first run.
+MAX_SETTINGS = 10_000
+
+#: From this many settings on, ``rl687 sweep`` says how many before checking them.
+STATE_SETTINGS = 1_000
+
+
+def sweep_size(params: dict) -> tuple[int, str]:
+    """The number of settings of a sweep's ``params`` (`params_of`), and its shape in words.
+
+    >>> sweep_size({"alpha": [0.1, 0.2, 0.3], "n": [1, 2], "gamma": [1.0]})
+    (6, '3 alpha × 2 n')
+    """
+    counts = {k: len(v) for k, v in params.items() if isinstance(v, list)}
+    shape = " × ".join(f"{c} {k}" for k, c in counts.items() if c > 1)
+    return math.prod(counts.values()), shape or "one setting"
+
+
+def check_sweep_size(params: dict, limit: int) -> tuple[int, str]:
+    """Refuse a sweep of more than ``limit`` settings, in no time; return `sweep_size`.
+
+    Raises
+    ------
+    UsageError
+        With the count, its shape, and how to go past the limit.
+    """
+    if not isinstance(limit, int) or limit < 1:
+        raise UsageError(f"--max-settings must be an integer >= 1; got {limit!r}")
+    n, shape = sweep_size(params)
+    if n > limit:
+        raise UsageError(
+            f"the sweep has {n:,} settings ({shape}), more than --max-settings {limit:,}; "
+            f"give fewer values, or --max-settings {n} to run them all"
+        )
+    return n, shape
 
 
 def params_of(args: argparse.Namespace, flags: list[Flag], many: bool) -> dict:

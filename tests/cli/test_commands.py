@@ -277,3 +277,48 @@ def test_a_sweep_on_a_full_cache_disk_says_so_in_one_line(tmp_path, monkeypatch,
         f"rl687: warning: 12 runs could not be cached: no space left on device at "
         f"{str(tmp_path)!r}; the results are complete, the next run computes them again"
     ], out.err
+
+
+def test_a_sweep_too_large_is_refused_within_a_second_with_its_count_and_the_way_past(
+    tmp_path,
+):
+    import time
+
+    alphas = ",".join(f"{0.001 * (k + 1):.6g}" for k in range(1000))
+    ns = ",".join(str(k + 1) for k in range(1000))
+    started = time.perf_counter()
+    proc = run_cli(
+        "sweep", "--algo", "sarsa", "--env", "CartPole-v1", "--alpha", alphas, "--n", ns,
+        "--episodes", "1", env={"RL687_CACHE_DIR": str(tmp_path)},
+    )  # fmt: skip
+    seconds = time.perf_counter() - started
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr == (
+        "rl687 sweep: error: the sweep has 1,000,000 settings (1000 alpha × 1000 n), more "
+        "than --max-settings 10,000; give fewer values, or --max-settings 1000000 to run "
+        "them all\n"
+    )
+    assert seconds < 5  # a fresh interpreter's imports included; the count itself is instant
+
+
+def test_max_settings_moves_the_limit_and_a_large_sweep_is_stated_first(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path))
+    args = ["sweep", "--algo", "sarsa", "--env", "rl687/GridWorld687-v0", "--episodes", "1"]
+    args += ["--alpha", "0.01,0.02,0.03", "--n", "1,2", "--runs", "1", "--workers", "1"]
+    assert main([*args, "--max-settings", "5"]) == 2
+    assert "the sweep has 6 settings (3 alpha × 2 n), more than --max-settings 5" in (
+        capsys.readouterr().err
+    )
+    assert main([*args, "--max-settings", "6"]) == 0
+    capsys.readouterr()
+    big = ["--alpha", ",".join(f"{0.001 * (k + 1):.3g}" for k in range(1000))]
+    assert main([*args[:7], *big, "--runs", "1", "--no-cache", "--max-settings", "1"]) == 2
+    assert "the sweep has 1,000 settings (1000 alpha)" in capsys.readouterr().err
+    from rl687.cli import flags
+
+    monkeypatch.setattr("rl687.cli.commands.STATE_SETTINGS", 6)
+    assert main(args) == 0
+    assert capsys.readouterr().err.startswith("rl687 sweep: 6 settings (3 alpha × 2 n); checking")
+    assert flags.sweep_size({"alpha": [1.0]}) == (1, "one setting")
