@@ -36,7 +36,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from rl687.report.freshness import fingerprint, set_fingerprint, stale_reasons
+from rl687.report.freshness import fingerprint, set_fingerprint, set_written, stale_reasons
 from rl687.report.pages.common import BOOK_ENV, NO_CACHE_ENV, WORKERS_ENV
 from rl687.report.plan import (
     FAILED_DIR,
@@ -162,12 +162,14 @@ def cache_notices(path: Path) -> list[str]:
     return lines
 
 
-def _finish(path: Path, inputs: dict[str, Any] | None) -> None:
+def _finish(path: Path, inputs: dict[str, Any] | None, folder: Path | None = None) -> None:
     """Finish an executed notebook: its one parameters cell, and its inputs' fingerprint.
 
     One read and one write: the values used folded into the parameters cell
-    (`rl687.report.pages.page.fold_parameters`), and ``inputs`` in its metadata
-    (`rl687.report.freshness.set_fingerprint`).
+    (`rl687.report.pages.page.fold_parameters`), ``inputs`` in its metadata
+    (`rl687.report.freshness.set_fingerprint`), and the data files its outputs
+    link in ``folder`` (its final place's), with their hashes
+    (`rl687.report.freshness.set_written`).
     """
     import nbformat
 
@@ -177,6 +179,7 @@ def _finish(path: Path, inputs: dict[str, Any] | None) -> None:
     fold_parameters(nb)
     if inputs is not None:
         set_fingerprint(nb, inputs)
+    set_written(nb, folder or path.parent)
     nbformat.write(nb, path)
 
 
@@ -269,7 +272,7 @@ def _execute(
             return failed(f"RuntimeError: {err}")
         except Exception as err:  # reported; the other notebooks go on
             return failed(f"{type(err).__name__}: {err}")
-        _finish(partial, inputs)
+        _finish(partial, inputs, final.parent)
         os.replace(partial, final)
         failed_path(final).unlink(missing_ok=True)
         return name, True, time.perf_counter() - start, ""

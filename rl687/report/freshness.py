@@ -14,7 +14,11 @@ of its inputs differs from when it ran:
 
 Each input is a hash of its contents (`fingerprint`), recorded in the executed
 notebook's metadata (``metadata.rl687.fingerprint``) when the execution succeeds,
-and compared with the inputs as they are now (`stale_reasons`). Times of files do
+and compared with the inputs as they are now (`stale_reasons`). What the
+execution wrote besides its notebook is recorded too: the data files its outputs
+link (a figure's CSV, ``data/<label>.csv`` beside the notebook), each with the hash
+of its bytes (``metadata.rl687.written``, `written_files`); a page one of whose
+files is gone or differs (a truncated download) is stale, and executed again. Times of files do
 not enter: a comment added to the command line, which no notebook imports,
 re-executes nothing, and an edited claim re-executes the pages that read the
 claims, however old their outputs. An output whose last execution failed (a
@@ -38,6 +42,8 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -182,6 +188,50 @@ def fingerprint(execution: Execution, root: Path) -> dict[str, Any]:
     }
 
 
+#: A link of an output to a data file beside the notebook: ``<data/<label>.csv>`` (MyST's
+#: ``{download}`` role, `rl687.report.interactive.csv_link`).
+_LINKED = re.compile(r"<(data/[A-Za-z0-9_.-]+\.csv)>")
+
+
+def written_files(nb, folder: Path) -> dict[str, str]:
+    """The data files an executed notebook's outputs link, each with the hash of its bytes.
+
+    Paths are relative to ``folder``, the notebook's own; a linked file that is not
+    there is left out (and its page is not complete: its link leads nowhere).
+    """
+    text = json.dumps([cell.get("outputs", []) for cell in nb.cells])
+    out = {}
+    for name in sorted(set(_LINKED.findall(text))):
+        try:
+            out[name] = _hash((folder / name).read_bytes())
+        except OSError:
+            continue
+    return out
+
+
+def set_written(nb, folder: Path) -> None:
+    """Record in ``nb``'s metadata the data files its outputs link (`written_files`)."""
+    nb.metadata.setdefault(METADATA_KEY, {})["written"] = written_files(nb, folder)
+
+
+def _written_reasons(output: Path) -> list[str]:
+    """Why the data files an executed notebook recorded are not as it wrote them."""
+    import nbformat
+
+    try:
+        recorded = nbformat.read(output, as_version=4).metadata.get(METADATA_KEY, {})
+    except Exception:  # an unreadable output is stale for its fingerprint already
+        return []
+    reasons = []
+    for name, digest in sorted((recorded.get("written") or {}).items()):
+        path = output.parent / name
+        if not path.is_file():
+            reasons.append(f"its data file {name} is gone")
+        elif _hash(path.read_bytes()) != digest:
+            reasons.append(f"its data file {name} is not as it wrote it")
+    return reasons
+
+
 def recorded_fingerprint(output: Path) -> dict[str, Any] | None:
     """The fingerprint recorded in an executed notebook, or None if it has none."""
     import nbformat
@@ -239,6 +289,7 @@ def stale_reasons(execution: Execution, root: Path) -> list[str]:
         reasons.append("the result code changed")
     reasons += _changed("report code", then.get("report code", {}), now["report code"])
     reasons += _changed("data file", then.get("data", {}), now["data"])
+    reasons += _written_reasons(out)
     return reasons
 
 

@@ -294,3 +294,48 @@ def test_a_full_cache_disk_is_one_line_of_the_command_and_no_page_output(
         assert "episodes" in outputs
         assert "cache" not in outputs.lower() and "warning" not in outputs.lower(), outputs
     assert not list(cache.glob("*.npz"))
+
+
+CSV_PAGE = [
+    ("rows = 3", ["parameters"]),
+    (
+        "import os\n"
+        "from pathlib import Path\n"
+        "from IPython.display import Markdown, display\n"
+        "data = Path(os.environ['RL687_GENERATED_DIR']) / 'data'\n"
+        "data.mkdir(exist_ok=True)\n"
+        "(data / 'fig-page.csv').write_text(''.join(f'{k},{k * k}\\n' for k in range(rows)))\n"
+        "display(Markdown('{download}`Its data as CSV <data/fig-page.csv>`'))",
+        [],
+    ),
+]
+
+
+def test_a_damaged_figure_csv_is_noticed_and_written_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.delenv("RL687_GENERATED_DIR", raising=False)
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "notebooks").mkdir()
+    cells = [nbformat.v4.new_code_cell(src, metadata={"tags": tags}) for src, tags in CSV_PAGE]
+    nb = nbformat.v4.new_notebook(cells=cells)
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, tmp_path / "notebooks" / "page.ipynb")
+    (tmp_path / "report.yml").write_text(
+        "executions:\n  - name: page\n    notebook: notebooks/page.ipynb\n", encoding="utf-8"
+    )
+    monkeypatch.chdir(tmp_path)
+    assert report(capsys)[0] == 0
+    csv = tmp_path / "book" / "_generated" / "data" / "fig-page.csv"
+    whole = csv.read_bytes()
+    status, said = report(capsys)
+    assert status == 0 and "page: up to date" in said
+    os.truncate(csv, 5)
+    status, said = report(capsys)
+    assert status == 0, said
+    assert "(its data file data/fig-page.csv is not as it wrote it)" in said
+    assert csv.read_bytes() == whole

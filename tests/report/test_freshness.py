@@ -151,3 +151,28 @@ def test_report_code_follows_imports_outside_the_result_code() -> None:
     assert not any(f.startswith("rl687/cli/commands") for f in files)
     performance = report_code(ROOT / "notebooks/performance.ipynb", package)
     assert package / "bench" / "workloads.py" in performance
+
+
+def test_a_missing_or_damaged_figure_csv_makes_its_page_stale(scratch: Path) -> None:
+    from rl687.report.freshness import set_written
+
+    (page, *_) = load_report(scratch)
+    out = page.output(scratch)
+    data = out.parent / "data" / "fig-x.csv"
+    data.parent.mkdir(exist_ok=True)
+    data.write_text("setting,episode,mean\na,0,1.5\na,1,2.5\n", encoding="utf-8")
+    nb = nbformat.read(out, as_version=4)
+    link = "{download}`Its data as CSV <data/fig-x.csv>`"
+    nb.cells.append(
+        nbformat.v4.new_code_cell(
+            outputs=[nbformat.v4.new_output("display_data", {"text/markdown": link})]
+        )
+    )
+    set_written(nb, out.parent)
+    assert nb.metadata["rl687"]["written"].keys() == {"data/fig-x.csv"}
+    nbformat.write(nb, out)
+    assert stale_reasons(page, scratch) == []
+    os.truncate(data, 20)  # cut short, as a full disk or a killed copy leaves it
+    assert stale_reasons(page, scratch) == ["its data file data/fig-x.csv is not as it wrote it"]
+    data.unlink()
+    assert stale_reasons(page, scratch) == ["its data file data/fig-x.csv is gone"]
