@@ -110,3 +110,28 @@ def test_an_interrupted_sweep_keeps_its_finished_chunks_and_computes_only_the_re
         for ep, ex in zip(runs, expected, strict=True):
             assert ep.returns.tobytes() == ex.returns.tobytes()
             assert ep.lengths.tobytes() == ex.lengths.tobytes()
+
+
+def test_the_cheapest_runs_go_first_so_an_interrupt_keeps_the_most_runs():
+    from rl687.running.compute import lane_cost, plan_chunks
+    from rl687.running.experiment import settings
+
+    # the issue's sweep: half its runs (order 2) cost twice the others' and were run first,
+    # so that at 60% of its time fewer than half its runs were done
+    configs = settings(
+        "sarsa", "Acrobot-v1", alpha=[0.0005, 0.001, 0.002], order=[1, 2], n=[1, 2, 4, 8],
+        epsilon=0.1, gamma=1.0, episodes=800, runs=20, seed=1,
+    )  # fmt: skip
+    groups: dict = {}
+    for i, c in enumerate(configs):
+        groups.setdefault(c.order, []).extend(_lanes(c, i))
+    chunks = plan_chunks(list(groups.values()), configs, workers=2)
+    per_lane = [sum(lane_cost((c, 0)) for c, _, _ in ch) / len(ch) for ch in chunks]
+    assert per_lane == sorted(per_lane) and per_lane[0] < per_lane[-1]
+    # so the runs done grow at least as fast as the work: half the work, half the runs or more
+    cost = [p * len(ch) for p, ch in zip(per_lane, chunks, strict=True)]
+    done, spent = 0, 0.0
+    for ch, c in zip(chunks, cost, strict=True):
+        spent += c
+        done += len(ch)
+        assert done / 480 >= spent / sum(cost) - 1e-9
