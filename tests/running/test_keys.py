@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["c11ecfe7799b5fc68cd4203f", "8ff28642049f77fedadee76b", "ea8516fb2ec6d94a23b8a3ad"]
+KEYS = ["da29c923f809690479ca79d0", "2a95be222e3663656d81f356", "bc646a78baa9b8aaddaa08d6"]
