@@ -7,7 +7,8 @@ pages of the stale executions read, `rl687.report.execution` executes the
 executions that `rl687.report.freshness` finds stale, from the warm results cache,
 and `rl687.report.book` builds the book.
 Overrides make the executions whose parameters they change stale, and no other;
-``--no-cache`` executes everything again.
+``--no-cache`` executes everything again. One build runs at a time in a checkout
+(`rl687.report.lock`).
 """
 
 from __future__ import annotations
@@ -18,8 +19,15 @@ import time
 from rl687.errors import ConfigError
 from rl687.report.book import build_book, built_overrides
 from rl687.report.checks import check_executions
-from rl687.report.execution import execute, failures_notice, write_timing
+from rl687.report.execution import (
+    cache_notices,
+    execute,
+    failures_notice,
+    notices_path,
+    write_timing,
+)
 from rl687.report.freshness import stale_reasons
+from rl687.report.lock import one_build
 from rl687.report.plan import (
     apply_overrides,
     find_root,
@@ -51,17 +59,33 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
     Raises
     ------
     ConfigError
-        For a bad ``report.yml``, override or ``workers``, before any work.
+        For a bad ``report.yml``, override or ``workers``, or another build of the
+        checkout running (`rl687.report.lock`), before any work.
     """
-    from rl687.running.compute import default_workers
-
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers must be an integer >= 1; got {workers!r}")
     root = find_root()
+    with one_build(root, command(overrides)):
+        return _main(root, overrides, build, cache, workers)
+
+
+def command(overrides: list[str]) -> str:
+    """The command line of a build, as another build names it."""
+    return " ".join(["rl687 report", *(f"--set {o}" for o in overrides)])
+
+
+def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | None) -> int:
+    """`main` with its build lock held."""
+    from rl687.running.compute import default_workers
+
     planned = load_report(root)
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)
     checked = check_executions(executions, root, parsed)
+    if cache:  # refused here in one line, not by every kernel in turn
+        from rl687.running.cache import cache_dir, check_writable
+
+        check_writable(cache_dir())
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
@@ -80,6 +104,12 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
         timings[name] = seconds
         write_timing(root, timings, time.perf_counter() - start, since, counted)
 
+    notices = notices_path(root)  # what the kernels could not cache: said here, once
+    try:
+        notices.parent.mkdir(parents=True, exist_ok=True)
+        notices.write_text("", encoding="utf-8")
+    except OSError:
+        notices = None
     failures = execute(
         executions,
         root,
@@ -87,9 +117,14 @@ def main(overrides: list[str], build: bool, cache: bool, workers: int | None) ->
         cache=cache,
         force=not cache,
         on_done=done,
+        notices=notices,
     )
     executed = time.perf_counter() - start
     print(f"notebooks: {executed:.0f} s")
+    if notices is not None:
+        for line in cache_notices(notices):
+            print(f"rl687 report: warning: {line}", file=sys.stderr)
+        notices.unlink(missing_ok=True)
     if failures:
         for name, message in failures:
             print(

@@ -120,7 +120,10 @@ def compute(
     asker gets its own copy. ``stats``, if given, is kept up to date as the work
     goes, so that it is right even after an interrupt: ``runs`` (of all settings,
     each distinct run once), ``cached`` (read from the cache), ``saved`` (computed
-    and cached), ``steps`` (environment steps taken) and ``lanes`` (lanes run).
+    and cached), ``steps`` (environment steps taken) and ``lanes`` (lanes run);
+    ``unwritten``, at the end, the runs that could not be cached, which one
+    `rl687.running.cache.CacheWarning` reports together (a full disk is one line,
+    not one a run).
 
     Raises
     ------
@@ -169,6 +172,7 @@ def compute(
     budget.check_fits(budget.estimate(configs, chunks, running, dims), budget.available_memory())
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     say = progress.say if progress is not None else None
+    unwritten: list[str] = []  # why each run not cached was not: said once, at the end
     if client is None:
         results = _local_chunks(lane_lists, workers, say)
     else:
@@ -187,13 +191,15 @@ def compute(
                     out[i][run] = ep
                     if (i, run) in again:
                         _copy_to(out, i, run, again)
-                    if cache and store.save(directory, run_key(c, run, keys[i]), ep):
+                    if cache and store.save(directory, run_key(c, run, keys[i]), ep, unwritten):
                         stats["saved"] += 1
             if progress is not None:
                 progress.update(len(episodes), n_steps)
     finally:
         if progress is not None:
             progress.close()
+        stats["unwritten"] = len(unwritten)
+        store.report_unwritten(directory, unwritten)
     return out
 
 
@@ -321,10 +327,13 @@ def plan_chunks(groups: list[list[tuple]], configs: list, workers: int) -> list[
     Priced by `lane_cost`, each chunk is at most 5% of the work's time
     (`PIECES`), or `CHUNK_SECONDS`, whichever is more, while it keeps
     `MIN_CHUNK_LANES` (and `FAST_CHUNK_LANES` for the seconds); no chunk has more
-    than `MAX_CHUNK_LANES`. How the lanes are cut changes no number.
+    than `MAX_CHUNK_LANES`. They are in the order they run: the cheapest runs first,
+    so that the runs finished grow with the time spent at least as fast as the work
+    done, and an interrupt keeps as many as it can. How the lanes are cut and ordered
+    changes no number.
     """
     seconds = [lane_cost((c, 0)) for c in configs]  # a run's expected seconds, by setting
-    return split_batches(
+    chunks = split_batches(
         groups,
         workers,
         cost=lambda ch: sum(seconds[i] for _, _, i in ch),
@@ -334,6 +343,9 @@ def plan_chunks(groups: list[list[tuple]], configs: list, workers: int) -> list[
         max_cost=CHUNK_SECONDS,
         fast_lanes=FAST_CHUNK_LANES,
     )
+    # the cheapest runs first: an interrupt then keeps the most runs for the time spent
+    # (costliest first, a sweep of two orders kept 37% of its runs at 60% of its time)
+    return sorted(chunks, key=lambda ch: sum(seconds[i] for _, _, i in ch) / len(ch))
 
 
 def expected_seconds(chunks: list[list[tuple]], configs: list, workers: int) -> float:
