@@ -105,13 +105,15 @@ PRINT_CSS = """
 }
 """
 
-# Runs in the single page: waits for MathJax to typeset, then returns the number of
-# entries of the theme's printed table of contents.
+# Runs in the single page: waits for MathJax to typeset, opens what the site folds (the
+# audit's claims), then returns the number of entries of the theme's printed contents.
 _PREPARE = """
 async () => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
   }
+  // the audit's folded details are printed open
+  document.querySelectorAll("details.sd-dropdown").forEach((d) => { d.open = true; });
   return document.querySelectorAll("#jb-print-toc a").length;
 }
 """

@@ -62,6 +62,7 @@ _CLAIM_KEYS = {
     "fixed",
     "why",
     "found",
+    "key",
 }
 _PART_KEYS = {"setting", "change", "sweep", "where", "measure", "args", "rule", "label", "fact"}
 _READING_KEYS = {"label", "measure", "args", "rule", "fact"}
@@ -94,9 +95,11 @@ class Claim:
     """A claim of the study: where it is, what it says, and how it is judged.
 
     A claim with several `readings` is judged on each; ``judged`` is the index of the
-    one that counts only where the study's own text fixes the reading, and ``fixed``
-    quotes the sentence that fixes it. Otherwise ``judged`` is None and every reading
-    counts: the claim is partly true when they split.
+    one that decides, where one does, and ``fixed``
+    says why that reading decides (the study's words that name it, or the one reading
+    the report gives every claim of its kind of quantity). Otherwise ``judged`` is None
+    and every reading counts: the claim is partly true when they split. A ``key`` claim
+    is one of the findings the report's first page opens with.
     """
 
     id: str
@@ -110,6 +113,7 @@ class Claim:
     found: str = ""
     page: str | None = None
     figure: str | None = None
+    key: bool = False
 
     @property
     def measured(self) -> bool:
@@ -325,6 +329,7 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             found=" ".join(str(found).split()),
             page=entry.get("page"),
             figure=entry.get("figure"),
+            key=bool(entry.get("key", False)),
         )
         for k in range(max(1, len(readings))) if parts else []:
             for j, part in enumerate(claim.resolved(k if readings else None)):

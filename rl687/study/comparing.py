@@ -12,6 +12,10 @@ margin of its kind of measure on its environment (`rl687.study.margins`):
   median times, resampling the runs in pairs (`rl687.analysis.survival`); a run
   that never reaches (a diverged one included) is later than every one that does.
 
+A difference whose interval excludes 0, between settings whose own intervals lie
+apart, counts as a difference even within the margin (`apart`): the margin says when
+two settings are tied, and the runs show these are not.
+
 "X is best" holds when X beats every rival by more than the margin, is *partly*
 true when X ties the best within the margin, and does not hold when a rival beats
 X by more than the margin; else it is undecided. "X below Y" holds for a pair when
@@ -32,7 +36,7 @@ from rl687.study.claims import SWEEPS, Part, as_change, changes_of
 from rl687.study.margins import margin_of, pair_verdict
 from rl687.study.measuring import MEASURES, TIMES, Values, interval_text, measure_setting
 
-__all__ = ["Pair", "advantage", "best_verdict", "combine", "judge_sweep", "setting_name"]
+__all__ = ["Pair", "advantage", "apart", "best_verdict", "combine", "judge_sweep", "setting_name"]
 
 #: How a finding writes a hyperparameter: its name's symbol.
 Symbol = Callable[[str], str]
@@ -125,10 +129,41 @@ def advantage(x: Values, y: Values, kind: str, lower_is_better: bool) -> tuple:
     return i, how
 
 
-def _verdict_of(i: intervals.Interval, margin: float) -> str:
+def apart(x: Values, y: Values, lower_is_better: bool) -> int:
+    """+1 when x's own 95% interval lies wholly on the better side of y's, −1 when on the worse.
+
+    0 when they overlap (or an end is unknown). For a time the intervals are those of
+    the Kaplan–Meier medians, whose upper end may be unbounded.
+    """
+    a, b = x.interval, y.interval
+    if any(np.isnan(v) for v in (a.low, a.high, b.low, b.high)):
+        return 0
+    above = a.low > b.high
+    below = a.high < b.low
+    if not (above or below):
+        return 0
+    return (1 if below else -1) if lower_is_better else (1 if above else -1)
+
+
+def _verdict_of(
+    i: intervals.Interval, margin: float, x: Values, y: Values, lower_is_better: bool
+) -> str:
+    """A pair's verdict (`rl687.study.margins.pair_verdict`), where the runs show a difference.
+
+    A difference whose interval excludes 0, of two settings whose own intervals lie
+    apart, is a difference whatever the margin: it is never left undecided, because the
+    margin is for calling two settings tied, and these are not.
+    """
     if i.method == "diverged":
         return {1.0: "better", -1.0: "worse"}.get(i.estimate, "undecided")
-    return pair_verdict(i, margin)
+    verdict = pair_verdict(i, margin)
+    if verdict == "undecided" and not (np.isnan(i.low) or np.isnan(i.high)):
+        side = apart(x, y, lower_is_better)
+        if side > 0 and i.low > 0:
+            return "better"
+        if side < 0 and i.high < 0:
+            return "worse"
+    return verdict
 
 
 def combine(verdicts: list[str]) -> str:
@@ -178,11 +213,13 @@ def judge_sweep(
     *,
     symbol: Symbol = str,
     folder: Path | str | None = None,
-) -> tuple[str, str, str]:
-    """Judge a part with a sweep: ``(verdict, text, deciding number)``.
+) -> tuple[str, str, str, str, str]:
+    """Judge a part with a sweep: ``(verdict, text, deciding number, value, test)``.
 
     ``text`` lists every setting's value and every pair's difference interval with
-    its margin; the deciding number is the closest pair's (the least advantage).
+    its margin; the deciding number is that of the pair the verdict turns on
+    (`_deciding`), with its margin and runs; ``value`` is it without them, and ``test``
+    the margin with how many rivals or pairs went each way (`_tally`).
     """
     m = MEASURES[part.measure]
     margin = margin_of(env_id, m.kind, folder)
@@ -209,7 +246,8 @@ def judge_sweep(
         x = label(named)
         for y in (k for k in found if k != x):
             i, how = advantage(found[x], found[y], m.kind, m.better == "lower")
-            pairs.append(Pair(x, y, i, how, _verdict_of(i, margin)))
+            lower = m.better == "lower"
+            pairs.append(Pair(x, y, i, how, _verdict_of(i, margin, found[x], found[y], lower)))
         verdict = best_verdict([p.verdict for p in pairs])
         word = "advantage of the named setting over each rival"
     else:
@@ -218,23 +256,73 @@ def judge_sweep(
         for x in (label(v) for v in named):
             for y in (label(v) for v in part.rule["than"]):
                 i, how = advantage(found[x], found[y], m.kind, lower)
-                pairs.append(Pair(x, y, i, how, _verdict_of(i, margin)))
+                pairs.append(Pair(x, y, i, how, _verdict_of(i, margin, found[x], found[y], lower)))
         verdict = combine([_ORDER.get(p.verdict, "undecided") for p in pairs])
         word = f"how far each is {'below' if lower else 'above'} the other"
     tail = f" — {word}, 95% intervals: " + "; ".join(p.text(m.kind, margin) for p in pairs)
-    closest = min(pairs, key=lambda p: _low(p.interval))
+    closest = _deciding(pairs, name == "best")
     neither = closest.interval.method == "bootstrap" and np.isnan(closest.interval.estimate)
-    number = (
+    value = (
         f"{closest.x} vs {closest.y}: {closest.how}"
         if closest.interval.method == "diverged"
-        else f"{closest.x} vs {closest.y}: neither has a median time, {runs} runs"
+        else f"{closest.x} vs {closest.y}: neither has a median time"
         if neither
-        else f"{closest.x} vs {closest.y}: {_signed(closest.interval, m.kind)}, "
-        f"margin ±{margin:,g}, {runs} runs"
+        else f"{closest.x} vs {closest.y}: {_signed(closest.interval, m.kind)}"
     )
+    number = value if closest.interval.method == "diverged" else f"{value}, margin ±{margin:,g}"
+    number += f", {runs} runs"
     if m.kind in TIMES:
-        number += "; " + ", ".join(f"{found[k].never} ({k})" for k in (closest.x, closest.y))
-    return verdict, head + tail, number
+        never = [f"{found[k].never} ({k})" for k in (closest.x, closest.y)]
+        number += "; " + ", ".join(never)
+        value += "".join(
+            f"; {found[k].never} ({k})"
+            for k in (closest.x, closest.y)
+            if found[k].reached is not None and found[k].reached.estimate < 1.0
+        )
+    return verdict, head + tail, number, value, f"margin ±{margin:,g}; {_tally(pairs, name)}"
+
+
+#: How the overview counts a rule's pairs: for "best" each rival, for an order each pair.
+_RIVALS = (("better", "beaten"), ("tied", "tied"), ("undecided", "undecided"), ("worse", "ahead"))
+_PAIRS = (("holds", "hold"), ("does not hold", "fail"), ("undecided", "undecided"))
+
+
+def _tally(pairs: list[Pair], rule: str) -> str:
+    """How many rivals (``best``) or pairs (``less``, ``greater``) went each way, in words.
+
+    The verdict follows from these counts alone (`best_verdict`, `combine`), so that a
+    reader, or a test, recomputes it from the row: ``rivals: 3 beaten, 1 tied``.
+    """
+    if rule == "best":
+        seen = [p.verdict for p in pairs]
+        parts = [f"{seen.count(v)} {word}" for v, word in _RIVALS if v in seen]
+        return "rivals: " + ", ".join(parts)
+    seen = [_ORDER.get(p.verdict, "undecided") for p in pairs]
+    parts = [f"{seen.count(v)} {word}" for v, word in _PAIRS if v in seen]
+    return f"pairs: {', '.join(parts)} of {len(seen)}"
+
+
+def _deciding(pairs: list[Pair], best: bool) -> Pair:
+    """The pair a row shows: the one its verdict turns on.
+
+    For "best", a rival ahead if any, else one that cannot be told apart, else a tied one,
+    else the closest beaten one; for an order, the closest pair when every pair holds,
+    else the first that fails, else the first undecided.
+    """
+    if best:
+        for want in ("worse", "undecided", "tied"):
+            hit = [p for p in pairs if p.verdict == want]
+            if hit:
+                return min(hit, key=lambda p: _low(p.interval))
+        return min(pairs, key=lambda p: _low(p.interval))
+    seen = [_ORDER.get(p.verdict, "undecided") for p in pairs]
+    if all(v == "holds" for v in seen):
+        return min(pairs, key=lambda p: _low(p.interval))
+    for want in ("does not hold", "undecided"):
+        hit = [p for p, v in zip(pairs, seen, strict=True) if v == want]
+        if hit:
+            return min(hit, key=lambda p: _low(p.interval))
+    raise AssertionError("unreachable")
 
 
 def _low(i: intervals.Interval) -> float:

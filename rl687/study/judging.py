@@ -43,6 +43,7 @@ __all__ = [
     "fetcher",
     "judge",
     "judge_part",
+    "rule_short",
     "rule_text",
     "scalar_verdict",
     "timed_facts",
@@ -62,8 +63,11 @@ class Finding:
     """A verdict and what it rests on, in words (numbers with intervals and runs).
 
     ``number`` is the number that decides the verdict, short, with its interval and
-    runs (the verdict table prints it); ``caveat`` says why the runs cannot decide the
-    rule whatever they show, where that is so.
+    runs (the findings print it); ``caveat`` says why the runs cannot decide the
+    rule whatever they show, where that is so. ``value`` is that number without the
+    runs (the overview's column names them) and ``test`` what the rule asks of it, so
+    that the verdict follows from the two alone: ``in [300, 400]``, ``≥ 450``, or for
+    a comparison its margin and how many pairs (or rivals) went each way.
     """
 
     verdict: str
@@ -71,6 +75,8 @@ class Finding:
     number: str = ""
     caveat: str = ""
     label: str = ""
+    value: str = ""
+    test: str = ""
 
 
 def scalar_verdict(interval: intervals.Interval, rule: dict, *, dtype=None) -> str:
@@ -162,6 +168,20 @@ def rule_text(rule: dict) -> str:
     raise ValueError(f"{name} is not a rule on one value")
 
 
+def rule_short(rule: dict) -> str:
+    """A scalar rule in symbols, as the overview writes it: ``= 4``, ``in [300, 400]``, ``≥ 9``."""
+    name, value = next(iter(rule.items()))
+    if name == "equals":
+        return f"= {value:g}"
+    if name == "between":
+        return f"in [{value[0]:g}, {value[1]:g}]"
+    if name == "at_least":
+        return f"≥ {value:g}"
+    if name == "at_most":
+        return f"≤ {value:g}"
+    raise ValueError(f"{name} is not a rule on one value")
+
+
 def _fact_value(value) -> tuple[str, object]:
     """How a fact's value is written, at its own precision, and its dtype (float32 or None)."""
     if isinstance(value, np.floating) and value.dtype == np.float32:
@@ -196,6 +216,8 @@ def _judge_fact(part: Part) -> Finding:
         f"{part.label}: {shown} ({how}; {exact}{precision}); {rule_text(part.rule)}",
         f"{shown} ({exact})",
         label=part.label,
+        value=shown + (" (float32)" if dtype is not None else ""),
+        test="" if part.fact in TIMED else rule_short(part.rule),
     )
 
 
@@ -247,9 +269,12 @@ def judge_part(
     if part.sweep is None:
         v = measure_setting(fetch(part.setting, dict(part.change)), part.measure, part.args, env_id)
         caveat = undecidable(part.rule, runs) if m.kind == "divergence" else ""
-        number = f"{interval_text(v.interval, m.kind)}, {runs} runs"
+        value = interval_text(v.interval, m.kind)
+        number = f"{value}, {runs} runs"
         if v.reached is not None:
             number += f", {v.never}"
+            if not v.reached.estimate == 1.0:
+                value += f", {v.never}"
         return Finding(
             scalar_verdict(v.interval, part.rule),
             f"{part.label}: {_text_of(part, v, runs)}; {rule_text(part.rule)}"
@@ -257,11 +282,13 @@ def judge_part(
             number,
             caveat,
             part.label,
+            value,
+            rule_short(part.rule),
         )
-    verdict, text, number = comparing.judge_sweep(
+    verdict, text, number, value, test = comparing.judge_sweep(
         part, fetch, sweeps, runs, env_id, symbol=symbol, folder=folder
     )
-    return Finding(verdict, text, number, label=part.label)
+    return Finding(verdict, text, number, label=part.label, value=value, test=test)
 
 
 @dataclass

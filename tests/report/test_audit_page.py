@@ -26,7 +26,7 @@ def _frame(returns: np.ndarray) -> pd.DataFrame:
     )
 
 
-def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None:
+def test_the_details_link_each_claim_to_its_figure_by_the_studys_number() -> None:
     claim = Claim(
         "c",
         "3.1 CartPole",
@@ -37,54 +37,80 @@ def test_the_table_links_each_claim_to_its_figure_by_the_studys_number() -> None
     )
     few = {"c": Judgement("holds", [], None)}
     many = {"c": Judgement("undecided", [], None)}
-    text = audit.table([claim], few, many, (5, 30))
-    row = text.splitlines()[-1]
-    assert "**3.1 CartPole** · α = 0.001 \\| best (runs: " in row
-    assert "{bdg-success}`holds` | {bdg-secondary}`undecided` **changed**" in row
-    assert "{ref}`n-step SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in row
+    row = audit.overview([claim], few, many, (5, 30)).splitlines()[-1]
+    assert "| [1](#audit-c) | **3.1 CartPole** · α = 0.001 \\| best |" in row
+    assert "| {bdg-success}`holds` – | {bdg-secondary}`undecided` **changed** – |" in row
+    shown = audit.details([claim], few, many, (5, 30))
+    assert "(audit-c)=\n:::{dropdown} {bdg-secondary}`undecided` 1. 3.1 CartPole" in shown
+    assert "{ref}`n-step SARSA · CartPole, study fig. 4 <fig-sarsa-cartpole-alpha-reward>`" in shown
 
 
-def test_a_claim_judged_on_no_runs_is_not_repeated_at_more_runs() -> None:
+def test_claims_judged_on_no_runs_are_shown_apart_and_judged_once() -> None:
+    runs_claim = Claim("r", "3.1", "on runs", parts=(Part("p", setting="sarsa_cartpole"),))
     fact = Claim("f", "2.2 CartPole", "two actions", parts=(Part("p", fact="cartpole_actions"),))
-    j = Judgement("holds", [("", "holds", [Finding("holds", "2 actions", "2 (exact)")])], None)
-    row = audit.table([fact], {"f": j}, {"f": j}, (5, 30)).splitlines()[-1]
-    assert row.endswith(
-        "| {bdg-success}`holds` 2 (exact) | {bdg-success}`holds` as at 5 runs (judged on no runs) |"
+    text = Claim("t", "4", "δ swapped", found="the pseudocode has it the other way")
+    claims = [fact, text, runs_claim]
+    j = Judgement(
+        "holds",
+        [("", "holds", [Finding("holds", "2 actions", "2 (exact)", value="2", test="= 2")])],
+        None,
+    )
+    judged = {"f": j, "r": j, "t": Judgement("inconsistent", [], None)}
+    assert [c.id for c in audit.order(claims)] == ["r", "f", "t"]
+    assert audit.numbers_of(claims) == {"r": 1, "f": 2, "t": 3}
+    glance = audit.overview(claims, judged, judged, (5, 30))
+    assert "#audit-r" in glance and "#audit-f" not in glance and "#audit-t" not in glance
+    row = audit.exact_table(claims, judged).splitlines()[-1]
+    assert (
+        row == "| [2](#audit-f) | **2.2 CartPole** · two actions | {bdg-success}`holds` 2 (= 2) |"
+    )
+    assert audit.text_table(claims).splitlines()[-1] == (
+        "| [3](#audit-t) | **4** · δ swapped | the pseudocode has it the other way |"
     )
 
 
-def test_each_verdict_has_its_deciding_number_and_the_table_takes_more_columns() -> None:
+def test_each_verdict_has_its_numbers_and_what_the_rule_asks() -> None:
     claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
     five = Finding(
         "undecided",
         "α = 1: fraction of runs diverged: 1.00 [0.48, 1.00] (5 runs)",
         "1.00 [0.48, 1.00], 5 runs",
         "5 runs cannot show a fraction of at least 0.5: 5 of 5 gives [0.48, 1]",
+        value="1.00 [0.48, 1.00]",
+        test="≥ 0.5",
     )
-    thirty = Finding("holds", "α = 1: ...", "1.00 [0.88, 1.00], 30 runs")
+    thirty = Finding(
+        "holds", "α = 1: ...", "1.00 [0.88, 1.00], 30 runs", value="1.00 [0.88, 1.00]", test="≥ 0.5"
+    )
     few = {"c": Judgement("undecided", [("", "undecided", [five])], None)}
     many = {"c": Judgement("holds", [("", "holds", [thirty])], None)}
     assert audit.deciding(few["c"]) == (
         "1.00 [0.48, 1.00], 5 runs (5 runs cannot show a fraction of at least 0.5: "
         "5 of 5 gives [0.48, 1])"
     )
-    seeds = audit.Column("another seed", lambda i, c: "same")
-    text = audit.table([claim], few, many, (5, 30), extra=[seeds])
-    header, _, row = text.splitlines()
-    assert header.endswith("| at 30 runs: verdict, deciding number | another seed |")
-    assert row.endswith("{bdg-success}`holds` **changed** 1.00 [0.88, 1.00], 30 runs | same |")
+    assert audit.compact(few["c"]) == (
+        "1.00 [0.48, 1.00] (≥ 0.5) — 5 runs cannot show a fraction of at least 0.5: "
+        "5 of 5 gives [0.48, 1]"
+    )
+    header, _, row = audit.overview(
+        [claim], few, many, (5, 30), other=many, other_seed=1
+    ).splitlines()
+    assert header == "| # | the study says | 5 runs | 30 runs | 30 runs, seed 1 |"
+    assert row.endswith(
+        "| {bdg-success}`holds` **changed** 1.00 [0.88, 1.00] (≥ 0.5) "
+        "| {bdg-success}`holds` 1.00 [0.88, 1.00] (≥ 0.5) |"
+    )
 
 
 def test_details_give_every_reading_and_finding() -> None:
     claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
     j = Judgement("partly", [("one way", "holds", [Finding("holds", "it held")])], 0)
     text = audit.details([claim], {"c": j}, {"c": j}, (5, 30))
-    assert "(audit-c)=" in text
+    assert "(audit-c)=\n:::{dropdown} {bdg-warning}`partly` 1. s · says" in text
     assert "- **30 runs:** {bdg-warning}`partly`" in text
-    assert (
-        "  - reading *one way* (the study's text fixes this reading): {bdg-success}`holds`" in text
-    )
+    assert "  - reading *one way* (the reading that decides): {bdg-success}`holds`" in text
     assert "    - {bdg-success}`holds` it held" in text
+    assert text.rstrip().endswith(":::")
 
 
 def test_a_finding_writes_the_reports_symbols() -> None:
@@ -145,17 +171,16 @@ def test_a_claim_whose_verdict_differs_between_the_base_seeds_is_flagged() -> No
     other = {"r": j("does not hold"), "s": j("holds")}  # the fact is not judged on runs
     assert [c.id for c in audit.seed_flags(claims, many, other)] == ["r"]
     assert audit.seed_flags(claims, many, {"r": j("holds"), "s": j("holds")}) == []
-    text = audit.table(claims, few, many, (5, 30), other=other, other_seed=1)
+    text = audit.overview(claims, few, many, (5, 30), other=other, other_seed=1)
     header, _, *rows = text.splitlines()
-    assert header.endswith("| at 30 runs: verdict, deciding number | seed 1, 30 runs |")
-    # these findings carry no number: "–" stands where the deciding number goes
-    assert "**changed** – | **differs:** does not hold |" in rows[0]
-    assert "{bdg-success}`holds` – | same |" in rows[1]
-    assert "differs" not in rows[1]
-    assert rows[2].endswith("(judged on no runs) | – |")  # no runs: no seed verdict
+    assert header.endswith("| 30 runs | 30 runs, seed 1 |")
+    # these findings carry no number: "–" stands where the numbers go
+    assert "**changed** – | {bdg-danger}`does not hold` **differs** – |" in rows[0]
+    assert rows[1].endswith("{bdg-success}`holds` – | {bdg-success}`holds` – |")
+    assert len(rows) == 2  # the fact is not a row of the overview
     assert all(row.count("|") == header.count("|") for row in rows)
     # without a second seed the table has no such column
-    assert "seed" not in audit.table(claims, few, many, (5, 30)).splitlines()[0]
+    assert "seed" not in audit.overview(claims, few, many, (5, 30)).splitlines()[0]
     shown = audit.details(claims, few, many, (5, 30), other=other, other_seed=1)
     assert (
         "- **30 runs from base seed 1:** {bdg-danger}`does not hold` — differs from the first"

@@ -197,12 +197,12 @@ def _audit_table(built_site: BuiltSite) -> tuple[list[str], list[list[str]]]:
     soup = BeautifulSoup(html_file.read_text(encoding="utf-8"), "html.parser")
     for table in soup.select("article table"):
         header = [_words(th.get_text()) for th in table.select("thead th")]
-        if any(re.match(r"at \d+ runs", h) for h in header):
+        if any(re.match(r"\d+ runs", h) for h in header):
             rows = [
                 [_words(td.get_text()) for td in tr.select("td")] for tr in table.select("tbody tr")
             ]
             return header, rows
-    pytest.fail(f"{html_file} has no table with an 'at N runs' verdict column", pytrace=False)
+    pytest.fail(f"{html_file} has no table with an 'N runs' verdict column", pytrace=False)
 
 
 def test_pdf_has_the_audit_table_whole(
@@ -222,7 +222,7 @@ def test_pdf_has_the_audit_table_whole(
         f"columns of the audit table missing from the PDF: {missing_columns}"
     )
     # a verdict cell is the verdict, then the number that decides it
-    columns = [i for i, h in enumerate(header) if re.match(r"at \d+ runs", h)]
+    columns = [i for i, h in enumerate(header) if re.match(r"\d+ runs", h)]
     offset = len(header) - len(rows[0])
 
     def verdict(cell: str) -> str:

@@ -339,18 +339,21 @@ def test_algorithm_page_captions_give_the_runs(built_site: BuiltSite) -> None:
         assert re.search(r"over \d+ (independent )?runs", f["caption"]), f["caption"]
 
 
-def test_the_audit_is_one_table_with_a_row_per_claim(built_site: BuiltSite) -> None:
+def test_the_audit_is_an_overview_with_the_claims_on_no_runs_apart(built_site: BuiltSite) -> None:
     from rl687.study.claims import load_claims
-    from rl687.study.judging import VERDICTS
 
     html_file = built_site.html_file("book/_generated/audit")
     page = _page(html_file)
-    assert page.tables == [len(load_claims())]
+    claims = load_claims()
+    measured = [c for c in claims if c.measured]
+    textual = [c for c in claims if c.textual]
+    exact = len(claims) - len(measured) - len(textual)
+    assert page.tables == [len(measured), exact, len(textual)]
     text = " ".join(page.text)
     for verdict in ("holds", "does not hold", "inconsistent"):
         assert verdict in text
-    assert set(VERDICTS) >= {"holds", "partly", "undecided", "does not hold", "inconsistent"}
-    # every row links to how it was measured
+    # every row links to how it was measured, a claim's detail folded under its number
     html = html_file.read_text(encoding="utf-8")
-    for claim in load_claims():
+    for claim in claims:
         assert f'id="audit-{claim.id}"' in html, claim.id
+    assert html.count('<details class="sd-sphinx-override sd-dropdown') == len(claims)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from checks import judge_sweep_part as _judge
 from checks import returns_frame as _frame
@@ -136,7 +138,9 @@ def test_readings_combine_into_partly_when_they_split() -> None:
     assert c(["holds", "undecided"]) == "undecided"
 
 
-def test_a_claim_whose_readings_split_is_partly() -> None:
+def test_the_reading_a_claims_words_name_decides_and_otherwise_readings_that_split_are_partly() -> (
+    None
+):
     g = np.full((5, 500), 100.0)
     g[:, 211] = 500.0
     g[:, 360:] = 500.0
@@ -146,16 +150,21 @@ def test_a_claim_whose_readings_split_is_partly() -> None:
         return _frame(data[()])
 
     claim = next(c for c in audit_claims.load_claims() if c.id == "sarsa-cartpole-order2-350")
-    assert claim.judged is None and not claim.fixed  # the study's text does not fix it
+    # "order 2 converges … at around 350 episodes": the words name convergence
+    assert claim.readings[claim.judged].measure == "converged_episode"
     j = judging.judge(claim, fetch, {}, 5)
     by_label = {label: verdict for label, verdict, _ in j.readings}
     assert by_label["first episode with return 500"] == "does not hold"  # 212
     assert by_label["converged: the 10-episode mean stays at 495 or more from then on"] == "holds"
-    assert j.verdict == "partly" and j.judged is None  # converged at 361, first hit at 212
+    assert j.verdict == "holds" and j.judged == 1  # converged at 361, first hit at 212
+    # the same sentence with every reading counting: partly, where they split
+    open_ = dataclasses.replace(claim, judged=None, fixed="")
+    j = judging.judge(open_, fetch, {}, 5)
+    assert j.verdict == "partly" and j.judged is None
     # the same runs with every reading agreeing: holds
     g[:, 211] = 100.0
     g[:, 340:] = 500.0
-    assert judging.judge(claim, fetch, {}, 5).verdict == "holds"
+    assert judging.judge(open_, fetch, {}, 5).verdict == "holds"
 
 
 def test_more_than_half_never_reaching_has_no_median_and_fails_a_band() -> None:

@@ -72,10 +72,7 @@ def test_the_toy_study_builds_and_is_judged(tmp_path: Path) -> None:
         assert f"**The study.** {paragraphs[section]}" in text
     assert "Study fig. 2" in text  # its figure numbers
     # both claims are judged at its 2 runs and at 3, and nothing of the CMPSCI 687 study
-    assert (
-        "| # | the study says | at 2 runs: verdict, deciding number "
-        "| at 3 runs: verdict, deciding number |"
-    ) in text
+    assert "| # | the study says | 2 runs | 3 runs |" in text
     assert "[1](#audit-toy-returns-positive)" in text
     assert "[2](#audit-toy-alpha-capped)" in text
     assert "[3](#audit-" not in text

@@ -16,8 +16,6 @@ Algorithm, environment and hyperparameter names come from `rl687.report.names`.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,20 +25,33 @@ from rl687.report.pages.common import engine_options, figure_label
 from rl687.report.pages.page import Page
 from rl687.study import settings as study_data
 from rl687.study.claims import Claim, check_claims, load_claims, needed
-from rl687.study.judging import Judgement, config_of, counts, fetcher, judge, timed_facts
+from rl687.study.judging import (
+    Finding,
+    Judgement,
+    config_of,
+    counts,
+    fetcher,
+    judge,
+    timed_facts,
+)
 
 __all__ = [
     "BADGES",
+    "FINDINGS_FILE",
     "AuditPage",
-    "Column",
     "audit_configs",
     "badge",
     "check_budget",
-    "columns",
+    "compact",
     "deciding",
     "details",
+    "exact_table",
+    "findings",
+    "numbers_of",
+    "order",
+    "overview",
     "seed_flags",
-    "table",
+    "text_table",
 ]
 
 #: How each verdict is shown (a sphinx-design badge).
@@ -102,54 +113,124 @@ def deciding(j: Judgement) -> str:
     )
 
 
-@dataclass(frozen=True)
-class Column:
-    """A column of the verdict table: its header, its alignment and its cell of a claim.
+def _chosen(j: Judgement) -> list[tuple[str, str, list[Finding]]]:
+    """The readings whose verdicts make the claim's: the one that decides, or every one."""
+    return [j.readings[j.judged]] if j.judged is not None else list(j.readings)
 
-    ``cell(i, claim)`` gets the claim's row number (from 1) and the claim.
+
+def compact(j: Judgement) -> str:
+    """A verdict's numbers as the overview gives them: each value and what the rule asks.
+
+    Each part's value with its interval (the runs are the column's) and its test: the
+    rule's range (``in [300, 400]``), or for a comparison its margin and how many
+    rivals or pairs went each way. The verdict follows from these alone: each part's
+    from its value and test, the claim's from its parts' (every part must hold), and,
+    where every reading counts, from its readings' (partly where they split).
     """
+    chosen = _chosen(j)
+    if not chosen:
+        return "–"
 
-    header: str
-    cell: Callable[[int, Claim], str]
-    align: str = ":---"
+    def numbers(findings) -> str:
+        several = len(findings) > 1
+        out = []
+        for f in findings:
+            text = f.value or f.number or "–"
+            if f.test:
+                text += f" ({f.test})"
+            if f.caveat and f.verdict == "undecided":
+                text += f" — {f.caveat}"
+            out.append(f"{f.label}: {text}" if several and f.label else text)
+        return "; ".join(out)
+
+    if len(chosen) == 1:
+        return numbers(chosen[0][2])
+    return " / ".join(
+        f"*{label}* ({verdict}): {numbers(findings)}" for label, verdict, findings in chosen
+    )
 
 
-def columns(
+def order(claims: list[Claim]) -> list[Claim]:
+    """The claims in the order the page shows them: on runs, then exact facts, then the text.
+
+    The claims judged on learning runs make the overview; those read off an environment
+    exactly, and those where the study's text disagrees with itself, are shown apart.
+    """
+    return (
+        [c for c in claims if c.measured]
+        + [c for c in claims if not c.measured and not c.textual]
+        + [c for c in claims if c.textual]
+    )
+
+
+def numbers_of(claims: list[Claim]) -> dict[str, int]:
+    """Each claim's number on the page (from 1), in the page's `order`."""
+    return {c.id: i for i, c in enumerate(order(claims), 1)}
+
+
+def overview(
+    claims: list[Claim],
     few: dict[str, Judgement],
     many: dict[str, Judgement],
     runs: tuple[int, int],
-    folder: Path | str | None = None,
-) -> list[Column]:
-    """The verdict table's columns: the claim, each verdict with its deciding number.
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
+) -> str:
+    """The audit at a glance (MyST Markdown): a row per claim judged on runs.
 
-    The claim's cell gives its section, its words in short and the figure that shows
-    its runs. A claim judged on no runs (a fact, or the study's text) has the same
-    judgement at both numbers of runs: its second cell says so instead of repeating
-    the numbers.
+    The claim's section and words, then at each number of runs (and, with ``other``,
+    at the second number of runs from base seed ``other_seed``) its verdict with the
+    numbers it rests on (`compact`). The row's number links to the claim's detail.
     """
     r1, r2 = runs
-
-    def verdict(judged: dict[str, Judgement], second: bool) -> Callable[[int, Claim], str]:
-        def cell(i: int, c: Claim) -> str:
+    number = numbers_of(claims)
+    measured = [c for c in order(claims) if c.measured]
+    heads = ["#", "the study says", f"{r1} runs", f"{r2} runs"]
+    if other is not None:
+        heads.append(f"{r2} runs, seed {other_seed}")
+    rule = "|---:|" + "|".join([":---"] * (len(heads) - 1)) + "|"
+    lines = ["| " + " | ".join(heads) + " |", rule]
+    for c in measured:
+        cells = [f"[{number[c.id]}](#audit-{c.id})", f"**{_cell(c.section)}** · {_cell(c.says)}"]
+        for judged, second in ((few, False), (many, True)):
             j = judged[c.id]
-            if second and not c.measured:
-                return f"{badge(j.verdict)} as at {r1} runs (judged on no runs)"
             changed = " **changed**" if second and few[c.id].verdict != j.verdict else ""
-            number = deciding(j)
-            return f"{badge(j.verdict)}{changed}" + (f" {_cell(number)}" if number else "")
+            cells.append(f"{badge(j.verdict)}{changed} {_cell(compact(j))}")
+        if other is not None:
+            j = other[c.id]
+            flag = " **differs**" if j.verdict != many[c.id].verdict else ""
+            cells.append(f"{badge(j.verdict)}{flag} {_cell(compact(j))}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
-        return cell
 
-    def claim(i: int, c: Claim) -> str:
-        shown = f" (runs: {_figure_link(c.page, c.figure, folder)})" if c.page and c.figure else ""
-        return f"**{_cell(c.section)}** · {_cell(c.says)}{shown}"
+def exact_table(claims: list[Claim], judged: dict[str, Judgement]) -> str:
+    """The claims read off the environments, judged once and exactly (MyST Markdown)."""
+    number = numbers_of(claims)
+    lines = ["| # | the study says | verdict, value (rule) |", "|---:|:---|:---|"]
+    for c in order(claims):
+        if c.measured or c.textual:
+            continue
+        j = judged[c.id]
+        lines.append(
+            f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
+            f"{badge(j.verdict)} {_cell(compact(j))} |"
+        )
+    return "\n".join(lines)
 
-    return [
-        Column("#", lambda i, c: f"[{i}](#audit-{c.id})", "---:"),
-        Column("the study says", claim),
-        Column(f"at {r1} runs: verdict, deciding number", verdict(few, False)),
-        Column(f"at {r2} runs: verdict, deciding number", verdict(many, True)),
-    ]
+
+def text_table(claims: list[Claim]) -> str:
+    """The claims where the study's own text disagrees with itself (MyST Markdown)."""
+    number = numbers_of(claims)
+    lines = ["| # | the study says | what disagrees, and what is run here |", "|---:|:---|:---|"]
+    for c in order(claims):
+        if c.textual:
+            lines.append(
+                f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
+                f"{_cell(c.found)} |"
+            )
+    return "\n".join(lines)
 
 
 def seed_flags(
@@ -163,54 +244,13 @@ def seed_flags(
     return [c for c in claims if c.id in other and many[c.id].verdict != other[c.id].verdict]
 
 
-def table(
-    claims: list[Claim],
-    few: dict[str, Judgement],
-    many: dict[str, Judgement],
-    runs: tuple[int, int],
-    folder: Path | str | None = None,
-    extra: Sequence[Column] = (),
-    *,
-    other: dict[str, Judgement] | None = None,
-    other_seed: int | None = None,
-) -> str:
-    """The verdict table (MyST Markdown): a row per claim, both verdicts, a link to its runs.
-
-    Each verdict has beside it the number that decides it (`deciding`); ``extra``
-    columns are added after the verdicts, before the link. With ``other`` (the
-    judgements at the second number of runs from base seed ``other_seed``), a column
-    more flags each claim judged on runs whose verdict from that seed differs from the
-    first's (``differs:`` and that verdict; else ``same``); a claim not judged on runs
-    has none there.
-    """
-    cols = columns(few, many, runs, folder)
-    if other is not None:
-        flagged = {c.id for c in seed_flags(claims, many, other)}
-
-        def seed_cell(i: int, c: Claim) -> str:
-            # a flag, in words that wrap, so that the table keeps its width
-            if c.id not in other:
-                return "–"
-            return f"**differs:** {other[c.id].verdict}" if c.id in flagged else "same"
-
-        extra = [*extra, Column(f"seed {other_seed}, {runs[1]} runs", seed_cell)]
-    cols = [*cols, *extra]
-    lines = [
-        "| " + " | ".join(c.header for c in cols) + " |",
-        "|" + "|".join(c.align for c in cols) + "|",
-    ]
-    for i, claim in enumerate(claims, 1):
-        lines.append("| " + " | ".join(c.cell(i, claim) for c in cols) + " |")
-    return "\n".join(lines)
-
-
 def _reading_lines(j: Judgement, findings: bool) -> list[str]:
     """A judgement's readings, each with its verdict, and each part's finding if asked."""
     out = []
     for k, (label, verdict, found) in enumerate(j.readings):
         indent = "  "
         if label:
-            judged = " (the study's text fixes this reading)" if k == j.judged else ""
+            judged = " (the reading that decides)" if k == j.judged else ""
             out.append(f"{indent}- reading *{label}*{judged}: {badge(verdict)}")
             indent = "    "
         if findings:
@@ -226,19 +266,29 @@ def details(
     *,
     other: dict[str, Judgement] | None = None,
     other_seed: int | None = None,
+    folder: Path | str | None = None,
 ) -> str:
-    """Claim by claim: each reading, each part's numbers with intervals, at both run counts.
+    """Claim by claim, each folded: every reading, each part's numbers with intervals.
 
-    With ``other`` (`table`), a claim judged on runs shows that judgement too: each
-    reading's verdict, and every part's numbers where its verdict differs from the
-    first base seed's.
+    Each claim is a dropdown, in the page's `order` and under its number, headed by its
+    verdict (at the second number of runs for a claim judged on runs) and opened by a
+    link to it (``_static/rl687-audit.js``): the verdict at each number of runs, each
+    reading with its verdict and each part's finding, the figure that shows the runs,
+    and how the claim is read. With ``other`` (`overview`), a claim judged on runs
+    shows that judgement too: each reading's verdict, and every part's numbers where
+    its verdict differs from the first base seed's.
     """
     out = []
-    for i, c in enumerate(claims, 1):
+    number = numbers_of(claims)
+    for c in order(claims):
+        head = "inconsistent" if c.textual else many[c.id].verdict
         out.append(f"(audit-{c.id})=")
-        out.append(f"**{i}. {_cell(c.section)}:** *{_cell(c.says)}*\n")
+        out.append(
+            f":::{{dropdown}} {badge(head)} {number[c.id]}. {_cell(c.section)} · {_cell(c.says)}"
+        )
         if c.textual:
-            out.append(f"{badge('inconsistent')} {c.found}\n")
+            out.append(f"{badge('inconsistent')} {c.found}")
+            out.append(":::\n")
             continue
         measured = c.measured
         shown = zip(runs, (few[c.id], many[c.id]), strict=True) if measured else [(0, few[c.id])]
@@ -254,16 +304,121 @@ def details(
                 f"- **{runs[1]} runs from base seed {other_seed}:** {badge(j.verdict)}{note}"
             )
             out.extend(_reading_lines(j, findings=differs))
+        if c.page and c.figure:
+            out.append(f"\n*The runs:* {_figure_link(c.page, c.figure, folder)}.")
         if len(c.readings) > 1:
             out.append(
-                f"\n*The reading the study's text fixes:* \u201c{c.fixed}\u201d"
+                f"\n*The reading that decides:* {c.fixed}"
                 if c.fixed
                 else "\n*Every reading is judged:* the claim is partly true where they split."
             )
         if c.why:
             out.append(f"\n*Read as:* {c.why}")
-        out.append("")
+        out.append(":::\n")
     return "\n".join(out)
+
+
+#: What a verdict says of a claim, in a sentence of the findings.
+_SAYS = {
+    "holds": "holds",
+    "partly": "holds in part",
+    "undecided": "cannot be decided",
+    "does not hold": "does not hold",
+    "inconsistent": "is inconsistent",
+}
+
+#: The findings' groups, in order: a verdict and how its group is introduced.
+_GROUPS = (
+    ("holds", "Hold"),
+    ("partly", "Hold in part"),
+    ("does not hold", "Do not hold"),
+    ("undecided", "Cannot be decided on these runs"),
+    ("inconsistent", "The study's text against itself"),
+)
+
+#: The file of the findings that the audit writes beside its executed notebook, which
+#: the report's first page includes.
+FINDINGS_FILE = "audit_findings.md"
+
+
+def _sentence(c: Claim, j: Judgement, runs: int, number: int) -> str:
+    """A finding in one sentence: the claim, its verdict, each number with interval and runs."""
+    parts = []
+    for label, _, found in _chosen(j):
+        several = len(found) > 1
+        nums = "; ".join(
+            (f"{f.label}: " if several and f.label else "")
+            + (f.number or "–")
+            + (f" ({f.test})" if f.test else "")
+            for f in found
+        )
+        parts.append(f"*{label}*: {nums}" if label and len(_chosen(j)) > 1 else nums)
+    link = f"{{ref}}`claim {number} <audit-{c.id}>`"
+    return (
+        f"{badge(j.verdict)} **{_cell(c.section)}:** “{_cell(c.says)}” "
+        f"{_SAYS[j.verdict]} at {runs} runs: {_cell(' / '.join(parts))} ({link})."
+    )
+
+
+def findings(
+    claims: list[Claim],
+    few: dict[str, Judgement],
+    many: dict[str, Judgement],
+    runs: tuple[int, int],
+    *,
+    other: dict[str, Judgement] | None = None,
+    other_seed: int | None = None,
+) -> str:
+    """The key findings and every verdict in short (MyST Markdown), for the first page.
+
+    Made from the judgements alone: the count of each verdict at the second number of
+    runs, one sentence per ``key`` claim (`rl687.study.claims.Claim.key`) with every
+    number it rests on, its interval and runs, and each verdict's claims with a link to
+    each; for a claim that cannot be decided, why.
+    """
+    r1, r2 = runs
+    number = numbers_of(claims)
+    measured = [c for c in claims if c.measured]
+    exact = [c for c in claims if not c.measured and not c.textual]
+    textual = [c for c in claims if c.textual]
+    tally = counts(many)
+    changed = [c for c in measured if few[c.id].verdict != many[c.id].verdict]
+    flagged = seed_flags(claims, many, other) if other is not None else []
+    lines = [
+        f"Of the study's {len(claims)} claims, {len(measured)} are judged on learning runs "
+        f"(at the study's {r1} runs per setting and at {r2}"
+        + (f", and again at {r2} from base seed {other_seed}" if other is not None else "")
+        + f"), {len(exact)} exactly against the environments' definitions, and in "
+        f"{len(textual)} the study's own text disagrees with itself. At {r2} runs: "
+        + ", ".join(f"{badge(v)} {n}" for v, n in tally.items() if n)
+        + f". {len(changed)} verdicts on runs change between {r1} and {r2} runs"
+        + (
+            f", and {len(flagged)} differ between the two base seeds." if other is not None else "."
+        ),
+        "",
+    ]
+    key = [c for c in order(claims) if c.key]
+    if key:
+        lines += ["**Key findings.**", ""]
+        lines += [f"- {_sentence(c, many[c.id], r2, number[c.id])}" for c in key]
+        lines.append("")
+    lines += [f"**Every claim, by its verdict at {r2} runs.**", ""]
+    for verdict, title in _GROUPS:
+        group = [c for c in order(claims) if many[c.id].verdict == verdict]
+        if not group:
+            continue
+        links = ", ".join(
+            f"{{ref}}`{number[c.id]} <audit-{c.id}>` ({_cell(c.section)})" for c in group
+        )
+        lines.append(f"- {badge(verdict)} **{title}** ({len(group)}): {links}.")
+        if verdict == "undecided":
+            lines[-1] += " Each interval reaches across its rule's threshold:"
+            for c in group:
+                lines.append(
+                    f"  - {{ref}}`claim {number[c.id]} <audit-{c.id}>`: "
+                    f"{_cell(compact(many[c.id]))}"
+                )
+    return "\n".join(lines)
 
 
 def check_budget(
@@ -465,7 +620,7 @@ class AuditPage(Page):
         return p
 
     def verdicts(self) -> None:
-        """Show how many claims got each verdict at each number of runs, then the table."""
+        """Show how many claims got each verdict at each number of runs, then the overview."""
         from IPython.display import Markdown, display
 
         tally = {r: counts(self.judged[r]) for r in self.runs}
@@ -481,30 +636,59 @@ class AuditPage(Page):
         few, many = (self.judged[r] for r in self.runs)
         display(
             Markdown(
-                table(
-                    self.claims,
-                    few,
-                    many,
-                    self.runs,
-                    self.folder,
-                    other=self.other,
-                    other_seed=self.other_seed,
+                overview(
+                    self.claims, few, many, self.runs, other=self.other, other_seed=self.other_seed
                 )
             )
         )
 
+    def exact(self) -> None:
+        """Show the claims read off the environments, judged exactly, and those of the text."""
+        from IPython.display import Markdown, display
+
+        display(Markdown(exact_table(self.claims, self.judged[self.runs[0]])))
+
+    def text(self) -> None:
+        """Show the claims where the study's own text disagrees with itself."""
+        from IPython.display import Markdown, display
+
+        display(Markdown(text_table(self.claims)))
+
     def details(self) -> None:
-        """Show each claim's readings and parts with their numbers, at both numbers of runs."""
+        """Show each claim's readings and parts with their numbers, folded, claim by claim."""
         from IPython.display import Markdown, display
 
         few, many = (self.judged[r] for r in self.runs)
         display(
             Markdown(
                 details(
-                    self.claims, few, many, self.runs, other=self.other, other_seed=self.other_seed
+                    self.claims,
+                    few,
+                    many,
+                    self.runs,
+                    other=self.other,
+                    other_seed=self.other_seed,
+                    folder=self.folder,
                 )
             )
         )
+
+    def findings(self) -> str:
+        """The findings (`findings`), written beside the executed notebook for the first page.
+
+        The report's first page includes the file, `FINDINGS_FILE`, so that what it says
+        the audit found is what this execution computed. Returns the text.
+        """
+        from rl687.report.plan import generated_dir
+
+        few, many = (self.judged[r] for r in self.runs)
+        text = findings(
+            self.claims, few, many, self.runs, other=self.other, other_seed=self.other_seed
+        )
+        folder = generated_dir()
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / FINDINGS_FILE).write_text(text + "\n", encoding="utf-8")
+        return text
 
     def timings(self) -> None:
         """Show the values of the timed facts, as this execution measured them.

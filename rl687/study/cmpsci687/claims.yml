@@ -19,9 +19,24 @@
 #   readings  where the sentence can be read more than one way: each reading gives the
 #             measure (and its arguments) for every part that does not name its own; every
 #             reading is judged, and the claim is partly true when they split
-#   fixed     where the study's own text fixes the reading: its sentence, quoted; with
-#   judged    the index (from 0) of the reading it fixes, whose verdict is the claim's
+#   fixed     where one reading decides, why: the claim's own words that name it, quoted, or
+#             the reading the audit gives every claim of its kind of quantity (below); with
+#   judged    the index (from 0) of the reading that decides, whose verdict is the claim's;
+#             the other readings are shown beside it and do not make the verdict "partly"
 #   why       why the claim is read (and judged) this way
+#   key       true for a claim the report's first page opens with, among its key findings
+#
+# One reading per kind of quantity, used by every claim of that kind unless it says why not:
+#   speed of learning   the episode from which the 10-episode mean stays at the target, less
+#                       a tolerance (5 below CartPole's maximum 500; 50 below Acrobot's −100,
+#                       which is no exact optimum) — converged_episode; reaching it once
+#                       (first_reaching) is shown beside it
+#   final performance   the mean return of the last 10% of episodes — final_mean; the mean
+#                       over all episodes (mean_return, the area under the curve) beside it
+#   learning at all     the last 10% of episodes beat the first 10% by at least 10% of the
+#                       return range (50 on CartPole and Acrobot, 2 on the GridWorld)
+#   stability           the spread of the return within a run's last 10% of episodes
+#   sensitivity         the rules best / less / greater over a sweep, on the same readings
 #
 # Fields of a part:
 #   fact      a name of rl687.study.facts.FACTS: a number read off an environment, exactly;
@@ -194,10 +209,16 @@ claims:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged: the 10-episode mean stays at 495 or more from then on", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
       - {label: "settled: every later episode returns 500", measure: settled_episode, args: {target: 500}}
+    fixed: >-
+      the claim's words: "order 2 converges … at around 350 episodes": the time from which
+      the curve stays at 500 (converged); reaching 500 once and every later episode at 500
+      are shown beside it
+    judged: 1
+    key: true
     why: >-
       The study calls it "faster convergence (reaching optimal reward of 500) at around 350
       episodes": reaching 500 once, the curve levelling off at 500, and staying there are
-      each a reading, and each is judged; "around" is read as within 50 episodes.
+      each a reading; "around" is read as within 50 episodes.
 
   - id: sarsa-cartpole-n1
     section: "3.1 CartPole"
@@ -263,6 +284,9 @@ claims:
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    fixed: "final performance is read as the mean return of the last 10% of episodes, for every claim; the mean over all episodes is shown beside it"
+    judged: 1
+    key: true
     why: "Best results over a whole run (the area under the reward curve) or at its end: both are judged. A diverged run ranks below every run that did not."
 
   - id: sarsa-cartpole-orders
@@ -277,7 +301,12 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
-    why: "The study says \"reaches\" here and calls it convergence in the next sentence: both readings are judged."
+    fixed: >-
+      speed of learning is read as convergence for every claim, and the study calls these
+      same curves' times convergence in the next sentence ("order = 2 … faster convergence")
+    judged: 1
+    key: true
+    why: "The study says \"reaches\" here and calls it convergence in the next sentence: reaching 500 once is shown beside it."
 
   # -- n-step SARSA on Acrobot -------------------------------------------------------------
 
@@ -368,7 +397,10 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
-    why: "\"Resulted in convergence, reaching a value of 500\": both readings are judged."
+    fixed: "the claim's words: \"order 1 converges, reaching 500\": the time from which the curve stays at 500"
+    judged: 1
+    key: true
+    why: "\"Resulted in convergence, reaching a value of 500\": reaching 500 once is shown beside it."
 
   - id: ac-cartpole-orders-fast
     section: "4.1 CartPole"
@@ -381,7 +413,7 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
-    fixed: "Values of 3 and 5 were much faster to converge at about 20 50 episodes"
+    fixed: "the study's words: \"Values of 3 and 5 were much faster to converge at about 20 50 episodes\""
     judged: 1
 
   - id: ac-cartpole-order-caption-22
@@ -437,8 +469,12 @@ claims:
     page: ac_acrobot
     figure: base_reward
     parts:
-      - {setting: ac_acrobot, measure: improvement, args: {k: null}, rule: {at_least: 1}, label: "learns: the last 10% of episodes beat the first 10% by at least 1"}
+      - {setting: ac_acrobot, measure: improvement, args: {k: null}, rule: {at_least: 50}, label: "learns: the last 10% of episodes beat the first 10% by at least 50"}
       - {setting: ac_acrobot, measure: goal_fraction, rule: {at_least: 0.5}, label: "most episodes reach the goal"}
+    why: >-
+      Learning at all is read, for every claim, as the last 10% of episodes beating the first
+      10% by at least 10% of the return range (50 of Acrobot's 500): an agent that improves
+      by a single step of the 500 has not converged.
 
   - id: ac-acrobot-alpha
     section: "4.2 Acrobot"
@@ -464,13 +500,15 @@ claims:
     page: ac_gridworld
     figure: base_reward
     parts:
-      - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 1}, label: "learns: the last 10% of episodes beat the first 10% by at least 1"}
+      - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 2}, label: "learns: the last 10% of episodes beat the first 10% by at least 2"}
       - {setting: ac_gridworld, measure: final_spread, args: {k: null}, rule: {at_most: 1}, label: "little deviation (spread ≤ 1) over the last 10%"}
       - {setting: ac_gridworld, measure: truncated_fraction, args: {cap: 500}, rule: {at_most: 0.01}, label: "no episode cut by the step cap"}
     why: >-
       "Converges with very little deviation" asks that the return learn and then stay
-      put: within a run, the spread of the last 100 returns is at most 1 (a tenth of the
-      goal's reward), and hardly an episode wanders until the step cap.
+      put: the last 10% of episodes beat the first 10% by at least 2 (10% of the return
+      range, from −10 to +10, as for every claim that an agent learns), within a run the
+      spread of the last 100 returns is at most 1 (a tenth of the goal's reward), and
+      hardly an episode wanders until the step cap.
 
   - id: ac-gridworld-alpha-w
     section: "4.3 GridWorld"
@@ -549,6 +587,8 @@ claims:
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    fixed: "final performance is read as the mean return of the last 10% of episodes, for every claim; the mean over all episodes is shown beside it"
+    judged: 1
     why: >-
       The study tried n ∈ {1, 2, 4, 8} and lists n = 8 as optimal: read as n = 8 giving
       better returns than every other n, over a whole run or at its end.
@@ -563,6 +603,8 @@ claims:
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    fixed: "final performance is read as the mean return of the last 10% of episodes, for every claim; the mean over all episodes is shown beside it"
+    judged: 1
     why: "Item 2 drops the value of n; item 7 lists n = 8, which is read as the one meant."
 
   - id: sarsa-cartpole-alpha-low-slow
@@ -575,6 +617,8 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    fixed: "speed of learning is read as convergence, the episode from which the 10-episode mean stays at 495 or more, for every claim; the study's words say convergence"
+    judged: 1
     why: >-
       The same sentence says higher values may not learn at all, so the claim is judged
       where it speaks: the value below the chosen α = 0.001 against it. Significantly is
@@ -591,6 +635,8 @@ claims:
     readings:
       - {label: "first episode with return 500", measure: first_reaching, args: {target: 500}}
       - {label: "converged at 500 (10-episode mean ≥ 495 from then on)", measure: converged_episode, args: {target: 500, window: 10, tolerance: 5}}
+    fixed: "speed of learning is read as convergence, the episode from which the 10-episode mean stays at 495 or more, for every claim; the study's words say convergence"
+    judged: 1
     why: >-
       Orders 3 and 4 reach 500 in fewer episodes (the sentence before) and order 1 has the
       fewest features, so order 2 is the best fit if it runs faster than orders 3 and 4
@@ -606,4 +652,6 @@ claims:
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
+    fixed: "final performance is read as the mean return of the last 10% of episodes, for every claim; the mean over all episodes is shown beside it"
+    judged: 1
     why: "The list of optimal hyperparameters names n = 1, while item 2 calls n = 4 and 8 good and n = 1 no reward above 0."
