@@ -142,3 +142,56 @@ def test_two_settings_that_never_reach_cannot_be_ordered() -> None:
     found = _judge(part, data)
     assert found.verdict == "undecided"
     assert "neither has a median time" in found.text and "neither has a median" in found.number
+
+
+def test_settings_whose_intervals_lie_apart_differ_even_within_the_margin() -> None:
+    rng = np.random.default_rng(7)
+
+    def setting(mean: float, sd: float) -> np.ndarray:
+        return mean + rng.normal(0, sd, (30, 20))
+
+    # 10 apart with a margin of 10: the difference's interval straddles the margin, but
+    # each setting's own interval is narrow and they lie apart: a difference
+    greater = _order_part({"greater": [0.01], "than": [0.001]})
+    base = setting(300, 3)
+    jitter = rng.normal(0, 3, base.shape)
+    jitter -= jitter.mean()  # the mean difference is 10 exactly: its interval straddles it
+    close = {(("alpha", 0.01),): base + 10 + jitter, (("alpha", 0.001),): base}
+    found = _judge(greater, close, runs=30)
+    lo, hi = (float(x) for x in found.value.split("[")[1].rstrip("]").replace("+", "").split(", "))
+    assert lo < 10 < hi  # by the margin alone: undecided
+    assert found.verdict == "holds", found.text
+    assert _judge(_order_part({"best": 0.01}), close, runs=30).verdict == "holds"
+    assert _judge(_order_part({"best": 0.001}), close, runs=30).verdict == "does not hold"
+    # a difference known to lie within the margin is a tie, however narrow
+    tied = {(("alpha", 0.01),): setting(306, 1), (("alpha", 0.001),): setting(300, 1)}
+    assert _judge(greater, tied, runs=30).verdict == "does not hold"
+    # the same difference from runs too noisy to set the settings apart: undecided
+    noisy = {(("alpha", 0.01),): setting(310, 60), (("alpha", 0.001),): setting(300, 60)}
+    assert _judge(greater, noisy, runs=30).verdict == "undecided"
+
+
+def test_the_verdict_of_a_comparison_follows_from_the_counts_its_row_shows() -> None:
+    from rl687.study.comparing import best_verdict, combine
+
+    rng = np.random.default_rng(11)
+    rivals = {"beaten": "better", "tied": "tied", "undecided": "undecided", "ahead": "worse"}
+    pairs = {"hold": "holds", "fail": "does not hold", "undecided": "undecided"}
+    for trial in range(40):
+        means = rng.choice([300.0, 302.0, 330.0, 400.0], size=3)
+        sds = rng.choice([1.0, 40.0], size=3)
+        data = {
+            (("alpha", a),): m + rng.normal(0, s, (5, 20))
+            for a, m, s in zip((0.001, 0.01, 0.1), means, sds, strict=True)
+        }
+        for rule in ({"best": 0.01}, {"greater": [0.01], "than": [0.001, 0.1]}):
+            found = _judge(_order_part(rule), data)
+            counted = found.test.split("; ", 1)[1]
+            what, _, rest = counted.partition(": ")
+            rest = rest.split(" of ")[0]
+            words = dict(reversed(item.split(" ", 1)) for item in rest.split(", "))
+            if what == "rivals":
+                again = best_verdict([rivals[w] for w, k in words.items() for _ in range(int(k))])
+            else:
+                again = combine([pairs[w] for w, k in words.items() for _ in range(int(k))])
+            assert again == found.verdict, (trial, rule, found.test, found.verdict)

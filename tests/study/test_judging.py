@@ -278,3 +278,17 @@ def test_the_outcome_of_a_timing_is_not_called_exact(monkeypatch) -> None:
     found = judging.judge_part(part, None, {}, 5)
     facts.fact.cache_clear()
     assert found.verdict == "holds" and found.number == "1 (timed, not exact)"
+
+
+def test_learning_at_all_asks_a_tenth_of_the_return_range() -> None:
+    claim = next(c for c in audit_claims.load_claims() if c.id == "ac-gridworld-converges")
+    learns = next(p for p in claim.parts if p.measure == "improvement")
+    assert learns.rule == {"at_least": 2}  # 10% of the GridWorld's range of 20
+
+    def judged(gain: float) -> str:
+        g = np.zeros((5, 100))
+        g[:, 90:] = gain + np.linspace(-0.01, 0.01, 5)[:, None]
+        return judging.judge_part(learns, lambda s, c: _frame(g), {}, 5).verdict
+
+    assert judged(1.0) == "does not hold"  # a gain of 1 is not learning the GridWorld
+    assert judged(5.0) == "holds"
