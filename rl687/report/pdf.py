@@ -12,7 +12,9 @@ with twice the pixels, so about 190 per inch on paper), never wider than the tex
 wide tables set small and wrapped, and the API page's long signatures wrapped,
 rather than cut at the margin; the code that the site folds away left out.
 Printing refuses a page where anything is still wider than the paper. Each page's
-footer has its number, "page / pages".
+footer has its number, "page / pages", and each entry of the contents the number of
+the page it links to: the book is printed once to read where each link leads
+(`link_pages`), then again with the numbers written in.
 
 This module is also a Sphinx extension (listed in ``_config.yml``): the directive
 ``report-pdf`` links the PDF from a page of the html site when the PDF exists, and
@@ -102,6 +104,9 @@ PRINT_CSS = """
   #jb-print-docs-body { break-after: page; }
   #jb-print-toc .section-nav .nav { display: block !important; margin-left: 1.5em !important;
     list-style-type: circle !important; }
+  /* each entry's page number, which printing writes in (`print_to_pdf`), at the right */
+  #jb-print-toc a { display: flex !important; gap: 0.5em; }
+  #jb-print-toc .rl687-page { margin-left: auto; }
 }
 """
 
@@ -239,19 +244,88 @@ def print_to_pdf(page: Path, out: Path, chromium: Path = CHROMIUM) -> int:
                 raise PdfError(
                     "wider than the paper, so the PDF would cut them:\n  " + "\n  ".join(too_wide)
                 )
-            tab.pdf(
-                path=str(out),
-                print_background=True,
-                display_header_footer=True,
-                header_template="<span></span>",
-                footer_template=FOOTER,
-                outline=True,
-                tagged=True,
-                **PAPER,
-            )
+            numbers: list[int] = []
+            for _ in range(PASSES):
+                tab.pdf(
+                    path=str(out),
+                    print_background=True,
+                    display_header_footer=True,
+                    header_template="<span></span>",
+                    footer_template=FOOTER,
+                    outline=True,
+                    tagged=True,
+                    **PAPER,
+                )
+                found = link_pages(out, entries)
+                if found == numbers:
+                    break
+                numbers = found
+                tab.evaluate(_NUMBER_CONTENTS, numbers)
+            else:
+                raise PdfError(f"the contents' page numbers did not settle in {PASSES} printings")
         finally:
             browser.close()
     return entries
+
+
+#: How many times the book is printed at most to number its contents: once to see where
+#: each entry's page falls, once with the numbers (which take no line of their own, so
+#: nothing moves), and once more should they have moved a page.
+PASSES = 3
+
+# Runs in the page: writes each entry's page number after it in the printed contents,
+# right-aligned on its line.
+_NUMBER_CONTENTS = """
+(numbers) => {
+  const links = Array.from(document.querySelectorAll("#jb-print-toc a"));
+  links.forEach((a, i) => {
+    let span = a.querySelector(".rl687-page");
+    if (!span) {
+      span = document.createElement("span");
+      span.className = "rl687-page";
+      a.appendChild(span);
+    }
+    span.textContent = i < numbers.length ? String(numbers[i]) : "";
+  });
+}
+"""
+
+
+def link_pages(pdf: Path, count: int) -> list[int]:
+    """The page (from 1) that each of the first ``count`` links of ``pdf`` leads to.
+
+    The links are read in the order of the pages, and on a page from the top down: the
+    first ``count`` are those of the printed contents, which open the book.
+    """
+    from pypdf import PdfReader
+    from pypdf.generic import ArrayObject
+
+    reader = PdfReader(pdf)
+    named = reader.named_destinations
+    out: list[int] = []
+    for page in reader.pages:
+        links = []
+        for ref in page.get("/Annots") or []:
+            annot = ref.get_object()
+            if annot.get("/Subtype") != "/Link":
+                continue
+            dest = annot.get("/Dest")
+            if dest is None and "/A" in annot:
+                dest = annot["/A"].get_object().get("/D")
+            if dest is None:
+                continue
+            if isinstance(dest, ArrayObject):
+                number = reader.get_page_number(dest[0].get_object())
+            elif str(dest) in named:
+                number = reader.get_destination_page_number(named[str(dest)])
+            else:
+                continue
+            left, bottom, right, top = (float(x) for x in annot["/Rect"])
+            links.append((-top, left, number + 1))
+        out += [n for _, _, n in sorted(links)]
+        if len(out) >= count:
+            break
+    return out[:count]
 
 
 def build_pdf(root: Path) -> Path:

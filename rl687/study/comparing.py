@@ -267,7 +267,8 @@ def judge_sweep(
         if closest.interval.method == "diverged"
         else f"{closest.x} vs {closest.y}: neither has a median time"
         if neither
-        else f"{closest.x} vs {closest.y}: {_signed(closest.interval, m.kind)}"
+        else f"{closest.x} vs {closest.y}: ahead by {_signed(closest.interval, m.kind)}"
+        + _UNITS.get(m.kind, "")
     )
     number = value if closest.interval.method == "diverged" else f"{value}, margin ±{margin:,g}"
     number += f", {runs} runs"
@@ -281,6 +282,9 @@ def judge_sweep(
         )
     return verdict, head + tail, number, value, f"margin ±{margin:,g}; {_tally(pairs, name)}"
 
+
+#: The unit of a time's advantage, as the deciding number writes it.
+_UNITS = {"episode": " episodes", "steps": " actions"}
 
 #: How the overview counts a rule's pairs: for "best" each rival, for an order each pair.
 _RIVALS = (("better", "beaten"), ("tied", "tied"), ("undecided", "undecided"), ("worse", "ahead"))

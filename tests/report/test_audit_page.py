@@ -88,9 +88,9 @@ def test_each_verdict_has_its_numbers_and_what_the_rule_asks() -> None:
         "1.00 [0.48, 1.00], 5 runs (5 runs cannot show a fraction of at least 0.5: "
         "5 of 5 gives [0.48, 1])"
     )
+    # the overview gives the caveat's words before its colon; the detail has them all
     assert audit.compact(few["c"]) == (
-        "1.00 [0.48, 1.00] (≥ 0.5) — 5 runs cannot show a fraction of at least 0.5: "
-        "5 of 5 gives [0.48, 1]"
+        "1.00 [0.48, 1.00] (≥ 0.5) — 5 runs cannot show a fraction of at least 0.5"
     )
     header, _, row = audit.overview(
         [claim], few, many, (5, 30), other=many, other_seed=1

@@ -160,6 +160,26 @@ def test_pdf_has_the_table_of_contents(page_texts: list[str], titles: dict[str, 
     assert positions == sorted(positions), "the contents are not in the order of _toc.yml"
 
 
+def test_pdf_contents_give_the_page_of_every_chapter_and_page(
+    report_pdf: Path, reader: PdfReader, page_texts: list[str], titles: dict[str, str]
+) -> None:
+    outline = dict(reversed(_outline(reader)))  # each title's first bookmark
+    root, *documents = titles
+    first = min(outline[titles[d]] for d in documents)
+    contents = " ".join(page_texts[: max(1, first)])
+    wrong = [
+        f"{titles[d]} (page {outline[titles[d]] + 1})"
+        for d in documents
+        if not re.search(re.escape(titles[d]) + rf" {outline[titles[d]] + 1}\b", contents)
+    ]
+    assert not wrong, f"entries of the contents without their page number: {wrong}"
+    # and every link of the contents leads to the page it names
+    from rl687.report.pdf import link_pages
+
+    numbers = link_pages(report_pdf, len(documents))
+    assert len(numbers) == len(documents) and all(n > 1 for n in numbers), numbers
+
+
 def test_pdf_pages_are_numbered(page_texts: list[str]) -> None:
     n = len(page_texts)
     unnumbered = [

@@ -357,3 +357,200 @@ def test_the_audit_is_an_overview_with_the_claims_on_no_runs_apart(built_site: B
     for claim in claims:
         assert f'id="audit-{claim.id}"' in html, claim.id
     assert html.count('<details class="sd-sphinx-override sd-dropdown') == len(claims)
+
+
+# -- the audit at a glance: its height, its rows' verdicts, the first page's findings -------
+
+#: The audit page's height at 1280 px, at most: an overview on a screen or two, the detail
+#: of each claim folded below it.
+AUDIT_HEIGHT = 15_000
+
+
+def _height_and_overflow(context, html_file: Path, width: int) -> tuple[int, int]:
+    page = context.new_page()
+    try:
+        page.set_viewport_size({"width": width, "height": 900})
+        page.goto(html_file.as_uri(), wait_until="load")
+        return page.evaluate(
+            "() => [document.documentElement.scrollHeight,"
+            " document.documentElement.scrollWidth - document.documentElement.clientWidth]"
+        )
+    finally:
+        page.close()
+
+
+def test_the_audit_page_is_at_most_15000_px_tall_and_fits_a_phone(
+    browser_context, built_site: BuiltSite
+) -> None:
+    html_file = built_site.html_file("book/_generated/audit")
+    height, _ = _height_and_overflow(browser_context, html_file, 1280)
+    assert height <= AUDIT_HEIGHT, f"the audit page is {height} px tall at 1280 px"
+    for page in ("book/_generated/audit", "book/intro"):
+        _, overflow = _height_and_overflow(browser_context, built_site.html_file(page), 390)
+        assert overflow <= 1, f"{page} is {overflow} px wider than a 390 px screen"
+
+
+def test_a_link_to_a_claim_opens_its_folded_detail(browser_context, built_site: BuiltSite) -> None:
+    from rl687.study.claims import load_claims
+
+    claim = next(c for c in load_claims() if c.measured)
+    page = browser_context.new_page()
+    try:
+        url = built_site.html_file("book/_generated/audit").as_uri() + f"#audit-{claim.id}"
+        page.goto(url, wait_until="load")
+        opened = page.evaluate(
+            "(id) => { const el = document.getElementById(id);"
+            " const d = el.tagName === 'DETAILS' ? el : el.nextElementSibling;"
+            " return d && d.tagName === 'DETAILS' && d.open; }",
+            f"audit-{claim.id}",
+        )
+        assert opened, f"#audit-{claim.id} does not open its detail"
+    finally:
+        page.close()
+
+
+_BADGE = re.compile(r"^\{bdg-[a-z]+\}`([a-z ]+)`(?: \*\*(?:changed|differs)\*\*)? ?")
+_INTERVAL = re.compile(r"([+−-]?[\d,.]+|–) \[([+−-]?[\d,.]+|–), ([+−-]?[\d,.]+|–|later)\]")
+
+
+def _top_level_split(text: str, sep: str) -> list[str]:
+    """``text`` split at ``sep`` outside brackets."""
+    out, depth, start, i = [], 0, 0, 0
+    while i < len(text):
+        ch = text[i]
+        depth += ch in "(["
+        depth -= ch in ")]"
+        if depth == 0 and text.startswith(sep, i):
+            out.append(text[start:i])
+            i += len(sep)
+            start = i
+            continue
+        i += 1
+    return [*out, text[start:]]
+
+
+def _number(text: str) -> float:
+    if text in ("–", "later"):
+        return float("inf") if text == "later" else float("nan")
+    return float(text.replace(",", "").replace("−", "-"))
+
+
+def _part_verdict(part: str) -> str:
+    """A part's verdict recomputed from its value and, in its last brackets, its rule."""
+    import numpy as np
+
+    from rl687.analysis.intervals import Interval
+    from rl687.study.comparing import best_verdict, combine
+    from rl687.study.judging import scalar_verdict
+
+    part = _top_level_split(part, " — ")[0].strip()  # a caveat says why, it decides nothing
+    if part.endswith(")"):
+        depth, i = 0, len(part) - 1
+        while True:
+            depth += part[i] == ")"
+            depth -= part[i] == "("
+            if depth == 0:
+                break
+            i -= 1
+        value, test = part[:i].strip(), part[i + 1 : -1]
+    else:
+        value, test = part, ""
+    if test.startswith("margin ±"):
+        what, _, counted = test.split("; ", 1)[1].partition(": ")
+        words = {
+            w: int(k) for k, w in (x.split(" ", 1) for x in counted.split(" of ")[0].split(", "))
+        }
+        if what == "rivals":
+            names = {"beaten": "better", "tied": "tied", "undecided": "undecided", "ahead": "worse"}
+            return best_verdict([names[w] for w, k in words.items() for _ in range(k)])
+        names = {"hold": "holds", "fail": "does not hold", "undecided": "undecided"}
+        return combine([names[w] for w, k in words.items() for _ in range(k)])
+    if not test:  # a timed outcome, written as its side of the threshold
+        return "holds" if value.split(": ")[-1].startswith("at or") else "does not hold"
+    name, _, given = test.partition(" ")
+    rule = {
+        "in": lambda: {"between": [float(x) for x in given.strip("[]").split(", ")]},
+        "≥": lambda: {"at_least": float(given)},
+        "≤": lambda: {"at_most": float(given)},
+        "=": lambda: {"equals": float(given)},
+    }[name]()
+    dtype = np.float32 if "(float32)" in value else None
+    found = _INTERVAL.search(value)
+    if found:
+        est, lo, hi = (_number(x) for x in found.groups())
+    elif "diverged in every run" in value:
+        est = lo = hi = float("nan")
+    elif "no median" in value:
+        least = re.search(r"at least (-?[\d,.]+)", value)
+        est, lo, hi = float("inf"), _number(least.group(1)) if least else float("nan"), float("inf")
+    else:
+        est = lo = hi = _number(value.split(": ")[-1].split(" ")[0])
+    return scalar_verdict(Interval(est, lo, hi, 0, "t"), rule, dtype=dtype)
+
+
+def _cell_verdict(numbers: str) -> str:
+    """A claim's verdict recomputed from its cell: every part must hold, readings may split."""
+    from rl687.study.comparing import combine
+    from rl687.study.judging import combine_readings
+
+    readings = _top_level_split(numbers, " / ")
+    verdicts = []
+    for reading in readings:
+        m = re.match(r"^\*[^*]+\* \([a-z ]+\): ", reading)
+        body = reading[m.end() :] if m else reading
+        verdicts.append(combine([_part_verdict(p) for p in _top_level_split(body, "; ")]))
+    return combine_readings(verdicts)
+
+
+def _audit_rows(built_site: BuiltSite) -> dict[str, list[str]]:
+    """The cells of each row of the audit's tables, as the executed notebook renders them."""
+    import nbformat
+
+    path = built_site.root / "book" / "_generated" / "audit.ipynb"
+    rows = {}
+    for cell in nbformat.read(path, as_version=4).cells:
+        for out in cell.get("outputs", []):
+            for line in out.get("data", {}).get("text/markdown", "").splitlines():
+                m = re.match(r"\| \[\d+\]\(#audit-([a-z0-9-]+)\) \|", line)
+                if m:
+                    rows[m.group(1)] = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+    return rows
+
+
+def test_every_badge_of_the_audit_follows_from_the_numbers_its_row_shows(
+    built_site: BuiltSite,
+) -> None:
+    wrong = []
+    checked = 0
+    for cid, cells in _audit_rows(built_site).items():
+        for cell in cells[2:]:
+            badge = _BADGE.match(cell)
+            if not badge:
+                continue  # the study's text against itself: nothing to recompute
+            again = _cell_verdict(cell[badge.end() :].replace("\\|", "|"))
+            checked += 1
+            if again != badge.group(1):
+                wrong.append(f"{cid}: shows {badge.group(1)}, its numbers say {again}: {cell}")
+    assert checked > 60
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_first_pages_findings_are_the_audits_numbers(built_site: BuiltSite) -> None:
+    from rl687.study.claims import load_claims
+
+    findings = (built_site.root / "book" / "_generated" / "audit_findings.md").read_text("utf-8")
+    intro = " ".join(_page(built_site.html_file("book/intro")).text)
+    rows = _audit_rows(built_site)
+    key = [c for c in load_claims() if c.key]
+    assert key
+    for c in key:
+        line = next(x for x in findings.splitlines() if f"<audit-{c.id}>" in x)
+        intervals = _INTERVAL.findall(line)
+        assert intervals, line
+        thirty = rows[c.id][3]  # the row's verdict at the second number of runs
+        assert _BADGE.match(thirty).group(1) in line
+        assert intervals == _INTERVAL.findall(thirty), (line, thirty)
+        assert re.search(r"\d+ runs", line)
+        # the first page shows it: the interval's text, in the page's words
+        est, lo, hi = intervals[0]
+        assert f"{est} [{lo}, {hi}]" in intro, c.id

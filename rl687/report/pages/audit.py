@@ -139,15 +139,20 @@ def compact(j: Judgement) -> str:
             if f.test:
                 text += f" ({f.test})"
             if f.caveat and f.verdict == "undecided":
-                text += f" — {f.caveat}"
-            out.append(f"{f.label}: {text}" if several and f.label else text)
+                text += f" — {f.caveat.split(':')[0]}"
+            out.append(f"{_short(f.label)}: {text}" if several and f.label else text)
         return "; ".join(out)
 
     if len(chosen) == 1:
         return numbers(chosen[0][2])
     return " / ".join(
-        f"*{label}* ({verdict}): {numbers(findings)}" for label, verdict, findings in chosen
+        f"*{_short(label)}* ({verdict}): {numbers(findings)}" for label, verdict, findings in chosen
     )
+
+
+def _short(label: str) -> str:
+    """A label as the overview writes it: its words before a colon (the detail has the rest)."""
+    return label.split(":")[0]
 
 
 def order(claims: list[Claim]) -> list[Claim]:
@@ -333,7 +338,7 @@ _GROUPS = (
     ("partly", "Hold in part"),
     ("does not hold", "Do not hold"),
     ("undecided", "Cannot be decided on these runs"),
-    ("inconsistent", "The study's text against itself"),
+    ("inconsistent", "The study's text disagrees with itself"),
 )
 
 #: The file of the findings that the audit writes beside its executed notebook, which
@@ -347,12 +352,12 @@ def _sentence(c: Claim, j: Judgement, runs: int, number: int) -> str:
     for label, _, found in _chosen(j):
         several = len(found) > 1
         nums = "; ".join(
-            (f"{f.label}: " if several and f.label else "")
-            + (f.number or "–")
-            + (f" ({f.test})" if f.test else "")
+            (f"{_short(f.label)}: " if several and f.label else "")
+            + (f.value or f.number or "–")
+            + (f" ({f.test}; {runs} runs)" if f.test else f" ({runs} runs)")
             for f in found
         )
-        parts.append(f"*{label}*: {nums}" if label and len(_chosen(j)) > 1 else nums)
+        parts.append(f"*{_short(label)}*: {nums}" if label and len(_chosen(j)) > 1 else nums)
     link = f"{{ref}}`claim {number} <audit-{c.id}>`"
     return (
         f"{badge(j.verdict)} **{_cell(c.section)}:** “{_cell(c.says)}” "
@@ -402,15 +407,18 @@ def findings(
         lines += ["**Key findings.**", ""]
         lines += [f"- {_sentence(c, many[c.id], r2, number[c.id])}" for c in key]
         lines.append("")
-    lines += [f"**Every claim, by its verdict at {r2} runs.**", ""]
-    for verdict, title in _GROUPS:
-        group = [c for c in order(claims) if many[c.id].verdict == verdict]
-        if not group:
-            continue
-        links = ", ".join(
+    lines += [f"**The claims on runs, by their verdict at {r2} runs.**", ""]
+
+    def links(group: list[Claim]) -> str:
+        return ", ".join(
             f"{{ref}}`{number[c.id]} <audit-{c.id}>` ({_cell(c.section)})" for c in group
         )
-        lines.append(f"- {badge(verdict)} **{title}** ({len(group)}): {links}.")
+
+    for verdict, title in _GROUPS:
+        group = [c for c in measured if many[c.id].verdict == verdict]
+        if not group:
+            continue
+        lines.append(f"- {badge(verdict)} **{title}** ({len(group)}): {links(group)}.")
         if verdict == "undecided":
             lines[-1] += " Each interval reaches across its rule's threshold:"
             for c in group:
@@ -418,6 +426,18 @@ def findings(
                     f"  - {{ref}}`claim {number[c.id]} <audit-{c.id}>`: "
                     f"{_cell(compact(many[c.id]))}"
                 )
+    lines += ["", "**The claims judged without runs.**", ""]
+    for verdict, title in _GROUPS:
+        group = [c for c in exact if many[c.id].verdict == verdict]
+        if group:
+            lines.append(
+                f"- {badge(verdict)} **{title}**, read off the environments exactly "
+                f"({len(group)}): {links(group)}."
+            )
+    lines.append(
+        f"- {badge('inconsistent')} **{dict(_GROUPS)['inconsistent']}** ({len(textual)}): "
+        f"{links(textual)}: nothing measured settles these."
+    )
     return "\n".join(lines)
 
 
@@ -488,6 +508,27 @@ def audit_configs(params: dict[str, Any], base_seed: int | None = None) -> dict:
         )
         for key, change in needed(claims, sweeps)
     }
+
+
+def _machine() -> str:
+    """The machine a timing was measured on, in words: its processor, cores and system."""
+    import os
+    import platform
+
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            model = next(
+                (line.split(":", 1)[1].strip() for line in f if line.startswith("model name")),
+                model,
+            )
+    except OSError:
+        pass
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (
+        f"{model}, {cores} core{'s' * (cores != 1)} available, {platform.system()} "
+        f"{platform.release()}, Python {platform.python_version()}"
+    )
 
 
 class AuditPage(Page):
@@ -703,4 +744,6 @@ class AuditPage(Page):
             f"- [claim {number[cid]}](#audit-{cid}), {label}: **{value:.3g}**; {how}."
             for cid, label, value, how in timed_facts(self.claims)
         ]
+        if rows:
+            rows.append(f"\nTimed on {_machine()}.")
         display(Markdown("\n".join(rows) if rows else "No claim is judged on a time."))

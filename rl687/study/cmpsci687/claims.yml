@@ -253,6 +253,7 @@ claims:
     says: "α = 1 and α = 0.1 do not get a reward of more than 0"
     page: sarsa_cartpole
     figure: alpha_reward
+    key: true
     parts:
       - {setting: sarsa_cartpole, change: {alpha: 1.0}, label: "α = 1"}
       - {setting: sarsa_cartpole, change: {alpha: 0.1}, label: "α = 0.1"}
@@ -315,6 +316,7 @@ claims:
     says: "n = 1 and 2 get no reward of more than 0; n = 4 and 8 give good results"
     page: sarsa_acrobot
     figure: n_reward
+    key: true
     parts:
       - {setting: sarsa_acrobot, change: {n: 1}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "n = 1 does not learn"}
       - {setting: sarsa_acrobot, change: {n: 2}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "n = 2 does not learn"}
@@ -367,6 +369,7 @@ claims:
     says: "n = 1 and 2 yield no reward greater than 0; n = 4 and 8 good results"
     page: sarsa_gridworld
     figure: base_reward
+    key: true
     parts:
       - {setting: sarsa_gridworld, change: {n: 1}, measure: final_mean, args: {k: null}, rule: {at_most: 0}, label: "n = 1 at most 0"}
       - {setting: sarsa_gridworld, change: {n: 2}, measure: final_mean, args: {k: null}, rule: {at_most: 0}, label: "n = 2 at most 0"}
@@ -407,6 +410,7 @@ claims:
     says: "orders 3 and 5 converge much faster, at about 20 to 50 episodes"
     page: ac_cartpole
     figure: order_reward
+    key: true
     parts:
       - {setting: ac_cartpole, change: {order: 3}, rule: {between: [20, 50]}, label: "order 3"}
       - {setting: ac_cartpole, change: {order: 5}, rule: {between: [20, 50]}, label: "order 5"}
@@ -499,6 +503,7 @@ claims:
     says: "α^w = α^θ = 0.001 converges with very little deviation by 1000 episodes"
     page: ac_gridworld
     figure: base_reward
+    key: true
     parts:
       - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 2}, label: "learns: the last 10% of episodes beat the first 10% by at least 2"}
       - {setting: ac_gridworld, measure: final_spread, args: {k: null}, rule: {at_most: 1}, label: "little deviation (spread ≤ 1) over the last 10%"}
