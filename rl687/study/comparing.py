@@ -276,7 +276,7 @@ def judge_sweep(
         never = [f"{found[k].never} ({k})" for k in (closest.x, closest.y)]
         number += "; " + ", ".join(never)
         value += "".join(
-            f"; {found[k].never} ({k})"
+            f", {found[k].never} ({k})"
             for k in (closest.x, closest.y)
             if found[k].reached is not None and found[k].reached.estimate < 1.0
         )

@@ -168,11 +168,19 @@ def interval_text(i: intervals.Interval, kind: str) -> str:
 
     A Kaplan–Meier median is written ``median m [low, high]``; an undefined one (more
     than half the runs never reached the target) ``no median (over half never
-    reached)``, and an upper end the runs do not show as ``later``.
+    reached)``, with its lower end where the runs show one (``at least``, or ``later
+    than the end of the runs`` when none of them reached it), and an upper end the runs do
+    not show as ``later``.
     """
     if i.method == "kaplan-meier":
         if not np.isfinite(i.estimate):
-            low = f", at least {_fmt(i.low, kind)}" if np.isfinite(i.low) else ""
+            low = (
+                f", at least {_fmt(i.low, kind)}"
+                if np.isfinite(i.low)
+                else ", later than the end of the runs"
+                if i.low == np.inf
+                else ""
+            )
             return f"no median (over half never reached{low})"
         high = _fmt(i.high, kind) if np.isfinite(i.high) else "later"
         return f"median {_fmt(i.estimate, kind)} [{_fmt(i.low, kind)}, {high}]"

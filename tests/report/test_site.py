@@ -482,9 +482,16 @@ def _part_verdict(part: str) -> str:
         est = lo = hi = float("nan")
     elif "no median" in value:
         least = re.search(r"at least (-?[\d,.]+)", value)
-        est, lo, hi = float("inf"), _number(least.group(1)) if least else float("nan"), float("inf")
+        lo = _number(least.group(1)) if least else float("nan")
+        est, lo, hi = (
+            float("inf"),
+            float("inf") if "later than the end of the runs" in value else lo,
+            float("inf"),
+        )
     else:
         est = lo = hi = _number(value.split(": ")[-1].split(" ")[0])
+        if dtype is not None:  # written at float32's precision: the float32 it names
+            est = lo = hi = float(np.float32(est))
     return scalar_verdict(Interval(est, lo, hi, 0, "t"), rule, dtype=dtype)
 
 
@@ -545,12 +552,16 @@ def test_the_first_pages_findings_are_the_audits_numbers(built_site: BuiltSite) 
     assert key
     for c in key:
         line = next(x for x in findings.splitlines() if f"<audit-{c.id}>" in x)
-        intervals = _INTERVAL.findall(line)
-        assert intervals, line
         thirty = rows[c.id][3]  # the row's verdict at the second number of runs
-        assert _BADGE.match(thirty).group(1) in line
-        assert intervals == _INTERVAL.findall(thirty), (line, thirty)
+        badge = _BADGE.match(thirty)
+        assert badge.group(1) in line
         assert re.search(r"\d+ runs", line)
-        # the first page shows it: the interval's text, in the page's words
-        est, lo, hi = intervals[0]
-        assert f"{est} [{lo}, {hi}]" in intro, c.id
+        # each part's value, as the row gives it, is in the sentence and on the first page
+        numbers = re.sub(r"^\*[^*]+\* \([a-z ]+\): ", "", thirty[badge.end() :])
+        for reading in _top_level_split(numbers, " / "):
+            reading = re.sub(r"^\*[^*]+\* \([a-z ]+\): ", "", reading)
+            for part in _top_level_split(reading, "; "):
+                value = _top_level_split(part, " — ")[0].rsplit(" (", 1)[0].split(": ", 1)[-1]
+                assert value in line, (c.id, value, line)
+                shown = _INTERVAL.search(value)
+                assert (shown.group(0) if shown else value) in intro, (c.id, value)
