@@ -57,6 +57,10 @@ CHROMIUM_ARGS = (
     "--disable-quic",
 )
 
+#: How long the single page may take to load, in milliseconds (playwright's default of 30 s
+#: is too short for the whole book on a machine busy with other work).
+LOAD_TIMEOUT_MS = 300_000
+
 #: The paper, and the margins around the text (the bottom one holds the page number).
 PAPER = {
     "format": "A4",
@@ -232,7 +236,8 @@ def print_to_pdf(page: Path, out: Path, chromium: Path = CHROMIUM) -> int:
         browser = p.chromium.launch(executable_path=str(chromium), args=list(CHROMIUM_ARGS))
         try:
             tab = browser.new_page()
-            tab.goto(page.resolve().as_uri(), wait_until="load")
+            # the single page is the whole book: on a busy machine it loads slowly
+            tab.goto(page.resolve().as_uri(), wait_until="load", timeout=LOAD_TIMEOUT_MS)
             tab.emulate_media(media="print")
             tab.add_style_tag(content=PRINT_CSS)
             entries = tab.evaluate(_PREPARE)
