@@ -109,8 +109,8 @@ PRINT_CSS = """
   #jb-print-toc .section-nav .nav { display: block !important; margin-left: 1.5em !important;
     list-style-type: circle !important; }
   /* each entry's page number, which printing writes in (`print_to_pdf`), at the right */
-  #jb-print-toc a { display: flex !important; gap: 0.5em; }
-  #jb-print-toc .rl687-page { margin-left: auto; }
+  #jb-print-toc a:has(.rl687-page) { display: flex !important;
+    justify-content: space-between; gap: 1em; }
 }
 """
 
@@ -123,6 +123,15 @@ async () => {
   }
   // the audit's folded details are printed open
   document.querySelectorAll("details.sd-dropdown").forEach((d) => { d.open = true; });
+  // an entry of the contents leads to its document's section, on the page it starts,
+  // rather than to the anchor the builder puts before it, at the foot of the page before
+  for (const a of document.querySelectorAll('#jb-print-toc a[href^="#"]')) {
+    const anchor = document.getElementById(decodeURIComponent(a.getAttribute("href").slice(1)));
+    const section = anchor && anchor.tagName === "SPAN" ? anchor.nextElementSibling : null;
+    if (section && section.tagName === "SECTION" && section.id) {
+      a.setAttribute("href", "#" + section.id);
+    }
+  }
   return document.querySelectorAll("#jb-print-toc a").length;
 }
 """
@@ -286,6 +295,11 @@ _NUMBER_CONTENTS = """
   links.forEach((a, i) => {
     let span = a.querySelector(".rl687-page");
     if (!span) {
+      // the title in one box and its page number in another, at the right of the line
+      const title = document.createElement("span");
+      title.className = "rl687-title";
+      while (a.firstChild) title.appendChild(a.firstChild);
+      a.appendChild(title);
       span = document.createElement("span");
       span.className = "rl687-page";
       a.appendChild(span);
