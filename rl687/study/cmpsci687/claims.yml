@@ -348,6 +348,7 @@ claims:
       - {setting: sarsa_acrobot, change: {alpha: 0.01}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.01 good"}
       - {setting: sarsa_acrobot, change: {alpha: 0.001}, measure: final_mean, args: {k: null}, rule: {at_least: -150}, label: "α = 0.001 good"}
       - {setting: sarsa_acrobot, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+    why: 'Good is read as for n (a final mean within 50 of −100). "The best" is said of the curves, so it is read on the whole curve, the mean return over all episodes, rather than on final performance alone.'
 
   - id: sarsa-acrobot-orders
     section: "3.2 Acrobot"
@@ -389,6 +390,7 @@ claims:
       - {setting: sarsa_gridworld, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
 
   # -- one-step actor-critic on CartPole ----------------------------------------------------
+    why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone.'
 
   - id: ac-cartpole-order1-300
     section: "4.1 CartPole"
@@ -466,6 +468,7 @@ claims:
       - {setting: ac_cartpole, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "α = 0.001 best"}
 
   # -- one-step actor-critic on Acrobot -----------------------------------------------------
+    why: 'The caption speaks of the whole curve ("the curve shows optimal behaviour"), so the mean return over all episodes is read, rather than final performance alone.'
 
   - id: ac-acrobot-order1
     section: "4.2 Acrobot"
@@ -487,6 +490,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_acrobot, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "highest mean return"}
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
 
   - id: ac-acrobot-alpha-caption
     section: "4.2 Acrobot, fig. 26"
@@ -522,6 +526,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_theta: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^w (α^θ = 0.001)"}
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
 
   - id: ac-gridworld-alpha-theta
     section: "4.3 GridWorld"
@@ -532,6 +537,7 @@ claims:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_w: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^θ (α^w = 0.001)"}
 
   # -- the study's definitions and final settings, judged --------------------------------
+    why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
 
   - id: cartpole-actions
     section: "2.2 CartPole"
