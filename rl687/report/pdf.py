@@ -12,7 +12,9 @@ with twice the pixels, so about 190 per inch on paper), never wider than the tex
 wide tables set small and wrapped, and the API page's long signatures wrapped,
 rather than cut at the margin; the code that the site folds away left out.
 Printing refuses a page where anything is still wider than the paper. Each page's
-footer has its number, "page / pages".
+footer has its number, "page / pages", and each entry of the contents the number of
+the page it links to: the book is printed once to read where each link leads
+(`link_pages`), then again with the numbers written in.
 
 This module is also a Sphinx extension (listed in ``_config.yml``): the directive
 ``report-pdf`` links the PDF from a page of the html site when the PDF exists, and
@@ -54,6 +56,10 @@ CHROMIUM_ARGS = (
     "--no-first-run",
     "--disable-quic",
 )
+
+#: How long the single page may take to load, in milliseconds (playwright's default of 30 s
+#: is too short for the whole book on a machine busy with other work).
+LOAD_TIMEOUT_MS = 300_000
 
 #: The paper, and the margins around the text (the bottom one holds the page number).
 PAPER = {
@@ -102,15 +108,29 @@ PRINT_CSS = """
   #jb-print-docs-body { break-after: page; }
   #jb-print-toc .section-nav .nav { display: block !important; margin-left: 1.5em !important;
     list-style-type: circle !important; }
+  /* each entry's page number, which printing writes in (`print_to_pdf`), at the right */
+  #jb-print-toc a:has(.rl687-page) { display: flex !important;
+    justify-content: space-between; gap: 1em; }
 }
 """
 
-# Runs in the single page: waits for MathJax to typeset, then returns the number of
-# entries of the theme's printed table of contents.
+# Runs in the single page: waits for MathJax to typeset, opens what the site folds (the
+# audit's claims), then returns the number of entries of the theme's printed contents.
 _PREPARE = """
 async () => {
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
     await MathJax.startup.promise;
+  }
+  // the audit's folded details are printed open
+  document.querySelectorAll("details.sd-dropdown").forEach((d) => { d.open = true; });
+  // an entry of the contents leads to its document's section, on the page it starts,
+  // rather than to the anchor the builder puts before it, at the foot of the page before
+  for (const a of document.querySelectorAll('#jb-print-toc a[href^="#"]')) {
+    const anchor = document.getElementById(decodeURIComponent(a.getAttribute("href").slice(1)));
+    const section = anchor && anchor.tagName === "SPAN" ? anchor.nextElementSibling : null;
+    if (section && section.tagName === "SECTION" && section.id) {
+      a.setAttribute("href", "#" + section.id);
+    }
   }
   return document.querySelectorAll("#jb-print-toc a").length;
 }
@@ -225,7 +245,8 @@ def print_to_pdf(page: Path, out: Path, chromium: Path = CHROMIUM) -> int:
         browser = p.chromium.launch(executable_path=str(chromium), args=list(CHROMIUM_ARGS))
         try:
             tab = browser.new_page()
-            tab.goto(page.resolve().as_uri(), wait_until="load")
+            # the single page is the whole book: on a busy machine it loads slowly
+            tab.goto(page.resolve().as_uri(), wait_until="load", timeout=LOAD_TIMEOUT_MS)
             tab.emulate_media(media="print")
             tab.add_style_tag(content=PRINT_CSS)
             entries = tab.evaluate(_PREPARE)
@@ -237,19 +258,93 @@ def print_to_pdf(page: Path, out: Path, chromium: Path = CHROMIUM) -> int:
                 raise PdfError(
                     "wider than the paper, so the PDF would cut them:\n  " + "\n  ".join(too_wide)
                 )
-            tab.pdf(
-                path=str(out),
-                print_background=True,
-                display_header_footer=True,
-                header_template="<span></span>",
-                footer_template=FOOTER,
-                outline=True,
-                tagged=True,
-                **PAPER,
-            )
+            numbers: list[int] = []
+            for _ in range(PASSES):
+                tab.pdf(
+                    path=str(out),
+                    print_background=True,
+                    display_header_footer=True,
+                    header_template="<span></span>",
+                    footer_template=FOOTER,
+                    outline=True,
+                    tagged=True,
+                    **PAPER,
+                )
+                found = link_pages(out, entries)
+                if found == numbers:
+                    break
+                numbers = found
+                tab.evaluate(_NUMBER_CONTENTS, numbers)
+            else:
+                raise PdfError(f"the contents' page numbers did not settle in {PASSES} printings")
         finally:
             browser.close()
     return entries
+
+
+#: How many times the book is printed at most to number its contents: once to see where
+#: each entry's page falls, once with the numbers (which take no line of their own, so
+#: nothing moves), and once more should they have moved a page.
+PASSES = 3
+
+# Runs in the page: writes each entry's page number after it in the printed contents,
+# right-aligned on its line.
+_NUMBER_CONTENTS = """
+(numbers) => {
+  const links = Array.from(document.querySelectorAll("#jb-print-toc a"));
+  links.forEach((a, i) => {
+    let span = a.querySelector(".rl687-page");
+    if (!span) {
+      // the title in one box and its page number in another, at the right of the line
+      const title = document.createElement("span");
+      title.className = "rl687-title";
+      while (a.firstChild) title.appendChild(a.firstChild);
+      a.appendChild(title);
+      span = document.createElement("span");
+      span.className = "rl687-page";
+      a.appendChild(span);
+    }
+    span.textContent = i < numbers.length ? String(numbers[i]) : "";
+  });
+}
+"""
+
+
+def link_pages(pdf: Path, count: int) -> list[int]:
+    """The page (from 1) that each of the first ``count`` links of ``pdf`` leads to.
+
+    The links are read in the order of the pages, and on a page from the top down: the
+    first ``count`` are those of the printed contents, which open the book.
+    """
+    from pypdf import PdfReader
+    from pypdf.generic import ArrayObject
+
+    reader = PdfReader(pdf)
+    named = reader.named_destinations
+    out: list[int] = []
+    for page in reader.pages:
+        links = []
+        for ref in page.get("/Annots") or []:
+            annot = ref.get_object()
+            if annot.get("/Subtype") != "/Link":
+                continue
+            dest = annot.get("/Dest")
+            if dest is None and "/A" in annot:
+                dest = annot["/A"].get_object().get("/D")
+            if dest is None:
+                continue
+            if isinstance(dest, ArrayObject):
+                number = reader.get_page_number(dest[0].get_object())
+            elif str(dest) in named:
+                number = reader.get_destination_page_number(named[str(dest)])
+            else:
+                continue
+            left, bottom, right, top = (float(x) for x in annot["/Rect"])
+            links.append((-top, left, number + 1))
+        out += [n for _, _, n in sorted(links)]
+        if len(out) >= count:
+            break
+    return out[:count]
 
 
 def build_pdf(root: Path) -> Path:

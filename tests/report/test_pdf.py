@@ -160,6 +160,26 @@ def test_pdf_has_the_table_of_contents(page_texts: list[str], titles: dict[str, 
     assert positions == sorted(positions), "the contents are not in the order of _toc.yml"
 
 
+def test_pdf_contents_give_the_page_of_every_chapter_and_page(
+    report_pdf: Path, reader: PdfReader, page_texts: list[str], titles: dict[str, str]
+) -> None:
+    outline = dict(reversed(_outline(reader)))  # each title's first bookmark
+    root, *documents = titles
+    first = min(outline[titles[d]] for d in documents)
+    contents = " ".join(page_texts[: max(1, first)])
+    wrong = [
+        f"{titles[d]} (page {outline[titles[d]] + 1})"
+        for d in documents
+        if not re.search(re.escape(titles[d]) + rf" {outline[titles[d]] + 1}\b", contents)
+    ]
+    assert not wrong, f"entries of the contents without their page number: {wrong}"
+    # and every link of the contents leads to the page it names
+    from rl687.report.pdf import link_pages
+
+    numbers = link_pages(report_pdf, len(documents))
+    assert len(numbers) == len(documents) and all(n > 1 for n in numbers), numbers
+
+
 def test_pdf_pages_are_numbered(page_texts: list[str]) -> None:
     n = len(page_texts)
     unnumbered = [
@@ -197,12 +217,12 @@ def _audit_table(built_site: BuiltSite) -> tuple[list[str], list[list[str]]]:
     soup = BeautifulSoup(html_file.read_text(encoding="utf-8"), "html.parser")
     for table in soup.select("article table"):
         header = [_words(th.get_text()) for th in table.select("thead th")]
-        if any(re.match(r"at \d+ runs", h) for h in header):
+        if any(re.match(r"\d+ runs", h) for h in header):
             rows = [
                 [_words(td.get_text()) for td in tr.select("td")] for tr in table.select("tbody tr")
             ]
             return header, rows
-    pytest.fail(f"{html_file} has no table with an 'at N runs' verdict column", pytrace=False)
+    pytest.fail(f"{html_file} has no table with an 'N runs' verdict column", pytrace=False)
 
 
 def test_pdf_has_the_audit_table_whole(
@@ -222,7 +242,7 @@ def test_pdf_has_the_audit_table_whole(
         f"columns of the audit table missing from the PDF: {missing_columns}"
     )
     # a verdict cell is the verdict, then the number that decides it
-    columns = [i for i, h in enumerate(header) if re.match(r"at \d+ runs", h)]
+    columns = [i for i, h in enumerate(header) if re.match(r"\d+ runs", h)]
     offset = len(header) - len(rows[0])
 
     def verdict(cell: str) -> str:
