@@ -28,7 +28,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib.metadata import entry_points
 
 from rl687.errors import ConfigError
@@ -70,8 +70,6 @@ class Environment:
     cells: bool = False
     """Whether its ``Discrete`` observation is a cell of a grid whose (row, column) the
     Fourier basis takes as its inputs (else only one-hot features are defined for it)."""
-    extra: dict = field(default_factory=dict, compare=False, hash=False)
-    """Anything else a plug-in declares for its own pages."""
 
     def __post_init__(self) -> None:
         if not self.name:

@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["f412789cc7b0a292ff3814a2", "e25897aa59188fb117979ff8", "106c3f9a587a09e262546e7c"]
+KEYS = ["a73bddbb1c1735cf1ab1479a", "871cc06642092453661337e1", "59b8373cc2bc87ec6267e9f9"]

@@ -22,6 +22,7 @@ The window w is the reader's to change; several settings share the axes.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Iterable
 
 import numpy as np
@@ -55,6 +56,7 @@ __all__ = [
 SMOOTHING = (1, 5, 10, 20, 50, 100)
 
 
+@functools.cache
 def swept_fields(algo: str) -> tuple[str, ...]:
     """The parameters the report sweeps of ``algo``, in its page's order (α, n, order...).
 
