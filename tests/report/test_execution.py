@@ -172,8 +172,16 @@ def test_an_interrupted_report_stops_its_kernels_at_once_and_replaces_no_page_af
 
     pidfile = tmp_path / "kernel.pid"
     _two_pages(tmp_path, tag=2, sleep=120, pidfile=str(pidfile))
+    # as from a terminal: a command started in the background of a shell script inherits
+    # SIGINT ignored, and Python then keeps it ignored
     report = subprocess.Popen(
-        command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        command,
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while not pidfile.exists() and time.monotonic() < deadline:
