@@ -62,6 +62,7 @@ _CLAIM_KEYS = {
     "fixed",
     "why",
     "found",
+    "unmeasurable",
     "key",
 }
 _PART_KEYS = {"setting", "change", "sweep", "where", "measure", "args", "rule", "label", "fact"}
@@ -111,6 +112,7 @@ class Claim:
     fixed: str = ""
     why: str = ""
     found: str = ""
+    unmeasurable: str = ""
     page: str | None = None
     figure: str | None = None
     key: bool = False
@@ -128,6 +130,15 @@ class Claim:
     def textual(self) -> bool:
         """Whether the claim is the study's text against itself (verdict: inconsistent)."""
         return bool(self.found)
+
+    @property
+    def checkable(self) -> bool:
+        """Whether anything here can check the claim.
+
+        Not one about the study's own code or machine, which only its authors could see
+        (its verdict is *not checkable*; ``unmeasurable`` says why).
+        """
+        return not self.unmeasurable
 
     def resolved(self, reading: int | None) -> list[Part]:
         """The parts with reading ``reading``'s measure, arguments and rule filled in."""
@@ -295,9 +306,11 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
                 )
             )
         found = entry.get("found") or ""
-        if bool(found) == bool(parts):
+        unmeasurable = entry.get("unmeasurable") or ""
+        if (bool(parts) + bool(found) + bool(unmeasurable)) != 1:
             raise ConfigError(
-                f"{where}: give either parts (to judge) or found (the study against itself)"
+                f"{where}: give one of parts (to judge), found (the study against itself) or "
+                "unmeasurable (why nothing here can check it)"
             )
         judged, fixed = entry.get("judged"), " ".join(str(entry.get("fixed") or "").split())
         if (judged is None) != (not fixed) or (fixed and not readings):
@@ -327,6 +340,7 @@ def load_claims(path: Path | str | None = None, folder: Path | str | None = None
             fixed=fixed,
             why=" ".join(str(entry.get("why", "")).split()),
             found=" ".join(str(found).split()),
+            unmeasurable=" ".join(str(unmeasurable).split()),
             page=entry.get("page"),
             figure=entry.get("figure"),
             key=bool(entry.get("key", False)),

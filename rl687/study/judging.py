@@ -8,7 +8,9 @@ its rule turns the 95% interval into a verdict:
 - *does not hold* when it contradicts it,
 - *partly* when the parts of a compound claim split (some hold, some do not),
 - *undecided* when the interval allows both, and
-- *inconsistent* when the study's own text disagrees with itself.
+- *inconsistent* when the study's own text disagrees with itself, and
+- *not checkable* when the claim is about the study's own code or machine, which
+  nothing here can see (`rl687.study.claims.Claim.unmeasurable` says why).
 
 Judging the same claims on the study's 5 runs and on more runs shows which
 verdicts rest on too few runs: a verdict that changes is a finding in itself.
@@ -51,7 +53,7 @@ __all__ = [
 ]
 
 #: The verdicts, in the order the table counts them.
-VERDICTS = ("holds", "partly", "undecided", "does not hold", "inconsistent")
+VERDICTS = ("holds", "partly", "undecided", "does not hold", "inconsistent", "not checkable")
 
 #: How a finding writes a hyperparameter: its name's symbol, e.g. ``alpha -> α`` (the report's
 #: names, `rl687.report.names`, are passed in by the page; by default the name itself).
@@ -322,6 +324,8 @@ def judge(
     """
     if claim.textual:
         return Judgement("inconsistent", [], None)
+    if not claim.checkable:
+        return Judgement("not checkable", [], None)
     readings = []
     for k in range(max(1, len(claim.readings))):
         reading = k if claim.readings else None

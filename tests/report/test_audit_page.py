@@ -69,6 +69,31 @@ def test_claims_judged_on_no_runs_are_shown_apart_and_judged_once() -> None:
     )
 
 
+def test_a_claim_about_the_studys_own_code_is_not_checkable_and_counted_apart() -> None:
+    runs_claim = Claim("r", "3.1", "on runs", parts=(Part("p", setting="sarsa_cartpole"),))
+    code = Claim("u", "2.1", "it calls Gym", unmeasurable="its program is not published")
+    claims = [code, runs_claim]
+    unseen = judge(code, fetch=None, sweeps={}, runs=5)
+    assert unseen.verdict == "not checkable" and unseen.readings == []
+    j = Judgement("holds", [("", "holds", [Finding("holds", "ok", "1, 5 runs", value="1")])], None)
+    judged = {"r": j, "u": unseen}
+    assert [c.id for c in audit.order(claims)] == ["r", "u"]
+    assert "#audit-u" not in audit.overview(claims, judged, judged, (5, 30))
+    assert "#audit-u" not in audit.exact_table(claims, judged)
+    assert audit.unchecked_table(claims).splitlines()[-1] == (
+        "| [2](#audit-u) | **2.1** · it calls Gym | its program is not published |"
+    )
+    shown = audit.details(claims, judged, judged, (5, 30))
+    assert ":::{dropdown} {bdg-dark}`not checkable` 2. 2.1 · it calls Gym" in shown
+    assert "{bdg-dark}`not checkable` its program is not published" in shown
+    text = audit.findings(claims, judged, judged, (5, 30))
+    first = text.splitlines()[0]
+    # counted apart: named in the first sentence, not among the verdicts at 30 runs
+    assert "1 are about the study's own code" in first
+    assert "`not checkable` 1" not in first and "`holds` 1" in first
+    assert "**About the study's own code, which nothing here can check** (1)" in text
+
+
 def test_each_verdict_has_its_numbers_and_what_the_rule_asks() -> None:
     claim = Claim("c", "s", "says", parts=(Part("p", setting="sarsa_cartpole"),))
     five = Finding(

@@ -347,10 +347,11 @@ def test_the_audit_is_an_overview_with_the_claims_on_no_runs_apart(built_site: B
     claims = load_claims()
     measured = [c for c in claims if c.measured]
     textual = [c for c in claims if c.textual]
-    exact = len(claims) - len(measured) - len(textual)
-    assert page.tables == [len(measured), exact, len(textual)]
+    unseen = [c for c in claims if not c.checkable]
+    exact = len(claims) - len(measured) - len(textual) - len(unseen)
+    assert page.tables == [len(measured), exact, len(textual), len(unseen)]
     text = " ".join(page.text)
-    for verdict in ("holds", "does not hold", "inconsistent"):
+    for verdict in ("holds", "does not hold", "inconsistent", "not checkable"):
         assert verdict in text
     # every row links to how it was measured, a claim's detail folded under its number
     html = html_file.read_text(encoding="utf-8")

@@ -18,7 +18,7 @@ def test_the_claims_file_loads_and_names_only_what_the_report_runs() -> None:
     assert len({c.id for c in claims}) == len(claims)
     audit_claims.check_claims(claims, study.settings(), study.sweeps())
     for c in claims:
-        assert c.textual or c.parts, c.id
+        assert c.textual or c.parts or not c.checkable, c.id
         if c.page:
             assert c.page in study.setting_keys(), c.id
     assert any(c.readings for c in claims), "some claim must show more than one reading"
@@ -62,7 +62,8 @@ claims:
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("- {id: a, section: s, says: x}", "either parts"),
+        ("- {id: a, section: s, says: x}", "give one of parts"),
+        ("- {id: a, section: s, says: x, found: y, unmeasurable: z}", "give one of parts"),
         ("- {id: a, section: s, says: x, colour: red, found: y}", "colour"),
         (
             "- {id: a, section: s, says: x, parts: [{setting: sarsa_cartpole, measure: vibes,"

@@ -52,6 +52,7 @@ __all__ = [
     "overview",
     "seed_flags",
     "text_table",
+    "unchecked_table",
 ]
 
 #: How each verdict is shown (a sphinx-design badge).
@@ -61,6 +62,7 @@ BADGES = {
     "undecided": "bdg-secondary",
     "does not hold": "bdg-danger",
     "inconsistent": "bdg-info",
+    "not checkable": "bdg-dark",
 }
 
 
@@ -156,16 +158,23 @@ def _short(label: str) -> str:
 
 
 def order(claims: list[Claim]) -> list[Claim]:
-    """The claims in the order the page shows them: on runs, then exact facts, then the text.
+    """The claims in the order the page shows them: on runs, exact facts, the text, the rest.
 
     The claims judged on learning runs make the overview; those read off an environment
-    exactly, and those where the study's text disagrees with itself, are shown apart.
+    exactly, those where the study's text disagrees with itself, and those about the
+    study's own code that nothing here can check, are shown apart.
     """
     return (
         [c for c in claims if c.measured]
-        + [c for c in claims if not c.measured and not c.textual]
+        + exact_claims(claims)
         + [c for c in claims if c.textual]
+        + [c for c in claims if not c.checkable]
     )
+
+
+def exact_claims(claims: list[Claim]) -> list[Claim]:
+    """The claims read off the environments exactly: neither on runs, nor the text, nor unseen."""
+    return [c for c in claims if not c.measured and not c.textual and c.checkable]
 
 
 def numbers_of(claims: list[Claim]) -> dict[str, int]:
@@ -214,9 +223,7 @@ def exact_table(claims: list[Claim], judged: dict[str, Judgement]) -> str:
     """The claims read off the environments, judged once and exactly (MyST Markdown)."""
     number = numbers_of(claims)
     lines = ["| # | the study says | verdict, value (rule) |", "|---:|:---|:---|"]
-    for c in order(claims):
-        if c.measured or c.textual:
-            continue
+    for c in exact_claims(claims):
         j = judged[c.id]
         lines.append(
             f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
@@ -234,6 +241,19 @@ def text_table(claims: list[Claim]) -> str:
             lines.append(
                 f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
                 f"{_cell(c.found)} |"
+            )
+    return "\n".join(lines)
+
+
+def unchecked_table(claims: list[Claim]) -> str:
+    """The claims about the study's own code, which nothing here can check (MyST Markdown)."""
+    number = numbers_of(claims)
+    lines = ["| # | the study says | why nothing here can check it |", "|---:|:---|:---|"]
+    for c in order(claims):
+        if not c.checkable:
+            lines.append(
+                f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
+                f"{_cell(c.unmeasurable)} |"
             )
     return "\n".join(lines)
 
@@ -286,13 +306,15 @@ def details(
     out = []
     number = numbers_of(claims)
     for c in order(claims):
-        head = "inconsistent" if c.textual else many[c.id].verdict
+        head = many[c.id].verdict if c.id in many else "inconsistent"
+        if c.textual or not c.checkable:
+            head = "inconsistent" if c.textual else "not checkable"
         out.append(f"(audit-{c.id})=")
         out.append(
             f":::{{dropdown}} {badge(head)} {number[c.id]}. {_cell(c.section)} · {_cell(c.says)}"
         )
-        if c.textual:
-            out.append(f"{badge('inconsistent')} {c.found}")
+        if c.textual or not c.checkable:
+            out.append(f"{badge(head)} {c.found or c.unmeasurable}")
             out.append(":::\n")
             continue
         measured = c.measured
@@ -330,6 +352,7 @@ _SAYS = {
     "undecided": "cannot be decided",
     "does not hold": "does not hold",
     "inconsistent": "is inconsistent",
+    "not checkable": "cannot be checked here",
 }
 
 #: The findings' groups, in order: a verdict and how its group is introduced.
@@ -339,6 +362,7 @@ _GROUPS = (
     ("does not hold", "Do not hold"),
     ("undecided", "Cannot be decided on these runs"),
     ("inconsistent", "The study's text disagrees with itself"),
+    ("not checkable", "About the study's own code, which nothing here can check"),
 )
 
 #: The file of the findings that the audit writes beside its executed notebook, which
@@ -384,8 +408,9 @@ def findings(
     r1, r2 = runs
     number = numbers_of(claims)
     measured = [c for c in claims if c.measured]
-    exact = [c for c in claims if not c.measured and not c.textual]
+    exact = exact_claims(claims)
     textual = [c for c in claims if c.textual]
+    unseen = [c for c in claims if not c.checkable]
     tally = counts(many)
     changed = [c for c in measured if few[c.id].verdict != many[c.id].verdict]
     flagged = seed_flags(claims, many, other) if other is not None else []
@@ -394,8 +419,10 @@ def findings(
         f"(at the study's {r1} runs per setting and at {r2}"
         + (f", and again at {r2} from base seed {other_seed}" if other is not None else "")
         + f"), {len(exact)} exactly against the environments' definitions, and in "
-        f"{len(textual)} the study's own text disagrees with itself. At {r2} runs: "
-        + ", ".join(f"{badge(v)} {n}" for v, n in tally.items() if n)
+        f"{len(textual)} the study's own text disagrees with itself; {len(unseen)} are about "
+        f"the study's own code, which nothing here can check, and are counted apart. "
+        f"At {r2} runs: "
+        + ", ".join(f"{badge(v)} {n}" for v, n in tally.items() if n and v != "not checkable")
         + f". {len(changed)} verdicts on runs change between {r1} and {r2} runs"
         + (
             f", and {len(flagged)} differ between the two base seeds." if other is not None else "."
@@ -438,6 +465,11 @@ def findings(
         f"- {badge('inconsistent')} **{dict(_GROUPS)['inconsistent']}** ({len(textual)}): "
         f"{links(textual)}: nothing measured settles these."
     )
+    if unseen:
+        lines.append(
+            f"- {badge('not checkable')} **{dict(_GROUPS)['not checkable']}** ({len(unseen)}): "
+            f"{links(unseen)}: the study's program is not published with it."
+        )
     return "\n".join(lines)
 
 
@@ -675,7 +707,9 @@ class AuditPage(Page):
             Markdown(
                 "\n".join(
                     f"- **{r} runs:** "
-                    + ", ".join(f"{badge(v)} {n}" for v, n in tally[r].items() if n)
+                    + ", ".join(
+                        f"{badge(v)} {n}" for v, n in tally[r].items() if n and v != "not checkable"
+                    )
                     for r in self.runs
                 )
             )
@@ -700,6 +734,12 @@ class AuditPage(Page):
         from IPython.display import Markdown, display
 
         display(Markdown(text_table(self.claims)))
+
+    def unchecked(self) -> None:
+        """Show the claims about the study's own code, which nothing here can check."""
+        from IPython.display import Markdown, display
+
+        display(Markdown(unchecked_table(self.claims)))
 
     def details(self) -> None:
         """Show each claim's readings and parts with their numbers, folded, claim by claim."""

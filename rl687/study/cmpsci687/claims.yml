@@ -3,7 +3,10 @@
 # A claim is judged on `parts`: learning runs of the study's settings, or facts of the
 # environments themselves, measured exactly. A claim with `found` instead is one where
 # the study's own text, pseudocode or captions disagree with each other: nothing
-# measured can settle it, and its verdict is "inconsistent".
+# measured can settle it, and its verdict is "inconsistent". A claim with `unmeasurable`
+# instead is one about the study's own code or machine, which is not published with it:
+# nothing run here can check it, its verdict is "not checkable", and it is counted apart
+# (a claim about how long something takes is timed here instead, and says on what).
 #
 # Fields of a claim:
 #   id        unique, lower case with hyphens
@@ -24,6 +27,7 @@
 #   judged    the index (from 0) of the reading that decides, whose verdict is the claim's;
 #             the other readings are shown beside it and do not make the verdict "partly"
 #   why       why the claim is read (and judged) this way
+#   unmeasurable  instead of parts: why nothing here can check the claim
 #   key       true for a claim the report's first page opens with, among its key findings
 #
 # One reading per kind of quantity, used by every claim of that kind unless it says why not:
@@ -149,6 +153,34 @@ claims:
       step (the Fourier features of an observation and the three actions' values), at
       order 3 and at order 1, on the same observations. "A lot longer" is read as at
       least twice as long.
+
+  # -- the study's own code, which is not published with it ------------------------------
+
+  - id: dynamics-gym
+    section: "2.1 Acrobot, 2.2 CartPole"
+    says: "the next state is determined using the Gym library"
+    unmeasurable: >-
+      The sentence is about the study's own program, which is not published with it:
+      nothing here can see what it called. This report steps gymnasium's CartPole-v1 and
+      Acrobot-v1, and its batched engine is checked step for step against them
+      (the environments chapter).
+
+  - id: sarsa-lists
+    section: "3 n-step SARSA"
+    says: "every state, action and reward encountered was stored in separate lists"
+    unmeasurable: >-
+      How the study's program stored an episode is not published with it, and it changes
+      no number: what n-step SARSA computes depends on the last n + 1 states, actions and
+      rewards, not on where they are kept (this report keeps them in a ring of n + 1).
+
+  - id: fourier-networks
+    section: "4 One-step actor-critic"
+    says: "the actor and critic networks are implemented using a Fourier series feature representation"
+    unmeasurable: >-
+      The study's program is not published with it, so what its actor and critic were
+      made of cannot be seen; its figures do not show it either. This report's actor and
+      critic are linear in the Fourier cosine basis (the Fourier chapter), as the
+      study's pseudocode and text describe them.
 
   # -- the study's text against itself --------------------------------------------------
 
