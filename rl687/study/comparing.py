@@ -222,13 +222,20 @@ def judge_sweep(
     the margin with how many rivals or pairs went each way (`_tally`).
     """
     m = MEASURES[part.measure]
-    margin = margin_of(env_id, m.kind, folder)
-    found = {
-        setting_name(c, part.sweep, symbol): measure_setting(
-            fetch(part.setting, c), part.measure, part.args, env_id
-        )
+    frames = {
+        setting_name(c, part.sweep, symbol): fetch(part.setting, c)
         for c in changes_of(part, sweeps)
     }
+    found = {k: measure_setting(df, part.measure, part.args, env_id) for k, df in frames.items()}
+    # the margin, scaled to what is compared (`rl687.study.margins.margin_of`)
+    estimates = [abs(v.interval.estimate) for v in found.values()]
+    margin = margin_of(
+        env_id,
+        m.kind,
+        folder,
+        episodes=max(int(df["episode"].max()) + 1 for df in frames.values()),
+        largest=max((e for e in estimates if np.isfinite(e)), default=0.0),
+    )
     name, named = next(iter(part.rule.items()))
 
     def label(value) -> str:

@@ -229,3 +229,17 @@ def test_the_deciding_numbers_of_a_claim_read_two_ways_are_both_given() -> None:
     )
     # the study's text fixes the second reading: its number alone decides
     assert audit.deciding(Judgement("holds", [first, settled], 1)) == "378 [368, 387], 30 runs"
+
+
+def test_the_margins_table_gives_every_kind_on_every_environment_with_its_reason() -> None:
+    from rl687.study.margins import KINDS, margin_reasons
+
+    lines = audit.margins_table().splitlines()
+    assert lines[0] == "| kind of measure | CartPole | Acrobot | GridWorld | why |"
+    rows = lines[2:]
+    assert len(rows) == len(KINDS)
+    reasons = margin_reasons()
+    for row, kind in zip(rows, KINDS, strict=True):
+        assert row.endswith(f"| {reasons[kind]} |"), row
+    assert "| a return | ±10 | ±10 | ±0.4 |" in rows[0]
+    assert "| a time, in episodes | ±2% of a run's episodes |" in rows[3]

@@ -47,6 +47,7 @@ __all__ = [
     "details",
     "exact_table",
     "findings",
+    "margins_table",
     "numbers_of",
     "order",
     "overview",
@@ -255,6 +256,44 @@ def unchecked_table(claims: list[Claim]) -> str:
                 f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
                 f"{_cell(c.unmeasurable)} |"
             )
+    return "\n".join(lines)
+
+
+#: What each kind of measure is, as the margins table names it.
+_KIND_NAMES = {
+    "return": "a return",
+    "difference": "a difference of returns",
+    "spread": "a spread of returns",
+    "episode": "a time, in episodes",
+    "steps": "a time, in actions",
+    "fraction": "a fraction",
+    "divergence": "a share of runs that diverged",
+}
+
+
+def margins_table(folder: Path | str | None = None) -> str:
+    """The margins of practical equivalence, by kind and environment, with why (MyST Markdown).
+
+    From the study's claims file (`rl687.study.margins`): a margin given as a share is
+    written as the share of what it scales with.
+    """
+    from rl687.study.margins import KINDS, margin_reasons, margins
+
+    table = margins(folder)
+    envs = list(table)
+
+    def written(value) -> str:
+        if not isinstance(value, dict):
+            return f"±{value:g}"
+        of = {"episodes": "of a run's episodes", "largest": "of the largest compared"}
+        return f"±{value['share']:.0%} {of[value['of']]}"
+
+    heads = ["kind of measure", *(names.env_short(e) for e in envs), "why"]
+    lines = ["| " + " | ".join(heads) + " |", "|" + "|".join([":---"] * len(heads)) + "|"]
+    reasons = margin_reasons(folder)
+    for kind in KINDS:
+        cells = [_KIND_NAMES.get(kind, kind), *(written(table[e][kind]) for e in envs)]
+        lines.append("| " + " | ".join([*cells, _cell(reasons[kind])]) + " |")
     return "\n".join(lines)
 
 
@@ -734,6 +773,12 @@ class AuditPage(Page):
         from IPython.display import Markdown, display
 
         display(Markdown(text_table(self.claims)))
+
+    def margins(self) -> None:
+        """Show the margins of practical equivalence, each with its reason (`margins_table`)."""
+        from IPython.display import Markdown, display
+
+        display(Markdown(margins_table(self.folder)))
 
     def unchecked(self) -> None:
         """Show the claims about the study's own code, which nothing here can check."""

@@ -71,14 +71,31 @@
 #
 # margins: for each environment, the margin of practical equivalence of each kind of
 # measure (rl687.study.measuring.Measure.kind): two settings whose difference lies within
-# ± the margin are tied. Returns: 2% of the return range (500 on CartPole and Acrobot;
-# 20, from −10 to +10, on the GridWorld); times: 10 episodes, or 100 actions (50 on the
-# GridWorld), a fifth of a full CartPole episode; spreads as returns; fractions 0.05.
+# ± the margin are tied. A number is in the measure's units; {share: s, of: episodes} is
+# s times the episodes of a run of the settings compared, {share: s, of: largest} s times
+# the largest of the values compared. margin_reasons says why each is what it is.
 
 margins:
-  CartPole-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 100, fraction: 0.05, divergence: 0.05}
-  Acrobot-v1: {return: 10, difference: 10, spread: 10, episode: 10, steps: 100, fraction: 0.05, divergence: 0.05}
-  rl687/GridWorld687-v0: {return: 0.4, difference: 0.4, spread: 0.4, episode: 10, steps: 50, fraction: 0.05, divergence: 0.05}
+  CartPole-v1: {return: 10, difference: 10, spread: 10, episode: {share: 0.02, of: episodes}, steps: {share: 0.02, of: largest}, fraction: 0.05, divergence: 0.05}
+  Acrobot-v1: {return: 10, difference: 10, spread: 10, episode: {share: 0.02, of: episodes}, steps: {share: 0.02, of: largest}, fraction: 0.05, divergence: 0.05}
+  rl687/GridWorld687-v0: {return: 0.4, difference: 0.4, spread: 0.4, episode: {share: 0.02, of: episodes}, steps: {share: 0.02, of: largest}, fraction: 0.05, divergence: 0.05}
+
+# Why each margin is what it is, by kind of measure; the audit page prints them.
+margin_reasons:
+  return: >-
+    2% of the range an episode's return takes: 10 of CartPole's 0 to 500 and of
+    Acrobot's −500 to 0, 0.4 of the GridWorld's −10 (the water) to +10 (the goal)
+  difference: "as a return: a difference of two returns is in the same units"
+  spread: "as a return: a spread of returns is in the same units"
+  episode: >-
+    2% of the episodes a run has (10 of 500, 12 of 600, 20 of 1000): a time in
+    episodes is judged against the length of the runs it is measured on
+  steps: >-
+    2% of the largest of the times compared: a time in actions spans orders of
+    magnitude between settings, so a fixed number would be too tight for one and too
+    loose for another
+  fraction: "5 points of a share, which runs from 0 to 1"
+  divergence: "5 points of the share of runs that diverged, which runs from 0 to 1"
 
 claims:
   # -- the environments ------------------------------------------------------------------
