@@ -18,6 +18,7 @@ verdicts rest on too few runs: a verdict that changes is a finding in itself.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -367,6 +368,10 @@ def config_of(
     return make_config(algo, env_id=env_id, runs=runs, seed=seed, **{**settings[key], **change})
 
 
+def _learned(runs: list, config) -> tuple[list, object]:
+    return runs, config
+
+
 def fetcher(configs: dict, results: dict, runs: int) -> Callable[[str, dict], pd.DataFrame]:
     """A ``fetch(setting, change)`` for `judge` over computed results, keyed as `needed` gives.
 
@@ -386,6 +391,11 @@ def fetcher(configs: dict, results: dict, runs: int) -> Callable[[str, dict], pd
             if runs > config.runs:
                 raise ValueError(f"runs must be at most the {config.runs} computed; got {runs}")
             frames[k] = to_frame(config.replace(runs=runs), results[k][:runs])
+            # what the runs learned, for a measure against an exact model: a function, which
+            # pandas passes on as it is where it copies a frame's attrs
+            frames[k].attrs["learned"] = functools.partial(
+                _learned, results[k][:runs], config.replace(runs=runs)
+            )
         return frames[k]
 
     return fetch

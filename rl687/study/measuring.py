@@ -57,10 +57,53 @@ class Measure:
         How it is written, formatted with its arguments.
     """
 
-    function: Callable[[np.ndarray, np.ndarray, dict], np.ndarray]
+    function: Callable[[np.ndarray, np.ndarray, dict], np.ndarray] | None
     kind: str
     better: str
     text: str
+    learned: Callable[[list, object, dict], np.ndarray] | None = None
+    """Instead of ``function``: ``(runs, config, args) -> values`` of what each run learned
+    (its `rl687.learning.episodes.Episodes`, weights included), for a measure against
+    an exact model."""
+
+
+def value_gap(runs: list, config, args: dict) -> np.ndarray:
+    r"""Per run: how far below the optimum the policy its learned weights define is.
+
+        gap = v_*(s_0) − v_π(s_0)
+
+    for π the policy of the run's final weights as its algorithm declares it (its
+    page's ``policy``: the greedy policy of q̂ for SARSA, the softmax policy of the
+    actor's preferences for the actor-critic), s_0 the state an episode starts in, and
+    both values exact: value iteration and policy evaluation on the environment's model
+    at the configuration's γ (`rl687.analysis.dp`; Sutton & Barto, 2018, §4.1 and
+    §4.4). NaN for a run that diverged. The environment must declare an exact model
+    (`rl687.envs.specs.Environment.model`), the algorithm a policy.
+    """
+    from rl687.analysis import dp
+    from rl687.learning import algorithms
+    from rl687.learning.features import make_features
+
+    if not specs.get(config.env_id).model:
+        raise ValueError(f"{config.env_id} has no exact model to measure a policy's value on")
+    policy = algorithms.get(config.algo).page_spec.policy
+    if policy is None:
+        raise ValueError(f"{config.algo} declares no policy of its weights to evaluate")
+    env = gym.make(config.env_id).unwrapped
+    start, _ = env.reset(seed=0)
+    optimal = dp.value_iteration(env.P, env.R, config.gamma, env.terminal).v[start]
+    phi = make_features(config, env.observation_space).table  # (states, features)
+    out = []
+    for run in runs:
+        if run.diverged.any():
+            out.append(np.nan)
+            continue
+        pi = policy(run.weights, phi, config)
+        if pi.ndim == 1:
+            pi = np.where(env.terminal, -1, pi)
+        v = dp.policy_evaluation(env.P, env.R, config.gamma, env.terminal, pi)
+        out.append(optimal - v[start])
+    return np.asarray(out, dtype=float)
 
 
 MEASURES: dict[str, Measure] = {
@@ -140,6 +183,13 @@ MEASURES: dict[str, Measure] = {
     ),
     "diverged": Measure(
         lambda g, n, a: measures.diverged(g), "divergence", "lower", "fraction of runs diverged"
+    ),
+    "value_gap": Measure(
+        None,
+        "return",
+        "lower",
+        "v*(s₀) − v_π(s₀) of the learned policy at the start, exact on the model",
+        learned=value_gap,
     ),
 }
 
@@ -247,7 +297,12 @@ def measure_setting(df: pd.DataFrame, measure: str, args: dict, env_id: str) -> 
     g, n = measures.matrices(df)
     episodes = g.shape[1]
     args = resolved_args(measure, args, episodes, env_id)
-    values = np.asarray(m.function(g, n, args), dtype=float)
+    if m.learned is not None:  # what each run learned, against the exact model
+        if "learned" not in df.attrs:
+            raise ValueError(f"{measure} measures learned weights: the frame has none")
+        values = np.asarray(m.learned(*df.attrs["learned"](), args), dtype=float)
+    else:
+        values = np.asarray(m.function(g, n, args), dtype=float)
     notes = []
     if m.kind == "divergence":
         interval = intervals.proportion_interval(int(values.sum()), len(values))

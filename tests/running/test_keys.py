@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["a73bddbb1c1735cf1ab1479a", "871cc06642092453661337e1", "59b8373cc2bc87ec6267e9f9"]
+KEYS = ["7f7ecd4ddfe249da10449348", "46b126e1d71223ee20bacd7f", "78666f5b7a2d470012846161"]

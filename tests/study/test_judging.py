@@ -239,8 +239,53 @@ def test_the_claims_of_the_best_n_are_judged_on_each_reading() -> None:
     # GridWorld: n = 1 learns nothing, n = 8 best: "n = 1 optimal" does not hold
     grid = {n: _rising(40 * (9 - n), 500, 0.0, n + 1.0) for n in (1, 2, 4, 8)}
     grid[1] = np.full((30, 500), -1.0)
-    j = judging.judge(claims["sarsa-gridworld-n1-best"], _sweep_fetch(grid), sweeps, 30)
+    # (its part on what n = 1 learned, against the exact model, is tested on its own)
+    on_returns = dataclasses.replace(
+        claims["sarsa-gridworld-n1-best"],
+        parts=tuple(p for p in claims["sarsa-gridworld-n1-best"].parts if p.measure != "value_gap"),
+    )
+    j = judging.judge(on_returns, _sweep_fetch(grid), sweeps, 30)
     assert j.verdict == "does not hold"
+
+
+def test_the_value_a_policy_reached_is_judged_exactly_against_the_optimum() -> None:
+    import gymnasium as gym
+
+    import rl687
+    from rl687.analysis import dp
+    from rl687.learning.episodes import Episodes
+    from rl687.study.measuring import measure_setting
+
+    env_id = "rl687/GridWorld687-v0"
+    env = gym.make(env_id).unwrapped
+    q_star = dp.value_iteration(env.P, env.R, 0.9, env.terminal).q  # (states, actions)
+    config = rl687.make_config("sarsa", env_id=env_id, features="onehot", gamma=0.9, runs=3)
+
+    def frame(w):
+        run = Episodes(
+            np.ones(config.episodes),
+            np.ones(config.episodes, int),
+            np.zeros(config.episodes, bool),
+            {"w": w},
+        )
+        runs = [run] * config.runs
+        from rl687.running.experiment import to_frame
+
+        df = to_frame(config, runs)
+        df.attrs["learned"] = lambda: (runs, config)
+        return df
+
+    part = audit_claims.Part(
+        "gap", setting="sarsa_gridworld", measure="value_gap", rule={"at_most": 0.4}
+    )
+    # one-hot features, w = q*: the greedy policy is optimal, the gap 0 (to rounding)
+    best = measure_setting(frame(q_star.T.copy()), "value_gap", {}, env_id)
+    assert abs(best.interval.estimate) < 1e-9
+    assert judging.scalar_verdict(best.interval, part.rule) == "holds"
+    # all weights 0: every action ties and goes to the first, which never reaches the goal
+    none = measure_setting(frame(np.zeros_like(q_star.T)), "value_gap", {}, env_id)
+    assert none.interval.estimate > 0.4
+    assert judging.scalar_verdict(none.interval, part.rule) == "does not hold"
 
 
 def test_the_claim_of_slow_small_steps_compares_the_times_to_500() -> None:

@@ -93,6 +93,10 @@ class PageSpec:
     sensitivity: tuple[str, str] | None = None
     """Two sweeps for Sutton & Barto's parameter study: the x axis's (log scale), and one
     line per value of the other's; None: the page has no parameter study."""
+    policy: Callable | None = None
+    """``(weights, phi, config) -> pi``: the policy a run's learned weights define, which a
+    model's exact values judge: ``pi`` an action per state, or its probabilities, for the
+    feature table ``phi`` (states × features) and the run's final ``weights``; None: none."""
 
     @property
     def sections(self) -> tuple[str, ...]:

@@ -30,6 +30,11 @@
 #   unmeasurable  instead of parts: why nothing here can check the claim
 #   key       true for a claim the report's first page opens with, among its key findings
 #
+# A claim that a setting converges, or is the best, on an environment with an exact model
+# (the GridWorld) also checks what it reached against the optimum: value_gap, the exact
+# v*(s₀) − v_π(s₀) of the policy the runs learned, at most the environment's margin for a
+# return (0.4 on the GridWorld, a tenth of v*(s₀) = 4.02).
+#
 # One reading per kind of quantity, used by every claim of that kind unless it says why not:
 #   speed of learning   the episode from which the 10-episode mean stays at the target, less
 #                       a tolerance (5 below CartPole's maximum 500; 50 below Acrobot's −100,
@@ -437,6 +442,7 @@ claims:
     parts:
       - {setting: sarsa_gridworld, change: {alpha: 0.01}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "α = 0.01 does not learn"}
       - {setting: sarsa_gridworld, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
+      - {setting: sarsa_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "the best reaches the optimum: v*(s₀) − v_π(s₀) of its greedy policy at most 0.4, exact"}
 
   # -- one-step actor-critic on CartPole ----------------------------------------------------
     why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone.'
@@ -561,12 +567,16 @@ claims:
       - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 2}, label: "learns: the last 10% of episodes beat the first 10% by at least 2"}
       - {setting: ac_gridworld, measure: final_spread, args: {k: null}, rule: {at_most: 1}, label: "little deviation (spread ≤ 1) over the last 10%"}
       - {setting: ac_gridworld, measure: truncated_fraction, args: {cap: 500}, rule: {at_most: 0.01}, label: "no episode cut by the step cap"}
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
     why: >-
       "Converges with very little deviation" asks that the return learn and then stay
       put: the last 10% of episodes beat the first 10% by at least 2 (10% of the return
       range, from −10 to +10, as for every claim that an agent learns), within a run the
-      spread of the last 100 returns is at most 1 (a tenth of the goal's reward), and
-      hardly an episode wanders until the step cap.
+      spread of the last 100 returns is at most 1 (a tenth of the goal's reward),
+      hardly an episode wanders until the step cap, and what it converges to is the
+      optimum: the GridWorld's exact model gives v*(s₀) = 4.02 at γ = 0.9 and the value
+      v_π(s₀) of the learned softmax policy, which must come within 0.4 of it (the
+      GridWorld's margin for a return, 2% of its range).
 
   - id: ac-gridworld-alpha-w
     section: "4.3 GridWorld"
@@ -575,6 +585,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_theta: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^w (α^θ = 0.001)"}
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
     why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
 
   - id: ac-gridworld-alpha-theta
@@ -584,6 +595,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_w: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^θ (α^w = 0.001)"}
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
 
   # -- the study's definitions and final settings, judged --------------------------------
     why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
@@ -709,6 +721,7 @@ claims:
     figure: n_reward
     parts:
       - {setting: sarsa_gridworld, sweep: ns, rule: {best: 1}, label: "n sweep"}
+      - {setting: sarsa_gridworld, change: {n: 1}, measure: value_gap, rule: {at_most: 0.4}, label: "n = 1 reaches the optimum: v*(s₀) − v_π(s₀) of its greedy policy at most 0.4, exact"}
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}

@@ -36,6 +36,12 @@ def gridworld_check(result, model, config) -> tuple[dict, np.ndarray, np.ndarray
     return cells, v_hat, greedy, good
 
 
+def softmax_policy(weights: dict, phi: np.ndarray, config) -> np.ndarray:
+    """The actor's policy: π(a | s) = softmax over a of θ_aᵀφ(s) / σ, in every state (§13.7)."""
+    h = np.sum(phi[:, None, :] * weights["theta"][None, :, :], axis=-1)  # preferences
+    return softmax(h, config.sigma)
+
+
 PAGE = PageSpec(
     parameters=(
         "env_id",
@@ -69,4 +75,5 @@ PAGE = PageSpec(
         caption="the critic's v̂(s) in each cell and the actor's preferred action",
         alt="the critic's values and the actor's preferred actions",
     ),
+    policy=softmax_policy,
 )

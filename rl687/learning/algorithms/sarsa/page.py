@@ -33,6 +33,12 @@ def gridworld_check(result, model, config) -> tuple[dict, np.ndarray, np.ndarray
     return cells, v_hat, greedy, good
 
 
+def greedy_policy(weights: dict, phi: np.ndarray, config) -> np.ndarray:
+    """The greedy policy of the learned action values: argmax_a q̂(s, a, w) in every state."""
+    q_hat = np.sum(phi[:, None, :] * weights["w"][None, :, :], axis=-1)
+    return q_hat.argmax(axis=1)
+
+
 PAGE = PageSpec(
     parameters=(
         "env_id",
@@ -72,4 +78,5 @@ PAGE = PageSpec(
         alt="the learned values and greedy policy",
     ),
     sensitivity=("alpha", "n"),
+    policy=greedy_policy,
 )
