@@ -235,11 +235,13 @@ def test_the_margins_table_gives_every_kind_on_every_environment_with_its_reason
     from rl687.study.margins import KINDS, margin_reasons
 
     lines = audit.margins_table().splitlines()
-    assert lines[0] == "| kind of measure | CartPole | Acrobot | GridWorld | why |"
-    rows = lines[2:]
+    assert lines[1].startswith(":::{dropdown} The margins of practical equivalence")
+    assert lines[2] == "| kind of measure | margin | why |" and lines[-1] == ":::"
+    rows = lines[4:-1]
     assert len(rows) == len(KINDS)
     reasons = margin_reasons()
     for row, kind in zip(rows, KINDS, strict=True):
         assert row.endswith(f"| {reasons[kind]} |"), row
-    assert "| a return | ±10 | ±10 | ±0.4 |" in rows[0]
-    assert "| a time, in episodes | ±2% of a run's episodes |" in rows[3]
+    # environments with the same margin are named together
+    assert rows[0].startswith("| a return | ±10 (CartPole, Acrobot); ±0.4 (GridWorld) |")
+    assert rows[3].startswith("| a time, in episodes | ±2% of a run's episodes |")

@@ -272,15 +272,15 @@ _KIND_NAMES = {
 
 
 def margins_table(folder: Path | str | None = None) -> str:
-    """The margins of practical equivalence, by kind and environment, with why (MyST Markdown).
+    """The margins of practical equivalence, by kind, with why, folded (MyST Markdown).
 
-    From the study's claims file (`rl687.study.margins`): a margin given as a share is
-    written as the share of what it scales with.
+    From the study's claims file (`rl687.study.margins`): one row per kind of measure,
+    its margin on each environment (environments with the same margin named together),
+    a margin given as a share written as the share of what it scales with.
     """
     from rl687.study.margins import KINDS, margin_reasons, margins
 
     table = margins(folder)
-    envs = list(table)
 
     def written(value) -> str:
         if not isinstance(value, dict):
@@ -288,13 +288,22 @@ def margins_table(folder: Path | str | None = None) -> str:
         of = {"episodes": "of a run's episodes", "largest": "of the largest compared"}
         return f"±{value['share']:.0%} {of[value['of']]}"
 
-    heads = ["kind of measure", *(names.env_short(e) for e in envs), "why"]
-    lines = ["| " + " | ".join(heads) + " |", "|" + "|".join([":---"] * len(heads)) + "|"]
     reasons = margin_reasons(folder)
+    lines = ["| kind of measure | margin | why |", "|:---|:---|:---|"]
     for kind in KINDS:
-        cells = [_KIND_NAMES.get(kind, kind), *(written(table[e][kind]) for e in envs)]
-        lines.append("| " + " | ".join([*cells, _cell(reasons[kind])]) + " |")
-    return "\n".join(lines)
+        by: dict[str, list[str]] = {}
+        for env_id, row in table.items():
+            by.setdefault(written(row[kind]), []).append(names.env_short(env_id))
+        margin = (
+            next(iter(by))
+            if len(by) == 1
+            else "; ".join(f"{m} ({', '.join(envs)})" for m, envs in by.items())
+        )
+        lines.append(f"| {_KIND_NAMES.get(kind, kind)} | {margin} | {_cell(reasons[kind])} |")
+    return (
+        "(audit-margins)=\n:::{dropdown} The margins of practical equivalence, each with its "
+        "reason\n" + "\n".join(lines) + "\n:::"
+    )
 
 
 def seed_flags(

@@ -182,27 +182,22 @@ claims:
     section: "2.1 Acrobot, 2.2 CartPole"
     says: "the next state is determined using the Gym library"
     unmeasurable: >-
-      The sentence is about the study's own program, which is not published with it:
-      nothing here can see what it called. This report steps gymnasium's CartPole-v1 and
-      Acrobot-v1, and its batched engine is checked step for step against them
-      (the environments chapter).
+      What the study's program called cannot be seen. This report steps gymnasium's own
+      CartPole-v1 and Acrobot-v1, its engine checked step for step against them.
 
   - id: sarsa-lists
     section: "3 n-step SARSA"
     says: "every state, action and reward encountered was stored in separate lists"
     unmeasurable: >-
-      How the study's program stored an episode is not published with it, and it changes
-      no number: what n-step SARSA computes depends on the last n + 1 states, actions and
-      rewards, not on where they are kept (this report keeps them in a ring of n + 1).
+      How the program stored an episode cannot be seen, and changes no number: n-step
+      SARSA reads the last n + 1 steps wherever they are kept (here, a ring).
 
   - id: fourier-networks
     section: "4 One-step actor-critic"
     says: "the actor and critic networks are implemented using a Fourier series feature representation"
     unmeasurable: >-
-      The study's program is not published with it, so what its actor and critic were
-      made of cannot be seen; its figures do not show it either. This report's actor and
-      critic are linear in the Fourier cosine basis (the Fourier chapter), as the
-      study's pseudocode and text describe them.
+      What the program's actor and critic were made of cannot be seen. Here both are
+      linear in the Fourier cosine basis, as the study's pseudocode and text describe.
 
   # -- the study's text against itself --------------------------------------------------
 
