@@ -78,6 +78,10 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     """`main` with its build lock held."""
     from rl687.running.compute import default_workers
 
+    began = time.perf_counter()
+    #: the build's wall time by phase: planning (reading, checking, gathering the runs),
+    #: the runs, the notebooks after them, the book
+    phases = {"plan": 0.0, "runs": 0.0, "notebooks": 0.0, "book": 0.0}
     planned = load_report(root)
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)
@@ -89,20 +93,24 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     if parsed:
         print("overrides: " + ", ".join(f"{k}={v!r}" for k, v in parsed.items()))
     start, since = time.perf_counter(), time.time()
+    configs = []
     if cache:  # without the cache every notebook computes its own runs afresh
         from rl687.report import runs
 
         stale = [e for e in executions if stale_reasons(e, root)]
         configs = runs.planned(stale, checked)
-        if configs:
-            runs.compute_planned(configs, root, workers or default_workers())
+    phases["plan"] = time.perf_counter() - began
+    if configs:
+        phases["runs"] = runs.compute_planned(configs, root, workers or default_workers())[
+            "seconds"
+        ]
     timings: dict[str, float] = {}
     counted: dict[str, int] = {}
 
     def done(name: str, seconds: float) -> None:
         # written as each notebook ends, so the performance page (last) sees the others
         timings[name] = seconds
-        write_timing(root, timings, time.perf_counter() - start, since, counted)
+        write_timing(root, timings, time.perf_counter() - start, since, counted, phases)
 
     notices = notices_path(root)  # what the kernels could not cache: said here, once
     try:
@@ -120,7 +128,8 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
         notices=notices,
     )
     executed = time.perf_counter() - start
-    print(f"notebooks: {executed:.0f} s")
+    phases["notebooks"] = executed - phases["runs"]
+    print(f"notebooks: {phases['notebooks']:.0f} s")
     if notices is not None:
         for line in cache_notices(notices):
             print(f"rl687 report: warning: {line}", file=sys.stderr)
@@ -138,6 +147,8 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     if failures:
         return 1
     if not build:
+        if timings:
+            write_timing(root, timings, executed, since, counted, phases)
         return 0
     start = time.perf_counter()
     shown = built_overrides(planned, root)
@@ -145,9 +156,15 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
         print("the book says on every page that it was built with " + ", ".join(shown))
     status = build_book(root, shown)
     built = time.perf_counter() - start
+    phases["book"] = built
+    if timings:  # the record of this build's executions, with the book's time now
+        write_timing(root, timings, executed, since, counted, phases)
     print(f"book: {built:.0f} s")
     if status != 0:
         print(f"jupyter-book build failed with exit status {status}", file=sys.stderr)
         return 1
     print(f"the report is at {root / '_build' / 'html' / 'index.html'}")
-    print(f"total: {executed + built:.0f} s (notebooks {executed:.0f} s, book {built:.0f} s)")
+    print(
+        f"total: {sum(phases.values()):.0f} s (plan {phases['plan']:.0f} s, runs "
+        f"{phases['runs']:.0f} s, notebooks {phases['notebooks']:.0f} s, book {built:.0f} s)"
+    )

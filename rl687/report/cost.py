@@ -1,12 +1,14 @@
 """The report's cost, workload (d) of ``rl687 bench --report``: its experiments cold, their bound.
 
 `report_workload` runs ``rl687 report --no-build`` in a child process, into a
-fresh results cache, and returns its wall time, the environment steps its
-experiments took (what the cache it filled records, `rl687.running.cache`), the
-peak memory of the process tree and the steps of each batch group (from the chunk
-log, ``RL687_CHUNK_LOG``). `report_bound` bounds that time from below by the
-floor and learning (`rl687.bench.bound`) of every step it took; `report_table`
-prints both. It sits above the report's build, whose root it runs in, and above
+fresh results cache, and returns its wall time and its phases (planning, the
+runs, the notebooks after them: what the build records, `rl687.report.build`), the
+environment steps its experiments took (what the cache it filled records,
+`rl687.running.cache`), the peak memory of the process tree and the steps of each
+batch group (from the chunk log, ``RL687_CHUNK_LOG``). `report_bound` bounds the
+runs' time from below by the floor and learning (`rl687.bench.bound`) of every step
+they took; `book_seconds` times the book step alone; `report_table` prints them all.
+It sits above the report's build, whose root it runs in, and above
 the benchmark, whose timers it uses.
 """
 
@@ -80,15 +82,44 @@ def report_workload(workers: int, more_runs: int | None = None) -> dict:
             raise RuntimeError(f"rl687 report failed:\n{err}")
         steps = recorded_steps(Path(tmp))
         groups = chunk_groups(log)
+        timing = Path(tmp) / "gen" / "report_timing.json"
+        phases = json.loads(timing.read_text())["phase seconds"] if timing.exists() else {}
     return {
         "workers": workers,
         "more_runs": more_runs,
         "seconds": elapsed,
+        "phases": phases,
         "steps": steps,
         "us_per_step": elapsed / max(steps, 1) * 1e6,
         "peak_rss_gib": peak[0] / 2**30,
         "groups": groups,
     }
+
+
+def book_seconds() -> float | None:
+    """The book step alone: ``jupyter-book build`` of the checkout's executed notebooks, cold.
+
+    Into a scratch folder (``--path-output``), so that nothing of the checkout's own
+    build is read or replaced. None if the report has not been executed here (an
+    execution of ``report.yml`` without its notebook in ``book/_generated``).
+    """
+    from rl687.report.book import build_command
+    from rl687.report.plan import load_report
+
+    root = find_root()
+    if not all(e.output(root).exists() for e in load_report(root)):
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        status = subprocess.run(
+            [*build_command(root), "--path-output", tmp],
+            cwd=root,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            check=False,
+        ).returncode
+        seconds = time.perf_counter() - start
+    return seconds if status == 0 else None
 
 
 def chunk_groups(log: Path) -> list[dict]:
@@ -208,4 +239,19 @@ def report_table(cores: int) -> dict:
             f"(d) took {r['seconds'] / bound['seconds']:.2f}x "
             f"({bound['steps_left_out']:,} steps of groups too small to time left out)"
         )
-    return {"report": runs}
+    last = runs[-1]
+    book = book_seconds()
+    phases = dict(last["phases"], book=book)
+    if last["phases"]:
+        shown = ", ".join(
+            f"{k} {v:.1f} s" if v is not None else f"{k} (not built here)"
+            for k, v in phases.items()
+        )
+        print(f"report.yml's build by phase, on {cores} workers: {shown}")
+        runs_s, bound_s = last["phases"]["runs"], last["bound"]["seconds"]
+        print(
+            f"its runs against their bound (the same steps, the per-step cost of each batch "
+            f"group measured in this run, on {cores} cores): {runs_s:.1f} s against "
+            f"{bound_s:.1f} s, {runs_s / bound_s:.2f}x"
+        )
+    return {"report": runs, "phases": phases}

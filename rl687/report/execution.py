@@ -56,7 +56,12 @@ KERNEL_STARTS = 3
 
 
 def write_timing(
-    root: Path, timings: dict[str, float], total: float, since: float, counted: dict[str, int]
+    root: Path,
+    timings: dict[str, float],
+    total: float,
+    since: float,
+    counted: dict[str, int],
+    phases: dict[str, float] | None = None,
 ) -> None:
     """Record how long the executions took, and the environment steps they computed.
 
@@ -64,6 +69,8 @@ def write_timing(
     runs that were computed rather than read back. The performance page shows it.
     ``counted`` keeps the steps of each entry already read, so that calling this
     after every notebook reads each new entry once, not the whole cache each time.
+    ``phases`` is the build's wall time by phase so far (plan, runs, notebooks, book),
+    which ``rl687 bench --report`` reads.
     """
     import numpy as np
 
@@ -84,6 +91,8 @@ def write_timing(
         "total seconds": round(total, 1),
         "environment steps computed": steps,
     }
+    if phases is not None:
+        record["phase seconds"] = {k: round(v, 2) for k, v in phases.items()}
     _write_atomically(output_dir(root) / "report_timing.json", json.dumps(record, indent=1) + "\n")
 
 

@@ -52,3 +52,19 @@ def test_the_report_bound_times_a_group_once_across_calls():
     }
     floor, learning = rates["sarsa", "CartPole-v1", "fourier", 2]
     assert bound["cpu_seconds"] == pytest.approx((3_000 + 1_000 * (floor + learning)) / 1e6)
+
+
+def test_the_book_step_is_not_timed_where_the_report_was_not_executed(tmp_path, monkeypatch):
+    from rl687.report.cost import book_seconds
+
+    import nbformat
+
+    (tmp_path / "notebooks").mkdir()
+    cell = nbformat.v4.new_code_cell("x = 1", metadata={"tags": ["parameters"]})
+    nbformat.write(nbformat.v4.new_notebook(cells=[cell]), tmp_path / "notebooks" / "page.ipynb")
+    (tmp_path / "report.yml").write_text(
+        "executions:\n  - name: page\n    notebook: notebooks/page.ipynb\n", encoding="utf-8"
+    )
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("RL687_GENERATED_DIR", raising=False)
+    assert book_seconds() is None  # book/_generated/page.ipynb is missing

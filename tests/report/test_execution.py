@@ -90,6 +90,25 @@ def test_an_execution_records_its_inputs_and_runs_again_only_when_one_changed(
     assert shown.strip() == "first: 2"
 
 
+def test_a_build_records_its_time_by_phase_and_a_build_with_nothing_to_do_keeps_it(
+    repo: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import json
+
+    status, said = report(capsys)
+    assert status == 0, said
+    timing = repo / "book" / "_generated" / "report_timing.json"
+    record = json.loads(timing.read_text())
+    phases = record["phase seconds"]
+    assert set(phases) == {"plan", "runs", "notebooks", "book"}
+    assert phases["notebooks"] > 0 and phases["book"] == 0  # --no-build: no book
+    assert phases["notebooks"] <= record["total seconds"]
+    # nothing stale: nothing run, and the record of the build that ran is kept
+    status, said = report(capsys)
+    assert status == 0 and "executing" not in said
+    assert json.loads(timing.read_text()) == record
+
+
 def test_a_failed_execution_is_named_and_removed_when_its_page_next_succeeds(
     repo: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
