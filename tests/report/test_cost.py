@@ -55,9 +55,9 @@ def test_the_report_bound_times_a_group_once_across_calls():
 
 
 def test_the_book_step_is_not_timed_where_the_report_was_not_executed(tmp_path, monkeypatch):
-    from rl687.report.cost import book_seconds
-
     import nbformat
+
+    from rl687.report.cost import book_seconds
 
     (tmp_path / "notebooks").mkdir()
     cell = nbformat.v4.new_code_cell("x = 1", metadata={"tags": ["parameters"]})
