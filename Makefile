@@ -23,14 +23,18 @@ venv: $(STAMP)
 # The stamp is newer than both inputs once they are installed, so an unchanged
 # tree costs nothing; editing either file reinstalls. The engine is compiled for
 # every algorithm and environment of the study once here, so a first run is warm.
-# pip installs without byte-compiling (a third of its time, on one core); the
-# packages are byte-compiled on the other core while the engine compiles on this
-# one (compileall reports the odd file it cannot compile, such as a package's
-# templates: that is not an error here).
+# The pinned requirements are installed by uv (pinned itself, installed by pip):
+# the same pins, in 9 s where pip takes 80 to 90 s from a warm cache. uv does not
+# byte-compile; the packages are byte-compiled on the other core while the engine
+# compiles on this one (compileall reports the odd file it cannot compile, such as
+# a package's templates: that is not an error here).
+UV_REQUIREMENT := uv==0.13.15
+
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --no-compile --disable-pip-version-check -r requirements.txt
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check $(UV_REQUIREMENT)
+	$(BIN)/uv pip install --quiet --python $(BIN)/python -r requirements.txt
+	$(BIN)/uv pip install --quiet --python $(BIN)/python --no-deps -e .
 	( $(BIN)/python -m compileall -q -j 0 "$$($(BIN)/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" > /dev/null 2>&1 || true ) & \
 	$(BIN)/rl687 compile; status=$$?; wait; exit $$status
 	@touch $@
