@@ -25,6 +25,7 @@ the entry.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import shutil
@@ -382,4 +383,7 @@ def clear(directory: Path) -> int:
                 f"({err.strerror or err}); {k} of {len(files)} files removed; make it "
                 f"writable, or set {CACHE_ENV} to use another"
             ) from None
+    # what was measured on the entries, for estimates (`rl687.running.rates`), goes with them
+    with contextlib.suppress(OSError):
+        (directory / "rates.json").unlink(missing_ok=True)
     return len(files)

@@ -29,7 +29,7 @@ from rl687.learning.algorithms import run_lanes
 from rl687.learning.engine import batch_key
 from rl687.learning.episodes import Episodes
 from rl687.numerics import jit
-from rl687.running import budget, tiers, warmup
+from rl687.running import budget, rates, tiers, warmup
 from rl687.running import cache as store
 from rl687.running.cache import cache_dir
 from rl687.running.distributed import connect, scheduler_from_env
@@ -150,6 +150,7 @@ def compute(
     first: dict[str, tuple[int, int]] = {}  # run key -> (config, run) that reads or runs it
     again: dict[tuple[int, int], list[tuple[int, int]]] = {}  # -> the others that ask for it
     keys = [setting_key(c) for c in configs]
+    seen: dict[int, tuple[int, int]] = {}  # by setting: its runs read, and their steps
     for i, c in enumerate(configs):
         expected = expected_entry(c) if cache else None
         for r in range(c.runs):
@@ -162,6 +163,8 @@ def compute(
             if cache and (hit := store.load(directory, key, expected)) is not None:
                 out[i][r] = hit
                 stats["cached"] += 1
+                runs, steps = seen.get(i, (0, 0))
+                seen[i] = (runs + 1, steps + int(hit.lengths.sum()))
             else:
                 todo.setdefault(batch_key(c), []).append((c, r, i))
     for i, r in again:
@@ -173,19 +176,42 @@ def compute(
     lane_lists = [[(c, run) for c, run, _ in ch] for ch in chunks]
     say = progress.say if progress is not None else None
     unwritten: list[str] = []  # why each run not cached was not: said once, at the end
+    measured = rates.load(directory) if cache else {}
+    # the engine's time says what it costs only where nothing compiles meanwhile
+    grouped = {batch_key(ch[0][0]): ch[0][0] for ch in chunks}.values()
+    warm = client is None and all(warmup.is_ready(c) for c in grouped)
     if client is None:
         results = _local_chunks(lane_lists, workers, say)
     else:
         results = _map_chunks(lane_lists, workers, client)
     if progress is not None:
-        estimate = expected_seconds(chunks, configs, running) if client is None else None
+        estimate, at_most = (None, True)
+        if client is None:
+            estimate, at_most = rates.estimate(
+                [ln for ch in chunks for ln in ch], seen, measured, running
+            )
+            if at_most:  # some lane at the bound: the bound of them all, as before
+                estimate = expected_seconds(chunks, configs, running)
         progress.start(
-            len(configs), complete, stats["runs"], stats["cached"], estimate, workers=running
+            len(configs),
+            complete,
+            stats["runs"],
+            stats["cached"],
+            estimate,
+            workers=running,
+            at_most=at_most,
         )
+    computed: dict[str, tuple[int, int]] = {}  # by batch group: episodes and steps run
+    priced, began = 0.0, time.perf_counter()
     try:
         for k, (episodes, n_steps) in results:
             stats["steps"] += n_steps
             stats["lanes"] += len(episodes)
+            c0 = chunks[k][0][0]
+            group = rates.group_of(c0)
+            e, n = computed.get(group, (0, 0))
+            computed[group] = (e + sum(len(ep.lengths) for ep in episodes), n + n_steps)
+            priced += n_steps * tiers.engine_step_seconds(c0, *dims(c0))
             with _interrupts_deferred():  # an entry and its count, both or neither
                 for (c, run, i), ep in zip(chunks[k], episodes, strict=True):
                     out[i][run] = ep
@@ -200,6 +226,9 @@ def compute(
             progress.close()
         stats["unwritten"] = len(unwritten)
         store.report_unwritten(directory, unwritten)
+        if cache and computed:  # for the estimate of the next computation
+            spent = (time.perf_counter() - began) * min(running, len(chunks))
+            rates.record(directory, computed, (spent, priced) if warm else None)
     return out
 
 

@@ -64,12 +64,15 @@ class Progress:
         runs_cached: int,
         estimate: float | None = None,
         workers: int = 1,
+        at_most: bool = True,
     ) -> None:
         """Begin: say what came from the cache; ``runs - runs_cached`` runs are left to do.
 
         ``estimate`` is the seconds they are expected to take on ``workers``
-        workers, at most (`rl687.running.compute.expected_seconds`): said when it is
-        more than `ANNOUNCE_OVER`, then replaced by what the finished runs measure.
+        workers: said when it is more than `ANNOUNCE_OVER`, then replaced by what the
+        finished runs measure. ``at_most``: it is a bound, every episode at its time
+        limit (`rl687.running.compute.expected_seconds`); else it is priced from the
+        episode lengths and the engine's speed seen before (`rl687.running.rates`).
         """
         self.total = runs - runs_cached
         if runs_cached:
@@ -79,10 +82,14 @@ class Progress:
             )
         if self.total and estimate is not None and estimate > ANNOUNCE_OVER:
             on = f"{workers} worker{'s' if workers != 1 else ''}"
-            self.say(
-                f"{self.total} runs to compute: up to about {_duration(estimate)} on {on} "
-                f"(each episode counted at its time limit); Ctrl-C keeps the finished runs"
+            how = (
+                f"up to about {_duration(estimate)} on {on} (each episode counted at its time "
+                "limit)"
+                if at_most
+                else f"about {_duration(estimate)} on {on} (from the episode lengths and the "
+                "engine's speed seen before)"
             )
+            self.say(f"{self.total} runs to compute: {how}; Ctrl-C keeps the finished runs")
         if self.total and self.bar:
             from tqdm import tqdm
 

@@ -47,8 +47,21 @@ ENGINE_STEP_US = 1.5
 ENGINE_WEIGHT_US = 0.0005
 
 
-def _step_limit(config) -> int | None:
+def step_limit(config) -> int | None:
+    """The steps after which gymnasium cuts an episode of ``config``'s environment (None: never)."""
     return gym.spec(config.env_id).max_episode_steps
+
+
+_step_limit = step_limit
+
+
+def engine_step_seconds(config, n_features: int, n_actions: int) -> float:
+    """The cost model's seconds of one lane's environment step on the batched engine.
+
+    ``(ENGINE_STEP_US + ENGINE_WEIGHT_US × weights) × 1e-6``, with ``features ×
+    (actions + 1)`` weights.
+    """
+    return (ENGINE_STEP_US + ENGINE_WEIGHT_US * n_features * (n_actions + 1)) * 1e-6
 
 
 def engine_seconds(config, n_features: int, n_actions: int) -> float:
@@ -56,8 +69,7 @@ def engine_seconds(config, n_features: int, n_actions: int) -> float:
 
     Every episode is counted at the environment's time limit (1,000 steps where it
     has none), so that a chunk cut by this estimate takes no longer than it says:
-    ``episodes × limit × (ENGINE_STEP_US + ENGINE_WEIGHT_US × weights)``, with
-    ``features × (actions + 1)`` weights.
+    ``episodes × limit`` steps at `engine_step_seconds`.
     """
     limit = _step_limit(config) or 1000
     weights = n_features * (n_actions + 1)
