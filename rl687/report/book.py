@@ -9,6 +9,7 @@ execution never stops a build.
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -16,7 +17,24 @@ from typing import Any
 
 import yaml
 
-from rl687.report.plan import Execution, canonical
+from rl687.report.plan import FAILED_DIR, PARTIAL_DIR, Execution, canonical
+
+#: Where a build of the site records what it read (`book_inputs`), beside the site.
+INPUTS_RECORD = Path("_build") / ".rl687-book-inputs.json"
+
+#: What the book reads: its table of contents and configuration, its pages and their
+#: files, its static files, and the package, whose docstrings the API page renders.
+_READ = (
+    "_toc.yml",
+    "_config.yml",
+    "requirements.txt",
+    "book/**/*",
+    "_static/**/*",
+    "rl687/**/*.py",
+)
+
+#: Files of ``book/`` that no page reads: the build's own record of its time.
+_NOT_READ = ("report_timing.json",)
 
 
 def built_overrides(executions: list[Execution], root: Path) -> dict[str, Any]:
@@ -54,6 +72,43 @@ def banner(overrides: dict[str, Any]) -> str:
         "pages are not the report's own; <code>rl687 report</code> without <code>--set</code> "
         "rebuilds it."
     )
+
+
+def book_inputs(root: Path, overrides: dict[str, Any] | None = None) -> dict:
+    """What a build of the site reads: each file's size and modification time, and the banner.
+
+    The files of `_READ`, but a running or failed execution's (``.partial``, ``.failed``)
+    and `_NOT_READ`; a build with the same inputs as the last one builds the same site.
+    """
+    files = {}
+    for pattern in _READ:
+        for f in sorted(root.glob(pattern)):
+            rel = f.relative_to(root)
+            if not f.is_file() or {PARTIAL_DIR, FAILED_DIR} & set(rel.parts):
+                continue
+            if f.name in _NOT_READ or "__pycache__" in rel.parts:
+                continue
+            st = f.stat()
+            files[rel.as_posix()] = [st.st_size, st.st_mtime_ns]
+    return {"overrides": canonical(overrides or {}), "files": files}
+
+
+def site_is_current(root: Path, overrides: dict[str, Any] | None = None) -> bool:
+    """Whether the site was built from exactly the inputs the book has now (`book_inputs`)."""
+    record = root / INPUTS_RECORD
+    if not (root / "_build" / "html" / "index.html").is_file() or not record.is_file():
+        return False
+    try:
+        return json.loads(record.read_text(encoding="utf-8")) == book_inputs(root, overrides)
+    except (OSError, ValueError):
+        return False
+
+
+def record_inputs(root: Path, overrides: dict[str, Any] | None = None) -> None:
+    """Record what the site just built read, so that a build with nothing new is skipped."""
+    path = root / INPUTS_RECORD
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(book_inputs(root, overrides)), encoding="utf-8")
 
 
 def build_command(root: Path, builder: str = "html") -> list[str]:

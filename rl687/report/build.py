@@ -17,7 +17,7 @@ import sys
 import time
 
 from rl687.errors import ConfigError
-from rl687.report.book import build_book, built_overrides
+from rl687.report.book import build_book, built_overrides, record_inputs, site_is_current
 from rl687.report.checks import check_executions
 from rl687.report.execution import (
     cache_notices,
@@ -85,7 +85,10 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     planned = load_report(root)
     parsed = parse_overrides(overrides)
     executions = apply_overrides(planned, parsed, root)
-    checked = check_executions(executions, root, parsed)
+    # the executions that will run: those whose inputs changed (all, without the cache);
+    # an up-to-date page's parameters were checked when it ran, and are the same
+    stale = [e for e in executions if stale_reasons(e, root)] if cache else executions
+    checked = check_executions(stale, root, parsed)
     if cache:  # refused here in one line, not by every kernel in turn
         from rl687.running.cache import cache_dir, check_writable
 
@@ -97,7 +100,6 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     if cache:  # without the cache every notebook computes its own runs afresh
         from rl687.report import runs
 
-        stale = [e for e in executions if stale_reasons(e, root)]
         configs = runs.planned(stale, checked)
     phases["plan"] = time.perf_counter() - began
     if configs:
@@ -154,7 +156,12 @@ def _main(root, overrides: list[str], build: bool, cache: bool, workers: int | N
     shown = built_overrides(planned, root)
     if shown:
         print("the book says on every page that it was built with " + ", ".join(shown))
+    if site_is_current(root, shown):  # nothing the book reads changed since it was built
+        print(f"book: up to date ({root / '_build' / 'html' / 'index.html'})")
+        return 0
     status = build_book(root, shown)
+    if status == 0:
+        record_inputs(root, shown)
     built = time.perf_counter() - start
     phases["book"] = built
     if timings:  # the record of this build's executions, with the book's time now

@@ -51,3 +51,30 @@ def test_a_cache_that_cannot_be_written_is_refused_before_any_notebook(tmp_path,
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.startswith("rl687 report: error: the results cache")
     assert "executing" not in proc.stdout and not (tmp_path / "book").exists()
+
+
+def test_a_site_built_from_the_same_inputs_is_current_and_any_change_makes_it_stale(tmp_path):
+    import os
+
+    from rl687.report.book import record_inputs, site_is_current
+
+    for name in ("_toc.yml", "_config.yml", "book/intro.md", "book/_generated/page.ipynb"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(name, encoding="utf-8")
+    assert not site_is_current(tmp_path)  # never built
+    (tmp_path / "_build" / "html").mkdir(parents=True)
+    (tmp_path / "_build" / "html" / "index.html").write_text("", encoding="utf-8")
+    record_inputs(tmp_path)
+    assert site_is_current(tmp_path)
+    assert not site_is_current(tmp_path, {"runs": 2})  # another banner: another site
+    # the build's own record of its time, and a running execution's notebook, are not read
+    (tmp_path / "book" / "_generated" / "report_timing.json").write_text("{}", encoding="utf-8")
+    (tmp_path / "book" / "_generated" / ".partial").mkdir()
+    (tmp_path / "book" / "_generated" / ".partial" / "x.ipynb").write_text("", encoding="utf-8")
+    assert site_is_current(tmp_path)
+    page = tmp_path / "book" / "_generated" / "page.ipynb"
+    os.utime(page, ns=(page.stat().st_atime_ns, page.stat().st_mtime_ns + 1))
+    assert not site_is_current(tmp_path)  # a page written again
+    record_inputs(tmp_path)
+    (tmp_path / "book" / "new.md").write_text("new", encoding="utf-8")
+    assert not site_is_current(tmp_path)  # a new file
