@@ -437,10 +437,10 @@ claims:
     parts:
       - {setting: sarsa_gridworld, change: {alpha: 0.01}, measure: improvement, args: {k: null}, rule: {at_most: 0}, label: "α = 0.01 does not learn"}
       - {setting: sarsa_gridworld, sweep: alphas, measure: mean_return, rule: {best: 0.001}, label: "α = 0.001 best"}
-      - {setting: sarsa_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "the best reaches the optimum: v*(s₀) − v_π(s₀) of its greedy policy at most 0.4, exact"}
+      - {setting: sarsa_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "the best reaches the optimum: its greedy policy within 0.4 of v* at the start"}
 
   # -- one-step actor-critic on CartPole ----------------------------------------------------
-    why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone.'
+    why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone. The best setting's greedy policy is also checked against the exact optimum of the GridWorld's model.'
 
   - id: ac-cartpole-order1-300
     section: "4.1 CartPole"
@@ -540,7 +540,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_acrobot, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "highest mean return"}
-    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
 
   - id: ac-acrobot-alpha-caption
     section: "4.2 Acrobot, fig. 26"
@@ -562,7 +562,7 @@ claims:
       - {setting: ac_gridworld, measure: improvement, args: {k: null}, rule: {at_least: 2}, label: "learns: the last 10% of episodes beat the first 10% by at least 2"}
       - {setting: ac_gridworld, measure: final_spread, args: {k: null}, rule: {at_most: 1}, label: "little deviation (spread ≤ 1) over the last 10%"}
       - {setting: ac_gridworld, measure: truncated_fraction, args: {cap: 500}, rule: {at_most: 0.01}, label: "no episode cut by the step cap"}
-      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: its softmax policy within 0.4 of v* at the start"}
     why: >-
       "Converges with very little deviation" asks that the return learn and then stay
       put: the last 10% of episodes beat the first 10% by at least 2 (10% of the return
@@ -580,8 +580,8 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_theta: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^w (α^θ = 0.001)"}
-      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
-    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: its softmax policy within 0.4 of v* at the start"}
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
 
   - id: ac-gridworld-alpha-theta
     section: "4.3 GridWorld"
@@ -590,10 +590,10 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_w: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^θ (α^w = 0.001)"}
-      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: v*(s₀) − v_π(s₀) of its softmax policy at most 0.4, exact"}
+      - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: its softmax policy within 0.4 of v* at the start"}
 
   # -- the study's definitions and final settings, judged --------------------------------
-    why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone.'
+    why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
 
   - id: cartpole-actions
     section: "2.2 CartPole"
@@ -716,10 +716,10 @@ claims:
     figure: n_reward
     parts:
       - {setting: sarsa_gridworld, sweep: ns, rule: {best: 1}, label: "n sweep"}
-      - {setting: sarsa_gridworld, change: {n: 1}, measure: value_gap, rule: {at_most: 0.4}, label: "n = 1 reaches the optimum: v*(s₀) − v_π(s₀) of its greedy policy at most 0.4, exact"}
+      - {setting: sarsa_gridworld, change: {n: 1}, measure: value_gap, rule: {at_most: 0.4}, label: "n = 1 reaches the optimum: its greedy policy within 0.4 of v* at the start"}
     readings:
       - {label: "the highest mean return over all episodes (area under the reward curve)", measure: mean_return}
       - {label: "the highest mean return over the last 10% of episodes", measure: final_mean, args: {k: null}}
     fixed: "final performance is read as the mean return of the last 10% of episodes, for every claim; the mean over all episodes is shown beside it"
     judged: 1
-    why: "The list of optimal hyperparameters names n = 1, while item 2 calls n = 4 and 8 good and n = 1 no reward above 0."
+    why: "The list of optimal hyperparameters names n = 1, while item 2 calls n = 4 and 8 good and n = 1 no reward above 0. That n = 1 is optimal is also checked against the exact optimum: its greedy policy's value at the start against v*."
