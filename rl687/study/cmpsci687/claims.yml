@@ -440,7 +440,7 @@ claims:
       - {setting: sarsa_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "the best reaches the optimum: its greedy policy within 0.4 of v* at the start"}
 
   # -- one-step actor-critic on CartPole ----------------------------------------------------
-    why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone. The best setting's greedy policy is also checked against the exact optimum of the GridWorld's model.'
+    why: 'The figure is of the cumulative reward, whose end is the mean return over all episodes times their number: "best" is read on it, rather than on final performance alone. The best setting''s greedy policy is also checked against the exact optimum of the GridWorld''s model.'
 
   - id: ac-cartpole-order1-300
     section: "4.1 CartPole"
@@ -540,7 +540,7 @@ claims:
     figure: alpha_reward
     parts:
       - {setting: ac_acrobot, sweep: alpha_pairs, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "highest mean return"}
-    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld''s model.'
 
   - id: ac-acrobot-alpha-caption
     section: "4.2 Acrobot, fig. 26"
@@ -581,7 +581,7 @@ claims:
     parts:
       - {setting: ac_gridworld, sweep: alpha_pairs, where: {alpha_theta: 0.001}, measure: mean_return, rule: {best: [0.001, 0.001]}, label: "best α^w (α^θ = 0.001)"}
       - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: its softmax policy within 0.4 of v* at the start"}
-    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
+    why: 'Fastest convergence and least deviation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld''s model.'
 
   - id: ac-gridworld-alpha-theta
     section: "4.3 GridWorld"
@@ -593,7 +593,7 @@ claims:
       - {setting: ac_gridworld, measure: value_gap, rule: {at_most: 0.4}, label: "converges to the optimum: its softmax policy within 0.4 of v* at the start"}
 
   # -- the study's definitions and final settings, judged --------------------------------
-    why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld's model.'
+    why: 'Fastest convergence and least oscillation together are read on the whole curve, the mean return over all episodes, which rewards both, rather than on final performance alone. What the setting converges to is checked against the exact optimum of the GridWorld''s model.'
 
   - id: cartpole-actions
     section: "2.2 CartPole"
