@@ -6,8 +6,9 @@ reference loop, the engine, the floor and the learning (`rl687.bench.timing`,
 reference/engine (the speed-up), engine/floor (what learning adds), the bound
 (floor + learning)/floor, and engine/(floor + learning): what the engine's own
 bookkeeping adds to the least it could cost. Workload (e) adds its memory bound
-(`rl687.bench.membound`); ``--cold`` the seconds to a first result
-(`rl687.bench.coldstart`).
+(`rl687.bench.membound`); workload (f), MountainCar-v0 with (a)'s lanes and as
+many features, its engine's µs per step against (a)'s; ``--cold`` the seconds to
+a first result (`rl687.bench.coldstart`).
 """
 
 from __future__ import annotations
@@ -21,33 +22,33 @@ import rl687
 from rl687.bench import coldstart, membound
 from rl687.bench.bound import against_floor
 from rl687.bench.timing import default_cores, least_timings, time_reference, warm_up
-from rl687.bench.workloads import many_lanes_workload, workloads
+from rl687.bench.workloads import Workload, many_lanes_workload, mountain_car_workload, workloads
 
 
 def measure(quick: bool = False, repeats: int = 3) -> list[dict]:
-    """Run every workload; return one row of measurements per workload.
+    """Run every fixed workload; return one row of measurements per workload (`measure_one`)."""
+    return [measure_one(w, repeats) for w in workloads(quick)]
+
+
+def measure_one(w: Workload, repeats: int = 3) -> dict:
+    """The row of measurements of ``w``: its reference, engine, floor and learning, and ratios.
 
     The engine, the floor and the learning are the least of ``repeats`` timings
     (`rl687.bench.timing.least_timings`).
     """
-    rows = []
-    for w in workloads(quick):
-        warm_up(w)
-        engine, floor, learning, steps = least_timings(w, repeats)
-        reference = time_reference(w)
-        rows.append(
-            {
-                "workload": w.name,
-                "steps": steps,
-                "reference_us": reference,
-                "engine_us": engine,
-                "floor_us": floor,
-                "learning_us": learning,
-                "speedup": reference / engine,
-                **against_floor(engine, floor, learning),
-            }
-        )
-    return rows
+    warm_up(w)
+    engine, floor, learning, steps = least_timings(w, repeats)
+    reference = time_reference(w)
+    return {
+        "workload": w.name,
+        "steps": steps,
+        "reference_us": reference,
+        "engine_us": engine,
+        "floor_us": floor,
+        "learning_us": learning,
+        "speedup": reference / engine,
+        **against_floor(engine, floor, learning),
+    }
 
 
 def many_lanes(lanes: int = 1000, episodes: int = 1, repeats: int = 2) -> dict:
@@ -124,6 +125,13 @@ def main(
     )
     for r in rows:
         _print_row(r)
+    f = measure_one(mountain_car_workload(quick))
+    _print_row(f)
+    print(
+        f"    (f) against (a), the same lanes and as many features: MountainCar's engine "
+        f"{f['engine_us']:.3f} µs a step, CartPole's {rows[0]['engine_us']:.3f}: "
+        f"{f['engine_us'] / rows[0]['engine_us']:.2f}x"
+    )
     e = many_lanes()
     _print_row(e)
     print(
@@ -132,7 +140,13 @@ def main(
         f"learning/memory {e['learning_over_memory']:.2f}x, "
         f"engine/memory {e['engine_us'] / e['memory_bound_us']:.2f}x"
     )
-    result = {"cores": cores, "version": rl687.__version__, "workloads": rows, "many_lanes": e}
+    result = {
+        "cores": cores,
+        "version": rl687.__version__,
+        "workloads": rows,
+        "mountain_car": f,
+        "many_lanes": e,
+    }
     if cold_rows is not None:
         result["cold"] = cold_rows
     if more is not None:

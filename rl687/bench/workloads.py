@@ -1,10 +1,11 @@
-"""The workloads ``rl687 bench`` times: which lanes (a), (b), (c) and (e) run.
+"""The workloads ``rl687 bench`` times: which lanes (a), (b), (c), (e) and (f) run.
 
 A `Workload` is a list of ``(config, run)`` lanes and how much of it the
 reference loop runs. (a) SARSA on CartPole-v1, (b) the actor-critic on
 Acrobot-v1 and (c) SARSA on the GridWorld are the fixed workloads (`workloads`);
 (e) is the actor-critic of (b) on many lanes, whose weights no longer stay in the
-caches (`many_lanes_workload`). Workload (d), the report's experiments, is the
+caches (`many_lanes_workload`); (f) is (a) on MountainCar-v0, with as many
+features (`mountain_car_workload`). Workload (d), the report's experiments, is the
 report's to run (`rl687.report.cost`).
 """
 
@@ -116,3 +117,22 @@ def many_lanes_workload(lanes: int = 1000, episodes: int = 1) -> Workload:
         episodes=episodes,
     )  # fmt: skip
     return Workload(f"{lanes} lanes", [(c, run) for run in range(lanes)], 1, episodes)
+
+
+#: The order of (f)'s basis: (8 + 1)² = 81 features over MountainCar's (x, v), as many as
+#: (a)'s order 2 over CartPole's four numbers, (2 + 1)⁴.
+MOUNTAIN_CAR_ORDER = 8
+
+
+def mountain_car_workload(quick: bool = False) -> Workload:
+    """Workload (f): the lanes of (a), SARSA with the study's n and ε schedule, on MountainCar-v0.
+
+    The same 20 lanes (four step sizes, five runs each) and episodes as (a), with as many
+    features (`MOUNTAIN_CAR_ORDER`), so that its µs per step stands beside (a)'s.
+    """
+    (a, *_) = workloads(quick)
+    lanes = [
+        (c.replace(env_id="MountainCar-v0", order=MOUNTAIN_CAR_ORDER), run) for c, run in a.lanes
+    ]
+    name = f"(f) SARSA · MountainCar-v0, order {MOUNTAIN_CAR_ORDER} (81 features), n 8, 20 lanes"
+    return Workload(name, lanes, 1, min(a.reference_episodes, 10))

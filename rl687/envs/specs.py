@@ -20,7 +20,10 @@ A declaration from outside the package is `register`-ed, or named in the
 >>> spec.name, spec.short, spec.slug, spec.return_range()
 ('the 687-GridWorld', 'GridWorld', 'gridworld', (-5000.0, 10.0))
 >>> specs.get("MountainCar-v0").short, specs.get("MountainCar-v0").return_range()
-('MountainCar', (-inf, inf))
+('MountainCar', (-200.0, -1.0))
+>>> undeclared = specs.get("MountainCarContinuous-v0")
+>>> undeclared.short, undeclared.return_range()
+('MountainCarContinuous', (-inf, inf))
 """
 
 from __future__ import annotations
@@ -55,8 +58,9 @@ class Environment:
     reward_range: tuple[float, float] = (-math.inf, math.inf)
     """The least and the most reward of one step."""
     best_return: float | None = None
-    """The most an episode can return, where that is less than a reward a step (a reward
-    that ends the episode); None: the most reward of a step times the time limit."""
+    """The most an episode can return, where a step's rewards and the time limit say more
+    (a reward that ends the episode; a cost on every step, of which an episode has one
+    at least); None: the most reward of a step times the time limit (0 if not positive)."""
     discount: float = 1.0
     """The discount γ its task is posed at, and its exact model solved at."""
     angles: tuple[int, ...] = ()
@@ -190,6 +194,16 @@ register(
         short="Acrobot",
         # a step costs −1 until the one that reaches the goal, which pays 0
         reward_range=(-1.0, 0.0),
+    )
+)
+register(
+    Environment(
+        "MountainCar-v0",
+        short="MountainCar",
+        # (x, v): its Box, [−1.2, 0.6] × [−0.07, 0.07]; −1 on every step, the goal's too,
+        # so an episode of one step at least and 200 at most returns −1 to −200
+        reward_range=(-1.0, -1.0),
+        best_return=-1.0,
     )
 )
 register(

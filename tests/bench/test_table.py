@@ -21,6 +21,7 @@ ROW = {
     "bound": 1.5,
     "engine_over_bound": 4 / 3,
 }
+MOUNTAIN = {**ROW, "workload": "(f) MountainCar", "engine_us": 1.25}
 MANY = {
     **{k: v for k, v in ROW.items() if k not in ("reference_us", "speedup")},
     "workload": "(e) many lanes",
@@ -36,6 +37,8 @@ def test_the_table_prints_each_workload_and_writes_it_with_what_more_adds(
 ):
     monkeypatch.setattr(table, "measure", lambda quick: [ROW])
     monkeypatch.setattr(table, "many_lanes", lambda: MANY)
+    monkeypatch.setattr(table, "mountain_car_workload", lambda quick: quick)
+    monkeypatch.setattr(table, "measure_one", lambda quick: MOUNTAIN)
     asked = []
 
     def more(cores: int) -> dict:
@@ -53,15 +56,22 @@ def test_the_table_prints_each_workload_and_writes_it_with_what_more_adds(
     assert out[2].split()[-9:] == [
         "1000", "30.0", "1.000", "0.500", "0.250", "30.0x", "2.00x", "1.50x", "1.33x",
     ]  # fmt: skip
+    # (f), then its engine's µs a step against (a)'s
+    assert out[3].startswith("(f) MountainCar") and out[3].split()[-7] == "1.250"
+    assert out[4] == (
+        "    (f) against (a), the same lanes and as many features: MountainCar's engine "
+        "1.250 µs a step, CartPole's 1.000: 1.25x"
+    )
     # (e): no reference loop at this many lanes
-    assert out[3].split()[-8:] == [
+    assert out[5].split()[-8:] == [
         "1000", "-", "1.000", "0.500", "0.250", "2.00x", "1.50x", "1.33x",
     ]  # fmt: skip
-    assert out[4].startswith("    (e)'s learning against memory: 0.01 µs to move 360 kB")
-    assert out[5:] == ["(d) its table"]
+    assert out[6].startswith("    (e)'s learning against memory: 0.01 µs to move 360 kB")
+    assert out[7:] == ["(d) its table"]
     assert asked == [table.default_cores()]
     written = json.loads((tmp_path / "b.json").read_text())
     assert written["workloads"] == [ROW] and written["many_lanes"] == MANY
+    assert written["mountain_car"] == MOUNTAIN
     assert written["report"] == [{"seconds": 1.0}] and "cold" not in written
 
 

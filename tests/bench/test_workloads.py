@@ -7,8 +7,10 @@ import ast
 import json
 from pathlib import Path
 
+import pytest
+
 import rl687
-from rl687.bench.workloads import many_lanes_workload, workloads
+from rl687.bench.workloads import many_lanes_workload, mountain_car_workload, workloads
 
 BENCH = Path(rl687.__file__).parent / "bench"
 
@@ -40,6 +42,19 @@ def test_the_quick_workloads_are_the_full_ones_cut_to_at_most_20_episodes():
             assert qr == fr and qc.episodes == min(fc.episodes, 20)
             assert qc.replace(episodes=fc.episodes) == fc
         assert q.reference_episodes == min(f.reference_episodes, 20)
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_workload_f_is_a_on_mountain_car_with_as_many_features(quick):
+    from rl687.learning.engine.lanes import make_env_and_features
+
+    (a, *_), f = workloads(quick), mountain_car_workload(quick)
+    assert [run for _, run in f.lanes] == [run for _, run in a.lanes]
+    for (fc, _), (ac, _) in zip(f.lanes, a.lanes, strict=True):
+        assert (fc.env_id, fc.order) == ("MountainCar-v0", 8)
+        assert fc.replace(env_id=ac.env_id, order=ac.order) == ac
+    features = [make_env_and_features(w.lanes[:1])[1].n_features for w in (a, f)]
+    assert features == [81, 81]
 
 
 def test_workload_e_is_the_actor_critic_of_b_on_many_lanes():

@@ -10,7 +10,7 @@ from rl687.envs.batched import BatchedGymVector, NativeBatch, make_batched
 from rl687.learning.algorithms import run_lanes
 from rl687.learning.algorithms.sarsa.reference import sarsa_reference
 
-ENVS = ["CartPole-v1", "Acrobot-v1", "rl687/GridWorld687-v0"]
+ENVS = ["CartPole-v1", "Acrobot-v1", "MountainCar-v0", "rl687/GridWorld687-v0"]
 
 
 def _run_side_by_side(env_id, n_lanes=4, episodes=6, policy_seed=99):
@@ -73,16 +73,73 @@ def test_acrobot_long_episodes_reach_time_limit_identically():
             break
 
 
+def _mountain_car_side_by_side(n_lanes, episodes, policy):
+    """Step MountainCar-v0 batched and gymnasium's, lane by lane, under ``policy(obs, rng)``.
+
+    Returns the episodes run, those that terminated (the car at the goal) and the steps
+    that left the car at the left wall with v = 0: the two cases a random policy seldom reaches.
+    """
+    seeds = [2000 + i for i in range(n_lanes)]
+    batched = make_batched("MountainCar-v0", seeds)
+    envs = [gym.make("MountainCar-v0") for _ in seeds]
+    rng = np.random.default_rng(7)
+    obs_b = batched.reset_lanes(range(n_lanes)).copy()
+    obs_g = np.array([env.reset(seed=s)[0] for env, s in zip(envs, seeds, strict=True)])
+    finished = np.zeros(n_lanes, dtype=int)
+    goals = walls = 0
+    while finished.min() < episodes:
+        np.testing.assert_array_equal(obs_b, obs_g)
+        actions = policy(obs_g, rng)
+        obs_b, r_b, term_b, trunc_b = batched.step(actions)
+        obs_b = obs_b.copy()
+        steps = [env.step(int(a)) for env, a in zip(envs, actions, strict=True)]
+        obs_g = np.array([o for o, *_ in steps])
+        state = np.array([env.unwrapped.state for env in envs], dtype=float)
+        np.testing.assert_array_equal(state, batched.state)
+        r, term, trunc = (np.array([s[k] for s in steps]) for k in (1, 2, 3))
+        np.testing.assert_array_equal(r, r_b)
+        np.testing.assert_array_equal(term, term_b)
+        np.testing.assert_array_equal(trunc, trunc_b)
+        walls += int(np.count_nonzero((obs_g[:, 0] == np.float32(-1.2)) & (obs_g[:, 1] == 0)))
+        ended = np.flatnonzero(term | trunc)
+        finished[ended] += 1
+        goals += int(np.count_nonzero(term))
+        if len(ended):
+            obs_b = batched.reset_lanes(ended).copy()
+            for i in ended:
+                obs_g[i] = envs[i].reset()[0]
+    return int(finished.sum()), goals, walls
+
+
+def test_mountain_car_equals_gymnasium_over_a_thousand_episodes_of_random_actions():
+    def uniform(obs, rng):
+        return rng.integers(3, size=len(obs))
+
+    episodes, _, _ = _mountain_car_side_by_side(n_lanes=50, episodes=20, policy=uniform)
+    assert episodes >= 1000
+
+
+def test_mountain_car_equals_gymnasium_at_the_goal_and_at_the_left_wall():
+    # push the way the car moves, at random one time in four: it swings up to the goal,
+    # and with its first push to the left some lanes hit the wall
+    def pump(obs, rng):
+        pushed = np.where(obs[:, 1] < 0, 0, 2)
+        return np.where(rng.random(len(obs)) < 0.25, rng.integers(3, size=len(obs)), pushed)
+
+    _, goals, walls = _mountain_car_side_by_side(n_lanes=20, episodes=10, policy=pump)
+    assert goals > 100 and walls > 0
+
+
 def test_any_discrete_gym_env_runs_through_the_vector_api():
-    batched = make_batched("MountainCar-v0", [3, 4, 5])
+    batched = make_batched(CARTPOLE_WITH_KWARGS, [3, 4, 5])
     assert isinstance(batched, BatchedGymVector)
     obs = batched.reset_lanes([0, 1, 2])
-    ref = gym.make("MountainCar-v0")
+    ref = gym.make(CARTPOLE_WITH_KWARGS)
     np.testing.assert_array_equal(obs[1], ref.reset(seed=4)[0])
-    for _ in range(20):
-        a = np.array([0, 2, 1])
+    for t in range(20):  # pushed left and right in turn: the pole stays up
+        a = np.full(3, t % 2)
         obs, r, term, trunc = batched.step(a)
-        o, rr, *_ = ref.step(2)
+        o, rr, *_ = ref.step(t % 2)
         np.testing.assert_array_equal(obs[1], o)
         assert r[1] == rr
 
@@ -104,7 +161,8 @@ if CARTPOLE_WITH_KWARGS not in gym.registry:
         ("CartPole-v1", "BatchedCartPole"),
         ("Acrobot-v1", "BatchedAcrobot"),
         ("rl687/GridWorld687-v0", "BatchedGridWorld"),
-        ("MountainCar-v0", "BatchedGymVector"),
+        ("MountainCar-v0", "BatchedMountainCar"),
+        (CARTPOLE_WITH_KWARGS, "BatchedGymVector"),
     ],
 )
 def test_a_batch_shows_its_id_and_lanes_and_closes(env_id, cls):
@@ -119,7 +177,7 @@ def test_a_batch_shows_its_id_and_lanes_and_closes(env_id, cls):
 
 
 def test_closing_the_vector_fallback_closes_its_vector_env_and_every_copy():
-    with make_batched("MountainCar-v0", [3, 4]) as batched:
+    with make_batched(CARTPOLE_WITH_KWARGS, [3, 4]) as batched:
         closed = []
         for i, copy in enumerate(batched.vec.envs):
             copy.close = lambda i=i, close=copy.close: (closed.append(i), close())
@@ -155,6 +213,13 @@ def test_a_batch_on_the_vector_fallback_closes_it_when_it_ends_and_keeps_its_num
     assert batch.env.closed and batch.env.vec.closed
     for run in (0, 1):
         assert_same_run(batch.results[run], sarsa_reference(c, run))
+
+
+def test_a_mountain_car_run_steps_the_native_batch():
+    c = rl687.make_config("sarsa", env_id="MountainCar-v0", order=3, episodes=2)
+    batch = run_lanes([(c, 0)])
+    assert batch.native and type(batch.env).__name__ == "BatchedMountainCar"
+    assert_same_run(batch.results[0], sarsa_reference(c, 0))
 
 
 def test_a_native_batch_is_closed_when_it_ends():

@@ -22,6 +22,10 @@ SETTINGS = {
         dict(alpha=0.01, order=1, n=4, epsilon=0.1),
         dict(alpha=0.005, order=1, n=4, epsilon=0.3, seed=11),
     ],
+    ("sarsa", "MountainCar-v0"): [
+        dict(alpha=0.05, order=3, n=4, epsilon=0.1),
+        dict(alpha=0.02, order=3, n=1, epsilon=0.0, alpha_scaling=True, seed=7),
+    ],
     ("sarsa", "rl687/GridWorld687-v0"): [
         dict(alpha=0.05, order=1, n=3, gamma=0.9, epsilon=0.9, epsilon_decay=0.1, decay_every=4),
         dict(alpha=0.1, n=3, gamma=0.9, epsilon=0.3, features="onehot", seed=5),
@@ -35,6 +39,9 @@ SETTINGS = {
         dict(alpha_w=0.01, alpha_theta=0.01, order=1),
         dict(alpha_w=0.02, alpha_theta=0.05, order=1, sigma=2.0, seed=9),
     ],
+    ("actor-critic", "MountainCar-v0"): [
+        dict(alpha_w=0.05, alpha_theta=0.05, order=3),
+    ],
     ("actor-critic", "rl687/GridWorld687-v0"): [
         dict(alpha_w=0.05, alpha_theta=0.1, order=1, gamma=0.9),
         dict(alpha_w=0.1, alpha_theta=0.5, gamma=0.9, features="onehot", seed=6),
@@ -47,6 +54,10 @@ SETTINGS = {
     ("sarsa-lambda", "Acrobot-v1"): [
         dict(alpha=0.01, order=1, lam=0.9, epsilon=0.1),
         dict(alpha=0.005, order=1, lam=0.0, epsilon=0.3, seed=11),
+    ],
+    ("sarsa-lambda", "MountainCar-v0"): [
+        dict(alpha=0.05, order=3, lam=0.9, epsilon=0.0, alpha_scaling=True),
+        dict(alpha=0.05, order=3, lam=0.5, epsilon=0.1, seed=2),
     ],
     ("sarsa-lambda", "rl687/GridWorld687-v0"): [
         dict(
@@ -71,7 +82,7 @@ def _configs(algo, env_id, episodes):
 
 @pytest.mark.parametrize("algo,env_id", list(SETTINGS))
 def test_engine_equals_reference(algo, env_id):
-    episodes = 12 if env_id == "Acrobot-v1" else 25
+    episodes = 12 if env_id in ("Acrobot-v1", "MountainCar-v0") else 25
     configs = _configs(algo, env_id, episodes)
     # several settings and seeds in one batch where their features have the same shape
     groups = {}

@@ -47,4 +47,5 @@ def test_symbols_and_short_environment_names() -> None:
     assert names.env_short("rl687/GridWorld687-v0") == "GridWorld"
     assert names.env_short("MountainCar-v0") == "MountainCar"
     assert names.env_slug("Acrobot-v1") == "acrobot"
-    assert names.env_slug("MountainCar-v0") == "mountaincar-v0"
+    assert names.env_slug("MountainCar-v0") == "mountaincar"
+    assert names.env_slug("MountainCarContinuous-v0") == "mountaincarcontinuous-v0"

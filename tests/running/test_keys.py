@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["a73bddbb1c1735cf1ab1479a", "871cc06642092453661337e1", "59b8373cc2bc87ec6267e9f9"]
+KEYS = ["fc591203bd567c7750844af1", "daf9dc5d000e78f84e615003", "c8aca1a2ad271420e86c79cc"]

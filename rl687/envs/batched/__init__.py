@@ -1,6 +1,6 @@
 """Batched environments: many independent copies of one environment stepped as arrays.
 
-CartPole-v1, Acrobot-v1 and the 687-GridWorld are re-expressed as compiled
+CartPole-v1, Acrobot-v1, MountainCar-v0 and the 687-GridWorld are re-expressed as compiled
 array code whose arithmetic is gymnasium's own, operation for operation
 (``tests/envs/test_batched.py`` steps them side by side with gymnasium from the
 same states with the same actions), one module each; any other environment with
@@ -32,6 +32,7 @@ from rl687.envs.batched.base import (
 from rl687.envs.batched.cartpole import BatchedCartPole
 from rl687.envs.batched.gridworld import BatchedGridWorld
 from rl687.envs.batched.gym_vector import BatchedGymVector
+from rl687.envs.batched.mountain_car import BatchedMountainCar
 
 #: The natively batched environments, by the gymnasium entry point of the environment each batches.
 NATIVE: dict[str, type[NativeBatch]] = {
@@ -39,6 +40,7 @@ NATIVE: dict[str, type[NativeBatch]] = {
     for cls in (
         BatchedCartPole,
         BatchedAcrobot,
+        BatchedMountainCar,
         BatchedGridWorld,
     )
 }
@@ -84,9 +86,9 @@ def make_batched(env_id: str, env_seeds: list[int]) -> BatchedEnv:
 
     Any other environment runs through gymnasium's vector API:
 
-    >>> fallback = make_batched("MountainCar-v0", [0, 1])
+    >>> fallback = make_batched("CliffWalking-v1", [0, 1])
     >>> fallback
-    BatchedGymVector('MountainCar-v0', n_lanes=2)
+    BatchedGymVector('CliffWalking-v1', n_lanes=2)
     >>> fallback.close()
     """
     cls = native_class(env_id)
@@ -105,6 +107,7 @@ __all__ = [
     "BatchedEnv",
     "BatchedGridWorld",
     "BatchedGymVector",
+    "BatchedMountainCar",
     "Kernels",
     "NativeBatch",
     "make_batched",
