@@ -33,11 +33,19 @@ MAX_FEATURES = 20_000
 #: Feature constructions.
 FEATURES = ("fourier", "onehot")
 
+#: How an ε-greedy choice breaks a tie between greedy actions: the lowest index, or at random.
+TIES = ("first", "random")
+
 
 def check(ok: bool, name: str, allowed: str, value: Any) -> None:
     """Raise a `ConfigError` that ``name`` must be ``allowed``, unless ``ok``."""
     if not ok:
         raise ConfigError(f"{name} must be {allowed}; got {value!r}")
+
+
+def one_of(name: str, value: Any, allowed: tuple[str, ...]) -> None:
+    """Check that ``value`` is one of the strings ``allowed``."""
+    check(isinstance(value, str) and value in allowed, name, f"one of {allowed}", value)
 
 
 def positive_float(name: str, value: Any) -> None:

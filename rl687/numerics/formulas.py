@@ -22,7 +22,7 @@ depends on the CPU: that is what makes a result the same bit for bit on any
 machine.
 
 Randomness comes in as uniforms drawn by the caller from the lane's generator:
-ε-greedy takes two per decision, the softmax policy one.
+ε-greedy takes two per decision (its random ties too), the softmax policy one.
 """
 
 from __future__ import annotations
@@ -101,11 +101,17 @@ def semi_gradient_update(w, delta, alpha, phi):
 
 
 @compiled(forceinline=True)
-def epsilon_greedy_action(q, u0, u1, epsilon):
+def epsilon_greedy_action(q, u0, u1, epsilon, random_ties):
     """The ε-greedy choice (Sutton & Barto, 2018, §2.2, §5.4, §10.2), from two uniforms.
 
     With probability ε an action uniformly at random, ``⌊u₁·|A|⌋`` if u₀ < ε;
-    otherwise the greedy argmax_a q(a), the lowest index on ties.
+    otherwise the greedy argmax_a q(a). A tie between k greedy actions goes to
+    the lowest index, or with ``random_ties`` to one of the k uniformly at random,
+    as the book's argmax breaks them (§2.4, p. 32): the j-th tied action in index
+    order, j = ⌊u₁·k⌋. A greedy choice leaves u₁ unused otherwise, and u₁ is
+    independent of u₀, so the tie costs no draw of its own: either way a decision
+    takes the same two uniforms, and random ties change nothing but the choice
+    among tied values.
     """
     n_actions = q.shape[0]
     best, top = 0, q[0]
@@ -113,6 +119,18 @@ def epsilon_greedy_action(q, u0, u1, epsilon):
         better = q[a] > top
         best = a if better else best
         top = q[a] if better else top
+    if random_ties and u0 >= epsilon:
+        tied = 0
+        for a in range(n_actions):
+            tied += q[a] == top
+        if tied > 1:
+            j = min(int(u1 * tied), tied - 1)
+            for a in range(n_actions):
+                if q[a] == top:
+                    if j == 0:
+                        best = a
+                        break
+                    j -= 1
     uniform = min(int(u1 * n_actions), n_actions - 1)
     return uniform if u0 < epsilon else best
 
@@ -304,12 +322,19 @@ def linear_values(w: np.ndarray, phi: np.ndarray) -> np.ndarray:
     return _dots(_rows(w, d), _rows(phi, d), np.empty(w.size // d)).reshape(w.shape[:-1])
 
 
-def epsilon_greedy(q: np.ndarray, u: np.ndarray, epsilon) -> np.ndarray:
-    """ε-greedy actions from q (..., |A|) and two uniforms u (..., 2) per decision."""
+def epsilon_greedy(q: np.ndarray, u: np.ndarray, epsilon, random_ties: bool = False) -> np.ndarray:
+    """ε-greedy actions from q (..., |A|) and two uniforms u (..., 2) per decision.
+
+    Ties between greedy actions go to the lowest index, or with ``random_ties`` to
+    one of them at random (`epsilon_greedy_action`).
+    """
     q, u = np.asarray(q, dtype=float), np.asarray(u, dtype=float)
     eps = np.broadcast_to(epsilon, q.shape[:-1]).ravel()
     rows, us = _rows(q, q.shape[-1]), _rows(u, 2)
-    actions = [epsilon_greedy_action(rows[i], us[i, 0], us[i, 1], eps[i]) for i in range(len(rows))]
+    ties = bool(random_ties)
+    actions = [
+        epsilon_greedy_action(rows[i], us[i, 0], us[i, 1], eps[i], ties) for i in range(len(rows))
+    ]
     return np.array(actions, dtype=np.int64).reshape(q.shape[:-1])
 
 

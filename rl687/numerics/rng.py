@@ -4,9 +4,9 @@ Run r of a setting with base seed s draws from two generators, the agent's and
 the environment's, both spawned from ``SeedSequence(s, spawn_key=(r,))``
 (`lane_seeds`). The engine draws a lane's uniforms (its agent's, and the
 GridWorld's) in compiled code, from a copy of the generator's state
-(`pcg64_states`, `next_uniform`); CartPole's and Acrobot's start states come
-from blocks drawn ahead (`StartBuffer`). Either way a lane sees exactly the
-numbers, in the order, that its reference loop would draw one at a time.
+(`pcg64_states`, `next_uniform`); CartPole's, Acrobot's and MountainCar's start
+states come from blocks drawn ahead (`StartBuffer`). Either way a lane sees exactly
+the numbers, in the order, that its reference loop would draw one at a time.
 """
 
 from __future__ import annotations
@@ -90,9 +90,9 @@ def next_uniform(typingctx, states, i):
 class StartBuffer:
     """Per-lane blocks of start states, drawn ahead from each lane's env generator.
 
-    The env generator of CartPole and Acrobot is used for nothing but the start
-    states, and ``draw(rng, k)`` makes one call for k of them that returns what k
-    calls for one each would (numpy fills a sized draw in order). So a lane's
+    The env generator of CartPole, Acrobot and MountainCar is used for nothing but
+    the start states, and ``draw(rng, k)`` makes one call for k of them that returns
+    what k calls for one each would (numpy fills a sized draw in order). So a lane's
     episodes start where gymnasium's would, with Python only when a block runs out.
     """
 

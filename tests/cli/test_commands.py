@@ -172,6 +172,14 @@ def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha=-inf"], "alpha must be a finite"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1e-3"], "got -0.001"),
         (
+            ["--algo", "sarsa-lambda", "--env", "CartPole-v1", "--ties", "low"],
+            "ties must be one of ('first', 'random'); got 'low'",
+        ),
+        (
+            ["--algo", "actor-critic", "--env", "CartPole-v1", "--ties", "random"],
+            "unknown parameter(s) for actor-critic: ties",
+        ),
+        (
             ["--algo", "actor-critic", "--env", "CartPole-v1", "--alpha", "0.1"],
             "unknown parameter(s) for actor-critic: alpha",
         ),
@@ -193,6 +201,27 @@ def test_an_integer_past_int64_is_one_line_and_status_2(flag):
     name = flag.removeprefix("--").replace("-", "_")
     assert proc.stderr.startswith(f"rl687 run: error: {name} must be")
     assert "99999999999999999999" in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_ties_broken_at_random_on_the_command_line_are_the_api_s(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "ties.csv"
+    grid = ["--env", rl687.GRIDWORLD_ID, "--features", "onehot", "--gamma", "0.9"]
+    budget = ["--episodes", "4", "--runs", "2", "--epsilon", "0.1", "--workers", "1"]
+    code = main(["run", "--algo", "sarsa", *grid, *budget, "--ties", "random", "--out", str(out)])
+    assert code == 0
+    df = pd.read_csv(out)
+    assert set(df.ties) == {"random"}
+    api = rl687.run(
+        "sarsa", rl687.GRIDWORLD_ID, features="onehot", gamma=0.9, episodes=4, runs=2,
+        epsilon=0.1, ties="random", workers=1,
+    )  # fmt: skip
+    assert df["return"].tolist() == api["return"].tolist()
+    first = rl687.run(
+        "sarsa", rl687.GRIDWORLD_ID, features="onehot", gamma=0.9, episodes=4, runs=2,
+        epsilon=0.1, workers=1,
+    )  # fmt: skip
+    assert df["length"].tolist() != first["length"].tolist()
 
 
 def test_minus_zero_on_the_command_line_is_the_run_of_zero(tmp_path, monkeypatch, capsys):

@@ -117,6 +117,52 @@ def test_lanes_with_different_lambda_share_a_batch(env_id, gamma):
         assert_same_run(got, sarsa_lambda_reference(c, run))
 
 
+#: Every ε-greedy algorithm, on each kind of environment, with ties broken at random: on the
+#: GridWorld's one-hot features every unvisited state ties all four actions; with a Fourier
+#: basis the actions tie while their weights are zero.
+RANDOM_TIES = [
+    ("sarsa", "CartPole-v1", dict(alpha=0.01, order=2, n=4, epsilon=0.1)),
+    ("sarsa", "MountainCar-v0", dict(alpha=0.05, order=3, n=1, epsilon=0.0)),
+    (
+        "sarsa",
+        "rl687/GridWorld687-v0",
+        dict(alpha=0.1, n=3, gamma=0.9, epsilon=0.1, features="onehot"),
+    ),
+    ("sarsa-lambda", "CartPole-v1", dict(alpha=0.01, order=2, lam=0.9, epsilon=0.1)),
+    ("sarsa-lambda", "MountainCar-v0", dict(alpha=0.05, order=3, lam=0.9, epsilon=0.0)),
+    (
+        "sarsa-lambda",
+        "rl687/GridWorld687-v0",
+        dict(alpha=0.1, lam=0.8, gamma=0.9, epsilon=0.1, features="onehot"),
+    ),
+]
+
+
+@pytest.mark.parametrize("algo,env_id,params", RANDOM_TIES)
+def test_engine_equals_reference_with_random_ties(algo, env_id, params):
+    episodes = 6 if env_id == "MountainCar-v0" else 20
+    c = rl687.make_config(algo, env_id=env_id, episodes=episodes, ties="random", **params)
+    first = c.replace(ties="first")
+    lanes = [(c, 0), (first, 0), (c, 1), (c.replace(seed=4), 0)]  # one batch, ties mixed
+    batch = run_lanes(lanes)
+    for (config, run), got in zip(lanes, batch.results, strict=True):
+        assert_same_run(got, REFERENCE[algo](config, run))
+    assert not np.array_equal(batch.results[0].weights["w"], batch.results[1].weights["w"])
+
+
+def test_random_ties_do_not_depend_on_the_number_of_workers():
+    configs = [
+        rl687.make_config(algo, env_id=env_id, episodes=15, runs=3, ties="random", **params)
+        for algo, env_id, params in RANDOM_TIES
+        if env_id != "MountainCar-v0"
+    ]
+    one = compute(configs, workers=1, cache=False)
+    two = compute(configs, workers=2, cache=False)
+    for runs_1, runs_2 in zip(one, two, strict=True):
+        for a, b in zip(runs_1, runs_2, strict=True):
+            assert_same_run(a, b)
+
+
 def test_episodes_differ_between_runs():
     c = _configs("sarsa", "CartPole-v1", 10)[0]
     a, b = run_lanes([(c, 0), (c, 1)]).results

@@ -130,6 +130,7 @@ def test_lambda_changes_the_result():
         (dict(alpha=0.0), "alpha must be a finite number > 0"),
         (dict(epsilon=2.0), "epsilon must be a number in \\[0, 1\\]"),
         (dict(decay_every=0), "decay_every must be an integer >= 1"),
+        (dict(ties="lowest"), "ties must be one of \\('first', 'random'\\); got 'lowest'"),
         (dict(n=4), "unknown parameter\\(s\\) for sarsa-lambda: n"),
     ],
 )

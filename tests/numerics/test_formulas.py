@@ -109,9 +109,53 @@ def test_add_scaled_with_one_or_per_feature_step_sizes():
 
 def test_epsilon_greedy_explores_below_epsilon_and_breaks_ties_low():
     q = np.array([1.0, 3.0, 3.0, 0.0])
-    assert epsilon_greedy_action(q, 0.5, 0.99, 0.1) == 1  # greedy, lowest of the tie
-    assert epsilon_greedy_action(q, 0.05, 0.99, 0.1) == 3  # explores: ⌊0.99 · 4⌋
-    assert epsilon_greedy_action(q, 0.05, 0.0, 0.1) == 0
+    assert epsilon_greedy_action(q, 0.5, 0.99, 0.1, False) == 1  # greedy, lowest of the tie
+    assert epsilon_greedy_action(q, 0.05, 0.99, 0.1, False) == 3  # explores: ⌊0.99 · 4⌋
+    assert epsilon_greedy_action(q, 0.05, 0.0, 0.1, False) == 0
+
+
+def test_random_ties_take_the_tied_action_u1_falls_on_and_leave_the_rest_as_it_was():
+    q = np.array([3.0, 1.0, 3.0, 0.0, 3.0])  # three tied at 0, 2 and 4
+    # greedy: the ⌊u₁ · 3⌋-th of the tied actions
+    assert [epsilon_greedy_action(q, 0.5, u1, 0.1, True) for u1 in (0.0, 0.34, 0.67)] == [0, 2, 4]
+    assert epsilon_greedy_action(q, 0.5, 0.999, 0.1, True) == 4
+    # exploring, and a greedy action without a tie, are the same as with ties first
+    for u0, u1 in [(0.05, 0.99), (0.05, 0.0), (0.05, 0.5)]:
+        assert epsilon_greedy_action(q, u0, u1, 0.1, True) == epsilon_greedy_action(
+            q, u0, u1, 0.1, False
+        )
+    alone = np.array([0.0, 2.0, 1.0])
+    assert {epsilon_greedy_action(alone, 0.5, u1, 0.1, True) for u1 in (0.0, 0.5, 0.9)} == {1}
+    # NaN values are never tied (the run stops as diverged before they are used)
+    assert epsilon_greedy_action(np.full(3, np.nan), 0.5, 0.9, 0.1, True) == 0
+
+
+#: The significance level of the chi-square tests of random ties: with the fixed seeds below
+#: each test's outcome is decided, and a fair tie-break would fail one in a thousand seeds.
+SIGNIFICANCE = 0.001
+
+
+@pytest.mark.parametrize("epsilon", [0.0, 0.3])
+def test_random_ties_pick_each_tied_action_equally_often(epsilon):
+    from scipy.stats import chisquare
+
+    q = np.array([2.0, -1.0, 2.0, 2.0, 0.5, 2.0])  # four tied, at 0, 2, 3 and 5
+    rng = np.random.default_rng(20251224)
+    draws = 40_000
+    u = rng.random((draws, 2))  # two uniforms a decision, as a lane draws them
+    chosen = np.array([epsilon_greedy_action(q, a, b, epsilon, True) for a, b in u])
+    counts = np.bincount(chosen, minlength=len(q))
+    # each action ε/|A| of the time by exploring, and each tied one (1 − ε)/4 more
+    expected = np.full(len(q), epsilon / len(q))
+    expected[[0, 2, 3, 5]] += (1 - epsilon) / 4
+    if epsilon == 0.0:
+        assert counts[[1, 4]].sum() == 0
+        counts, expected = counts[[0, 2, 3, 5]], expected[[0, 2, 3, 5]]
+    result = chisquare(counts, expected * draws)
+    assert result.pvalue > SIGNIFICANCE, (counts, result)
+    # and ties broken first put all the greedy choices on the lowest tied action
+    first = np.array([epsilon_greedy_action(q, a, b, epsilon, False) for a, b in u[:2000]])
+    assert set(first[u[:2000, 0] >= epsilon]) == {0}
 
 
 def test_softmax_and_its_inverse_cdf():

@@ -27,6 +27,8 @@ BAD = [
     (dict(episodes=0), "episodes must be an integer >= 1"),
     (dict(runs=1.5), "runs must be an integer"),
     (dict(features="tiles"), "features must be one of"),
+    (dict(ties="middle"), "ties must be one of ('first', 'random'); got 'middle'"),
+    (dict(ties=1), "ties must be one of ('first', 'random'); got 1"),
     (dict(env_id="Acrobot-v1", features="onehot"), "features must be 'fourier'"),
     (dict(bounds=[(0, 1)]), "bounds must be 4 finite (low, high) pairs"),
     (dict(lambda_=0.9), "unknown parameter(s) for sarsa: lambda_"),

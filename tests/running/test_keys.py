@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["fc591203bd567c7750844af1", "daf9dc5d000e78f84e615003", "c8aca1a2ad271420e86c79cc"]
+KEYS = ["ed168ebd57105269f748b239", "380bcc02e83b99caa09b5b89", "1554ef9f9cb93d0c0e7a0923"]

@@ -1,6 +1,6 @@
-"""What CartPole and Acrobot share: a float64 state, float32 observations, start states drawn ahead.
+"""What CartPole, Acrobot and MountainCar share: a float64 state, float32 observations, starts.
 
-Both draw from a lane's generator only its start states, so these are drawn
+Each draws from a lane's generator only its start states, so these are drawn
 ahead in blocks (`rl687.numerics.rng.StartBuffer`), each followed by its first
 observation; starting an episode copies the next one into the lane, in Python
 (`StartedBatch.reset_lanes`) or in the compiled loops (`reset_from_start`).

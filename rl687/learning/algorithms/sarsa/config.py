@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from rl687.learning.config import CommonConfig, int_at_least, positive_float, unit_interval
+from rl687.learning.config import (
+    TIES,
+    CommonConfig,
+    int_at_least,
+    one_of,
+    positive_float,
+    unit_interval,
+)
 
 
 @dataclass(frozen=True)
@@ -27,6 +34,9 @@ class SarsaConfig(CommonConfig):
     """Episodes between two decrements of ε."""
     epsilon_min: float = 0.0
     """Floor of ε, in [0, 1]."""
+    ties: str = "first"
+    """How a greedy choice breaks a tie: ``first`` (the lowest action) or ``random``
+    (one of the tied actions, uniformly: Sutton & Barto, 2018, §2.4)."""
     algo: str = field(default="sarsa", init=False)
 
     def lane_state(self, n_features: int, n_actions: int) -> dict[str, tuple[int, str]]:
@@ -41,3 +51,4 @@ class SarsaConfig(CommonConfig):
         unit_interval("epsilon_decay", self.epsilon_decay)
         int_at_least("decay_every", self.decay_every, 1)
         unit_interval("epsilon_min", self.epsilon_min)
+        one_of("ties", self.ties, TIES)

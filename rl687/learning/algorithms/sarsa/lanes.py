@@ -54,6 +54,7 @@ class SarsaAgent(NamedTuple):
     epsilon_decay: np.ndarray
     decay_every: np.ndarray
     epsilon_min: np.ndarray
+    random_ties: np.ndarray  # (L,) bool: ties between greedy actions broken at random
     q: np.ndarray  # (|A|,) room for one state's action values
 
     RINGS = ("S",)
@@ -78,6 +79,7 @@ def build(b: LaneBatch) -> SarsaAgent:
         T=np.full(L, NEVER),
         terminal_T=np.zeros(L, dtype=bool),
         eps=np.zeros(L),
+        random_ties=np.array([c.ties == "random" for c in b.configs]),
         q=np.empty(nA),
         **per_lane,
     )
@@ -99,7 +101,7 @@ def choose(i, lanes, agent, phi, s):
     q = q_values(agent.w[i], phi, agent.q)
     u0 = uniform(lanes, i)
     u1 = uniform(lanes, i)
-    a = epsilon_greedy_action(q, u0, u1, agent.eps[i])
+    a = epsilon_greedy_action(q, u0, u1, agent.eps[i], agent.random_ties[i])
     agent.A[i, s], agent.Q[i, s], lanes.action[i] = a, q[a], a
 
 

@@ -44,10 +44,11 @@ def sarsa_reference(config: SarsaConfig, run: int = 0, env=None) -> Episodes:
     out = Episodes.empty(config.episodes)
 
     q = np.empty(env.action_space.n)
+    random_ties = config.ties == "random"
 
     def policy(phi: np.ndarray, epsilon: float) -> int:
         u = rng.random(2)
-        return int(epsilon_greedy_action(q_values(w, phi, q), u[0], u[1], epsilon))
+        return int(epsilon_greedy_action(q_values(w, phi, q), u[0], u[1], epsilon, random_ties))
 
     # all store and access operations can take their index mod n + 1
     S, A, R = [None] * (n + 1), [0] * (n + 1), np.zeros(n + 1)

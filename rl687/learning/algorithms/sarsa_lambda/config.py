@@ -4,15 +4,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from rl687.learning.config import CommonConfig, int_at_least, positive_float, unit_interval
+from rl687.learning.config import (
+    TIES,
+    CommonConfig,
+    int_at_least,
+    one_of,
+    positive_float,
+    unit_interval,
+)
 
 
 @dataclass(frozen=True)
 class EpsilonSchedule:
-    """The study's ε schedule of an ε-greedy agent, as a mixin of a configuration.
+    """The study's ε schedule of an ε-greedy agent, and its ties, as a mixin of a configuration.
 
     ε_e = max(epsilon_min, epsilon − epsilon_decay · ⌊e / decay_every⌋) in episode e
-    (counted from 0), as `rl687.numerics.formulas.epsilon_at` computes it.
+    (counted from 0), as `rl687.numerics.formulas.epsilon_at` computes it; a tie
+    between greedy actions is broken as `rl687.numerics.formulas.epsilon_greedy_action`
+    says.
     """
 
     epsilon: float = field(default=0.9, metadata={"symbol": "ε"})
@@ -23,12 +32,16 @@ class EpsilonSchedule:
     """Episodes between two decrements of ε."""
     epsilon_min: float = 0.0
     """Floor of ε, in [0, 1]."""
+    ties: str = "first"
+    """How a greedy choice breaks a tie: ``first`` (the lowest action) or ``random``
+    (one of the tied actions, uniformly: Sutton & Barto, 2018, §2.4)."""
 
     def _validate_schedule(self) -> None:
         unit_interval("epsilon", self.epsilon)
         unit_interval("epsilon_decay", self.epsilon_decay)
         int_at_least("decay_every", self.decay_every, 1)
         unit_interval("epsilon_min", self.epsilon_min)
+        one_of("ties", self.ties, TIES)
 
 
 @dataclass(frozen=True)

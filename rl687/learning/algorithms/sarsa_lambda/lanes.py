@@ -44,6 +44,7 @@ class SarsaLambdaAgent(NamedTuple):
     epsilon_decay: np.ndarray
     decay_every: np.ndarray
     epsilon_min: np.ndarray
+    random_ties: np.ndarray  # (L,) bool: ties between greedy actions broken at random
     q: np.ndarray  # (|A|,) room for one state's action values
 
     RINGS = ("S",)
@@ -63,6 +64,7 @@ def build(b: LaneBatch) -> SarsaLambdaAgent:
         S=np.zeros((2, L, F)),
         t=np.zeros(L, dtype=np.int64),
         eps=np.zeros(L),
+        random_ties=np.array([c.ties == "random" for c in b.configs]),
         q=np.empty(nA),
         **{k: np.array([getattr(c, k) for c in b.configs]) for k in SCHEDULE},
     )
@@ -84,7 +86,7 @@ def choose(i, lanes, agent, phi):
     q = q_values(agent.w[i], phi, agent.q)
     u0 = uniform(lanes, i)
     u1 = uniform(lanes, i)
-    a = epsilon_greedy_action(q, u0, u1, agent.eps[i])
+    a = epsilon_greedy_action(q, u0, u1, agent.eps[i], agent.random_ties[i])
     return a, q[a]
 
 

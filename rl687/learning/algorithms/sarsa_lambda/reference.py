@@ -55,8 +55,10 @@ def sarsa_lambda_reference(config: SarsaLambdaConfig, run: int = 0, env=None) ->
     z = np.zeros_like(w)
     out = Episodes.empty(config.episodes)
 
+    random_ties = config.ties == "random"
+
     def policy(q: np.ndarray, epsilon: float) -> int:
-        return int(epsilon_greedy(q, rng.random(2), epsilon))
+        return int(epsilon_greedy(q, rng.random(2), epsilon, random_ties))
 
     for episode in range(config.episodes):
         epsilon = epsilon_at(
