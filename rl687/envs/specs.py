@@ -5,8 +5,9 @@ Gymnasium's `EnvSpec` says how to make an environment and when its episodes are 
 rl687's pages, measures and features ask of it: how the text names it, the bounds
 its Fourier basis scales the observation by, the range of an episode's return, the
 discount its exact model is solved at, which dimensions of its observation are
-angles, and whether it has an exact model. Code above this module asks `get`, never
-compares an id.
+angles, whether it has an exact model, and the other observations it offers, each
+a function of gymnasium's (`Observation`: Acrobot's four-number state). Code above
+this module asks `get`, never compares an id.
 
 An environment nobody declared still runs (any gymnasium id with ``Discrete``
 actions): `get` derives its declaration from gymnasium's spec, its names from its
@@ -38,6 +39,36 @@ from rl687.errors import ConfigError
 
 #: The entry-point group from which installed distributions add their declarations.
 ENTRY_POINT_GROUP = "rl687.environments"
+
+#: The name of gymnasium's own observation of an environment, which every one has.
+OBSERVATION = "observation"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """An observation an environment offers besides gymnasium's, computed from gymnasium's.
+
+    A configuration asks for it by name (its ``observation`` field). The reference
+    loops see it through a gymnasium wrapper (`rl687.envs.observed.Observed`); a
+    batched environment computes it in its compiled code where it can (its
+    ``views``), else through the same wrapper. Either way the numbers are those of
+    ``transform``, one compiled function.
+
+    >>> from rl687.envs import specs
+    >>> state = specs.get("Acrobot-v1").observation("state")
+    >>> state.transform, len(state.bounds)
+    ('rl687.envs.batched.acrobot:state_of', 4)
+    >>> specs.get("Acrobot-v1").observation("observation") is None  # gymnasium's own
+    True
+    """
+
+    name: str
+    """Its name, the value of a configuration's ``observation`` that asks for it."""
+    bounds: tuple[tuple[float, float], ...]
+    """The (low, high) of each of its dimensions: its ``Box``, and its Fourier basis's bounds."""
+    transform: str
+    """Where its function is, ``"module:function"``: a compiled function ``(obs, out) -> out``
+    that writes it into ``out`` (float64) from one of gymnasium's observations ``obs``."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +105,8 @@ class Environment:
     cells: bool = False
     """Whether its ``Discrete`` observation is a cell of a grid whose (row, column) the
     Fourier basis takes as its inputs (else only one-hot features are defined for it)."""
+    observations: tuple[Observation, ...] = ()
+    """The observations it offers besides gymnasium's (`OBSERVATION`), each by its name."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -83,6 +116,24 @@ class Environment:
             object.__setattr__(self, "slug", re.sub(r"[^a-z0-9]+", "-", slug).strip("-"))
         if not self.short:
             object.__setattr__(self, "short", self.id.rsplit("/", 1)[-1].split("-")[0])
+
+    def observation_names(self) -> tuple[str, ...]:
+        """The names a configuration's ``observation`` may take: `OBSERVATION`, and its own."""
+        return (OBSERVATION, *(o.name for o in self.observations))
+
+    def observation(self, name: str) -> Observation | None:
+        """Its observation ``name``; None for gymnasium's own (`OBSERVATION`).
+
+        A `ConfigError` for a name it does not declare.
+        """
+        if name == OBSERVATION:
+            return None
+        for view in self.observations:
+            if view.name == name:
+                return view
+        raise ConfigError(
+            f"observation must be one of {self.observation_names()} for {self.id}; got {name!r}"
+        )
 
     @property
     def time_limit(self) -> int | None:
@@ -164,8 +215,10 @@ def _alike(env_id: str) -> Environment | None:
     mine = gym.spec(env_id)
     for spec in ENVIRONMENTS.values():
         if spec.id in gym.registry and gym.spec(spec.id).entry_point == mine.entry_point:
-            if mine.kwargs:  # its dynamics or rewards may differ: the basis bounds alone
-                return Environment(env_id, bounds=spec.bounds, angles=spec.angles)
+            if mine.kwargs:  # its dynamics or rewards may differ: what its observations are alone
+                return Environment(
+                    env_id, bounds=spec.bounds, angles=spec.angles, observations=spec.observations
+                )
             return dataclasses.replace(spec, id=env_id, name="", short="", slug="")
     return None
 
@@ -194,6 +247,21 @@ register(
         short="Acrobot",
         # a step costs −1 until the one that reaches the goal, which pays 0
         reward_range=(-1.0, 0.0),
+        observations=(
+            # (θ₁, θ₂, θ̇₁, θ̇₂), the state of Sutton (1996) and Konidaris et al. (2011):
+            # the angles from (cos θ, sin θ) by atan2, in gymnasium's [−π, π]; the
+            # velocities within gymnasium's bounds, 4π and 9π
+            Observation(
+                "state",
+                bounds=(
+                    (-math.pi, math.pi),
+                    (-math.pi, math.pi),
+                    (-4 * math.pi, 4 * math.pi),
+                    (-9 * math.pi, 9 * math.pi),
+                ),
+                transform="rl687.envs.batched.acrobot:state_of",
+            ),
+        ),
     )
 )
 register(

@@ -144,6 +144,9 @@ class CommonConfig:
     """Discount factor γ in [0, 1]."""
     features: str = "fourier"
     """``fourier`` (cosine basis) or ``onehot`` (one feature per state, Discrete envs)."""
+    observation: str = "observation"
+    """What the features read: ``observation``, gymnasium's, or another the environment
+    declares (Acrobot's ``state``, (θ₁, θ₂, θ̇₁, θ̇₂): Sutton, 1996)."""
     alpha_scaling: bool = False
     """Scale each feature's step size by 1 / ‖c_i‖ (Konidaris et al., 2011)."""
     bounds: tuple[tuple[float, float], ...] | None = None
@@ -165,13 +168,21 @@ class CommonConfig:
         int_at_least("order", self.order, 0)
         unit_interval("gamma", self.gamma)
         check(self.features in FEATURES, "features", f"one of {FEATURES}", self.features)
+        spec = specs.get(self.env_id)
+        check(
+            isinstance(self.observation, str) and self.observation in spec.observation_names(),
+            "observation",
+            f"one of {spec.observation_names()} for {self.env_id}",
+            self.observation,
+        )
+        view = spec.observation(self.observation)
         check(
             isinstance(self.alpha_scaling, bool),
             "alpha_scaling",
             "True or False",
             self.alpha_scaling,
         )
-        if isinstance(obs_space, gym.spaces.Discrete) and not specs.get(self.env_id).cells:
+        if isinstance(obs_space, gym.spaces.Discrete) and not spec.cells:
             check(
                 self.features == "onehot",
                 "features",
@@ -186,7 +197,10 @@ class CommonConfig:
                 "'fourier' for an environment with Box observations",
                 self.features,
             )
-        d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
+        if view is not None:
+            d = len(view.bounds)
+        else:
+            d = obs_space.shape[0] if isinstance(obs_space, gym.spaces.Box) else 2
         if self.features != "onehot":
             n_features = (self.order + 1) ** d
             check(

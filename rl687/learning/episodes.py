@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from rl687.envs import specs
+from rl687.envs.observed import Observed
 from rl687.learning.features import make_features, step_sizes
 
 
@@ -49,9 +51,13 @@ def setup(config, alpha: float, env: gym.Env | None = None):
     """Return (env, features, per-feature step sizes α) for a reference run.
 
     ``env`` is the environment to run in, by default ``gym.make(config.env_id)``
-    (one that counts its steps, `StepCounter`, for example).
+    (one that counts its steps, `StepCounter`, for example); seen through another
+    of its observations (`Observed`) if the configuration's ``observation`` asks.
     """
     env = gym.make(config.env_id) if env is None else env
+    view = specs.get(config.env_id).observation(config.observation)
+    if view is not None:
+        env = Observed(env, view)
     features = make_features(config, env.observation_space)
     return env, features, step_sizes(features, alpha, config.alpha_scaling)
 

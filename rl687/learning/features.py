@@ -351,7 +351,10 @@ def make_features(config, obs_space: gym.Space):
 
     Returns an object with ``n_features`` and ``__call__(observations) -> φ`` and,
     for Fourier features, ``step_sizes``. For the GridWorld the Fourier inputs
-    are the (row, column) coordinates of each cell.
+    are the (row, column) coordinates of each cell. With another of the
+    environment's observations (``config.observation``), the basis is over that
+    observation, bounded by its declaration (`rl687.envs.specs.Observation`), and
+    ``obs_space``, gymnasium's, is not read.
 
     Examples
     --------
@@ -375,7 +378,19 @@ def make_features(config, obs_space: gym.Space):
     >>> phi(np.array([0, 22]))
     array([[ 1.,  1.,  1.,  1.],
            [ 1., -1., -1.,  1.]])
+
+    Another observation the environment declares has its own bounds: Acrobot's state
+    (θ₁, θ₂, θ̇₁, θ̇₂), four numbers, so 4⁴ features at order 3 where its six-number
+    observation has 4⁶.
+
+    >>> state = rl687.make_config("sarsa", env_id="Acrobot-v1", order=3, observation="state")
+    >>> phi = make_features(state, gym.make("Acrobot-v1").observation_space)
+    >>> phi.n_features, np.round(phi.low / np.pi, 6).tolist()
+    (256, [-1.0, -1.0, -4.0, -9.0])
     """
+    view = specs.get(config.env_id).observation(config.observation)
+    if view is not None:
+        return FourierBasis(config.order, config.bounds or view.bounds)
     if isinstance(obs_space, gym.spaces.Discrete):
         if config.features == "onehot":
             return TabularFeatures(np.eye(obs_space.n))

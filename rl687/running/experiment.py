@@ -157,7 +157,7 @@ def run(
     >>> import rl687
     >>> df = rl687.run("sarsa", "CartPole-v1", episodes=3, runs=2, cache=False, workers=1)
     >>> df.shape
-    (6, 22)
+    (6, 23)
     >>> list(df.columns[-5:])
     ['run', 'episode', 'return', 'length', 'diverged']
     >>> df.loc[df.run == 0, "length"].tolist()
@@ -199,7 +199,7 @@ def sweep(
     ...     cache=False, workers=1,
     ... )
     >>> df.shape
-    (12, 22)
+    (12, 23)
     >>> df.groupby(["n", "alpha"])["return"].mean().round(2).to_dict()
     {(1, 0.001): 28.0, (1, 0.01): 15.33, (4, 0.001): 17.0, (4, 0.01): 17.0}
     """

@@ -72,10 +72,13 @@ def run_key(config, run: int, key: str | None = None) -> str:
 
 @functools.cache
 def _dims_of(key: tuple) -> tuple[int, int]:
-    algo, env_id, features, order, bounds = key
+    algo, env_id, features, order, bounds, observation = key
     env = gym.make(env_id)
     try:
-        config = make_config(algo, env_id=env_id, features=features, order=order, bounds=bounds)
+        config = make_config(
+            algo, env_id=env_id, features=features, order=order, bounds=bounds,
+            observation=observation,
+        )  # fmt: skip
         return make_features(config, env.observation_space).n_features, int(env.action_space.n)
     finally:
         env.close()

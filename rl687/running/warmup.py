@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from rl687.envs.specs import OBSERVATION
 from rl687.learning.algorithms import run_lanes
 from rl687.learning.engine import batch_key
 from rl687.numerics import jit
@@ -47,12 +48,15 @@ def engine_on_disk() -> bool:
 def _mark(config) -> Path | None:
     """The file whose presence says that ``config``'s engine is compiled on disk.
 
-    One per algorithm, environment and kind of features: what decides the types
-    numba compiles for (the order or the bounds of the features do not).
+    One per algorithm, environment, kind of features and observation: what decides
+    the types numba compiles for (the order or the bounds of the features do not).
+    Gymnasium's own observation is marked as before it could be another.
     """
     if not jit.CACHE_DIR:
         return None
     compiled_for = (config.algo, config.env_id, config.features)
+    if config.observation != OBSERVATION:
+        compiled_for += (config.observation,)
     name = hashlib.sha256(repr(compiled_for).encode()).hexdigest()[:20]
     return Path(jit.CACHE_DIR) / "ready" / name
 

@@ -166,6 +166,10 @@ def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
         (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
         (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
         (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
+        (
+            ["--algo", "sarsa", "--env", "CartPole-v1", "--observation", "state"],
+            "observation must be one of ('observation',) for CartPole-v1; got 'state'",
+        ),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-inf"], "alpha must be a finite"),
@@ -222,6 +226,20 @@ def test_ties_broken_at_random_on_the_command_line_are_the_api_s(tmp_path, monke
         epsilon=0.1, workers=1,
     )  # fmt: skip
     assert df["length"].tolist() != first["length"].tolist()
+
+
+def test_acrobot_s_state_on_the_command_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "state.csv"
+    args = ["--env", "Acrobot-v1", "--observation", "state", "--order", "3", "--epsilon", "0.1"]
+    budget = ["--episodes", "2", "--runs", "1", "--workers", "1", "--out", str(out)]
+    assert main(["run", "--algo", "sarsa", *args, *budget]) == 0
+    df = pd.read_csv(out)
+    assert set(df.observation) == {"state"} and len(df) == 2
+    api = rl687.run(
+        "sarsa", "Acrobot-v1", observation="state", order=3, epsilon=0.1, episodes=2, runs=1
+    )
+    assert df["return"].tolist() == api["return"].tolist()
 
 
 def test_minus_zero_on_the_command_line_is_the_run_of_zero(tmp_path, monkeypatch, capsys):

@@ -130,6 +130,57 @@ def test_mountain_car_equals_gymnasium_at_the_goal_and_at_the_left_wall():
     assert goals > 100 and walls > 0
 
 
+def test_acrobot_observed_by_its_state_equals_gymnasium_seen_through_the_wrapper():
+    from rl687.envs import specs
+    from rl687.envs.observed import Observed
+
+    state = specs.get("Acrobot-v1").observation("state")
+    seeds = [11, 12, 13]
+    batched = make_batched("Acrobot-v1", seeds, state)
+    assert type(batched).__name__ == "BatchedAcrobotState"
+    envs = [Observed(gym.make("Acrobot-v1"), state) for _ in seeds]
+    rng = np.random.default_rng(5)
+    obs_b = batched.reset_lanes(range(3)).copy()
+    obs_g = np.array([env.reset(seed=s)[0] for env, s in zip(envs, seeds, strict=True)])
+    ends = 0
+    for _ in range(1500):
+        np.testing.assert_array_equal(obs_b, obs_g)
+        # the state read off the observation is gymnasium's own, to float32's precision
+        true = np.array([env.unwrapped.state for env in envs])
+        np.testing.assert_allclose(obs_g[:, :2], true[:, :2], rtol=0, atol=1e-6)
+        np.testing.assert_array_equal(obs_g[:, 2:], true[:, 2:].astype(np.float32))
+        assert (np.abs(obs_g[:, :2]) <= np.pi).all()
+        actions = rng.integers(3, size=3)
+        obs_b, r_b, term_b, trunc_b = batched.step(actions)
+        obs_b = obs_b.copy()
+        steps = [env.step(int(a)) for env, a in zip(envs, actions, strict=True)]
+        obs_g = np.array([o for o, *_ in steps])
+        for i, (_, r, term, trunc, _) in enumerate(steps):
+            assert (r, term, trunc) == (r_b[i], term_b[i], trunc_b[i])
+        ended = [i for i, (_, _, term, trunc, _) in enumerate(steps) if term or trunc]
+        if ended:
+            ends += len(ended)
+            obs_b = batched.reset_lanes(ended).copy()
+            for i in ended:
+                obs_g[i] = envs[i].reset()[0]
+    assert ends >= 3
+
+
+def test_an_observation_without_a_native_view_runs_through_the_vector_api(monkeypatch):
+    from rl687.envs import specs
+    from rl687.envs.batched import BatchedAcrobot
+
+    state = specs.get("Acrobot-v1").observation("state")
+    native = make_batched("Acrobot-v1", [3, 4], state)
+    monkeypatch.setattr(BatchedAcrobot, "views", {})
+    with make_batched("Acrobot-v1", [3, 4], state) as fallback:
+        assert isinstance(fallback, BatchedGymVector)
+        np.testing.assert_array_equal(fallback.reset_lanes([0, 1]), native.reset_lanes([0, 1]))
+        for t in range(50):
+            a = np.array([t % 3, 2])
+            np.testing.assert_array_equal(fallback.step(a)[0], native.step(a)[0])
+
+
 def test_any_discrete_gym_env_runs_through_the_vector_api():
     batched = make_batched(CARTPOLE_WITH_KWARGS, [3, 4, 5])
     assert isinstance(batched, BatchedGymVector)

@@ -69,3 +69,28 @@ def test_the_declared_bounds_are_the_basis_bounds() -> None:
     space = gym.make("CartPole-v1").observation_space
     assert default_bounds("CartPole-v1", space) == specs.get("CartPole-v1").bounds
     assert specs.get("CartPole-v1").angles == (2,)
+
+
+def test_acrobot_offers_its_state_and_every_environment_gymnasium_s_observation() -> None:
+    import math
+
+    acrobot = specs.get("Acrobot-v1")
+    assert acrobot.observation_names() == ("observation", "state")
+    state = acrobot.observation("state")
+    assert state.bounds == (
+        (-math.pi, math.pi),
+        (-math.pi, math.pi),
+        (-4 * math.pi, 4 * math.pi),
+        (-9 * math.pi, 9 * math.pi),
+    )
+    assert specs.get("CartPole-v1").observation_names() == ("observation",)
+    assert specs.get("CartPole-v1").observation(specs.OBSERVATION) is None
+    with pytest.raises(ConfigError, match=r"observation must be one of \('observation',\) for"):
+        specs.get("CartPole-v1").observation("state")
+    # the state is a function of the observation: an id of Acrobot's entry point offers it too
+    gym.register("rl687-test/AcrobotShort-v1", entry_point=gym.spec("Acrobot-v1").entry_point,
+                 max_episode_steps=50)  # fmt: skip
+    try:
+        assert specs.get("rl687-test/AcrobotShort-v1").observation("state") == state
+    finally:
+        del gym.registry["rl687-test/AcrobotShort-v1"]

@@ -163,6 +163,39 @@ def test_random_ties_do_not_depend_on_the_number_of_workers():
             assert_same_run(a, b)
 
 
+#: Acrobot learned from its four-number state (θ₁, θ₂, θ̇₁, θ̇₂), by every algorithm.
+ACROBOT_STATE = [
+    ("sarsa", dict(alpha=0.01, order=3, n=4, epsilon=0.1)),
+    ("sarsa-lambda", dict(alpha=0.01, order=3, lam=0.9, epsilon=0.1, ties="random")),
+    ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=3)),
+]
+
+
+@pytest.mark.parametrize("algo,params", ACROBOT_STATE)
+def test_engine_equals_reference_on_acrobot_s_state(algo, params):
+    c = rl687.make_config(algo, env_id="Acrobot-v1", episodes=6, observation="state", **params)
+    lanes = [(c, 0), (c, 1), (c.replace(seed=3), 0)]
+    batch = run_lanes(lanes)
+    assert type(batch.env).__name__ == "BatchedAcrobotState"
+    assert batch.F == 256  # 4⁴ at order 3, where the six-number observation has 4⁶
+    for (config, run), got in zip(lanes, batch.results, strict=True):
+        assert_same_run(got, REFERENCE[algo](config, run))
+
+
+def test_acrobot_s_state_through_the_vector_api_is_the_engine_s(monkeypatch):
+    from rl687.envs.batched import BatchedAcrobot
+
+    c = rl687.make_config(
+        "sarsa", env_id="Acrobot-v1", alpha=0.01, order=2, n=2, episodes=3, observation="state"
+    )
+    native = run_lanes([(c, 0), (c, 1)]).results
+    monkeypatch.setattr(BatchedAcrobot, "views", {})
+    batch = run_lanes([(c, 0), (c, 1)])
+    assert not batch.native
+    for got, want in zip(batch.results, native, strict=True):
+        assert_same_run(got, want)
+
+
 def test_episodes_differ_between_runs():
     c = _configs("sarsa", "CartPole-v1", 10)[0]
     a, b = run_lanes([(c, 0), (c, 1)]).results

@@ -29,6 +29,15 @@ BAD = [
     (dict(features="tiles"), "features must be one of"),
     (dict(ties="middle"), "ties must be one of ('first', 'random'); got 'middle'"),
     (dict(ties=1), "ties must be one of ('first', 'random'); got 1"),
+    (dict(observation="state"), "observation must be one of ('observation',) for CartPole-v1"),
+    (
+        dict(env_id="Acrobot-v1", observation="angles"),
+        "observation must be one of ('observation', 'state') for Acrobot-v1; got 'angles'",
+    ),
+    (
+        dict(env_id="Acrobot-v1", observation="state", order=11),
+        "order must be at most 10 for a 4-dimensional state",
+    ),
     (dict(env_id="Acrobot-v1", features="onehot"), "features must be 'fourier'"),
     (dict(bounds=[(0, 1)]), "bounds must be 4 finite (low, high) pairs"),
     (dict(lambda_=0.9), "unknown parameter(s) for sarsa: lambda_"),

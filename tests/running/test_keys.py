@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["ed168ebd57105269f748b239", "380bcc02e83b99caa09b5b89", "1554ef9f9cb93d0c0e7a0923"]
+KEYS = ["660708ec8a4bf1e511317572", "923722ba3af27b0e236ee941", "978020a1e303dac6254462af"]

@@ -6,6 +6,10 @@ wrapped to [−π, π], velocities bounded by 4π and 9π; reward −1, 0 on rea
 Observations are (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂) in float32. The
 arithmetic of `step` is gymnasium's ``AcrobotEnv.step``, operation for operation
 (``tests/envs/test_batched.py`` steps both side by side).
+
+Its declaration also offers the four-number state (θ₁, θ₂, θ̇₁, θ̇₂) of Sutton (1996)
+and Konidaris et al. (2011) as an observation, ``state``, computed from gymnasium's
+observation by `state_of`; `BatchedAcrobotState` computes it in its compiled steps.
 """
 
 from __future__ import annotations
@@ -130,6 +134,7 @@ class BatchedAcrobot(StartedBatch):
     env_class = AcrobotEnv
     Arrays = AcrobotArrays
     kernels = Kernels(step, reset_from_start, observations)
+    # views: set below, `BatchedAcrobotState`
 
     def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
         super().__init__(rngs, max_episode_steps)
@@ -153,3 +158,97 @@ class BatchedAcrobot(StartedBatch):
             self.state, self.obs, self.elapsed, self.max_episode_steps, TWO, self.reward,
             self.terminated, self.truncated, self._starts.buf, self._starts.pos,
         )  # fmt: skip
+
+
+# -- the four-number state, as an observation ------------------------------------------------
+
+
+@compiled(forceinline=True)
+def state_of(obs, out):
+    """The state (θ₁, θ₂, θ̇₁, θ̇₂) of an observation (cos θ₁, sin θ₁, cos θ₂, sin θ₂, θ̇₁, θ̇₂).
+
+    θ = atan2(sin θ, cos θ) of the observation's float32 cosine and sine, read as float64,
+    wrapped to [−π, π] as gymnasium's step wraps θ (`_wrap`; atan2's range is that
+    already, so it leaves each as it is); θ̇₁, θ̇₂ as they are. Into ``out`` (float64).
+    The one function the reference loops (`rl687.envs.observed.Observed`) and the compiled
+    steps (`BatchedAcrobotState`) compute it by.
+    """
+    out[0] = _wrap(math.atan2(np.float64(obs[1]), np.float64(obs[0])), -math.pi, math.pi)
+    out[1] = _wrap(math.atan2(np.float64(obs[3]), np.float64(obs[2])), -math.pi, math.pi)
+    out[2] = obs[4]
+    out[3] = obs[5]
+    return out
+
+
+class AcrobotStateArrays(NamedTuple):
+    """A batch of Acrobot lanes observed by their state, as the compiled loops take it."""
+
+    state: np.ndarray  # (L, 5) float64: θ₁, θ₂, θ̇₁, θ̇₂ and the last torque
+    obs: np.ndarray  # (L, 6) float32, gymnasium's observation
+    elapsed: np.ndarray  # (L,) steps into the episode
+    max_steps: int  # the time limit
+    two: np.ndarray  # `TWO`
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    starts: np.ndarray  # (L, B, 10) start states, each followed by its first observation
+    spos: np.ndarray  # (L,) how many of each lane's are used
+    observed: np.ndarray  # (L, 4) float64: `state_of` each observation, what the batch observes
+
+
+@compiled
+def step_observing_state(env, actions, mask):
+    """`step`, then the state of each lane's observation (`state_of`) into ``env.observed``."""
+    refill = step(env, actions, mask)
+    for i in range(env.obs.shape[0]):
+        state_of(env.obs[i], env.observed[i])
+    return refill
+
+
+@compiled(inline=True)
+def reset_observing_state(env, i):
+    """`reset_from_start` of lane i, then the state of its first observation, into ``observed``."""
+    refill = reset_from_start(env, i)
+    state_of(env.obs[i], env.observed[i])
+    return refill
+
+
+@compiled(inline=True)
+def observed_state(env):
+    """The state of every lane's observation, (L, 4) float64 (`state_of`)."""
+    return env.observed
+
+
+class BatchedAcrobotState(BatchedAcrobot):
+    """Acrobot-v1 observed by its state (θ₁, θ₂, θ̇₁, θ̇₂), batched: `AcrobotStateArrays`.
+
+    The dynamics, starts and observations of `BatchedAcrobot`; each observation's state
+    (`state_of`) is what the batch observes.
+    """
+
+    Arrays = AcrobotStateArrays
+    kernels = Kernels(step_observing_state, reset_observing_state, observed_state)
+    _LANE_ARRAYS = ("state", "obs", "observed")
+
+    def __init__(self, rngs: list[np.random.Generator], max_episode_steps: int = 500) -> None:
+        super().__init__(rngs, max_episode_steps)
+        self.observed = np.zeros((self.n_lanes, 4))
+
+    @property
+    def observations(self) -> np.ndarray:
+        """The state of every lane's observation, (L, 4) float64."""
+        return self.observed
+
+    def reset_lanes(self, lanes) -> np.ndarray:
+        """Start each of ``lanes`` from its next start state; return `observations`."""
+        obs = super().reset_lanes(lanes)
+        for i in np.asarray(lanes, dtype=np.int64):
+            state_of(obs[i], self.observed[i])
+        return self.observed
+
+    def kernel_args(self) -> AcrobotStateArrays:
+        """The batch's arrays for the compiled loops."""
+        return AcrobotStateArrays(*super().kernel_args(), self.observed)
+
+
+BatchedAcrobot.views = {"state": BatchedAcrobotState}

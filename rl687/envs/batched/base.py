@@ -159,6 +159,10 @@ class NativeBatch(BatchedEnv):
         its `Kernels`;
     ``_LANE_ARRAYS``
         the names of its lane arrays beyond those of every native batch, for `compact`;
+    ``views``
+        the batches of it that observe another of its declared observations
+        (`rl687.envs.specs.Observation`), by the observation's name, if any: each a
+        subclass that computes it in its compiled code;
 
     and defines `kernel_args`, `observations` and `reset_lanes`. Lanes are set
     up by `__init__`: one generator each and a time limit.
@@ -168,6 +172,7 @@ class NativeBatch(BatchedEnv):
     Arrays: ClassVar[type]
     kernels: ClassVar[Kernels]
     _LANE_ARRAYS: ClassVar[tuple[str, ...]] = ()
+    views: ClassVar[dict[str, type[NativeBatch]]] = {}
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 
 from rl687.envs.batched.base import BatchedEnv
+from rl687.envs.observed import Observed
 
 
 class BatchedGymVector(BatchedEnv):
@@ -20,14 +21,19 @@ class BatchedGymVector(BatchedEnv):
     of its last episode leaves its copy untouched, as the reference loop does.
     `close` closes the vector environment and its copies; the batch that opened
     it (`rl687.learning.engine.lanes.LaneBatch`) does so when its run ends
-    (`rl687.learning.engine.driver.drive`).
+    (`rl687.learning.engine.driver.drive`). With ``view`` (an
+    `rl687.envs.specs.Observation`), each copy is seen through it (`Observed`).
     """
 
-    def __init__(self, env_id: str, seeds: list[int]) -> None:
+    def __init__(self, env_id: str, seeds: list[int], view=None) -> None:
         self.env_id = env_id
+
+        def make() -> gym.Env:
+            env = gym.make(env_id)
+            return env if view is None else Observed(env, view)
+
         self.vec = gym.vector.SyncVectorEnv(
-            [lambda: gym.make(env_id) for _ in seeds],
-            autoreset_mode=gym.vector.AutoresetMode.DISABLED,
+            [make for _ in seeds], autoreset_mode=gym.vector.AutoresetMode.DISABLED
         )
         self.single_observation_space = self.vec.single_observation_space
         self.single_action_space = self.vec.single_action_space

@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 from numba.extending import register_jitable
 
+from rl687.envs import specs
 from rl687.envs.batched import NativeBatch, make_batched, observe_native, reset_native
 from rl687.learning.episodes import Episodes
 from rl687.learning.features import features_into, make_features, step_sizes
@@ -31,7 +32,10 @@ FOREVER = 1 << 62
 
 def batch_key(config) -> tuple:
     """Lanes whose configurations share this key can step in one batch."""
-    return (config.algo, config.env_id, config.features, config.order, config.bounds)
+    return (
+        config.algo, config.env_id, config.features, config.order, config.bounds,
+        config.observation,
+    )  # fmt: skip
 
 
 class Lanes(NamedTuple):
@@ -129,12 +133,14 @@ def make_env_and_features(lanes: list[tuple], env_seeds: list[int] | None = None
 
     ``lanes`` are (config, run) pairs sharing `batch_key`; ``env_seeds`` their
     environment seeds, if already drawn (`lane_seeds`). The feature map is that
-    of their configuration for the environment's observation space.
+    of their configuration for the environment's observation space; the batch observes
+    the configuration's ``observation`` (`rl687.envs.specs.Observation`).
     """
     config = lanes[0][0]
     if env_seeds is None:
         env_seeds = [lane_seeds(c.seed, run)[1] for c, run in lanes]
-    env = make_batched(config.env_id, env_seeds)
+    view = specs.get(config.env_id).observation(config.observation)
+    env = make_batched(config.env_id, env_seeds, view)
     return env, make_features(config, env.single_observation_space)
 
 
