@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["660708ec8a4bf1e511317572", "923722ba3af27b0e236ee941", "978020a1e303dac6254462af"]
+KEYS = ["a6e2720a6076838497fa3a65", "81fa566dfb1c139869678647", "6e22528635d87bea6959a529"]

@@ -118,7 +118,12 @@ def _implement(algorithm: LaneAlgorithm) -> None:
     def ours(agent) -> bool:
         return getattr(agent, "instance_class", None) is cls
 
-    @overload(step, jit_options=_OPTIONS)
+    # An inlined step is forced into the driver's loops too: LLVM's own measure of the
+    # cost of inlining grows with the agent's fields, and SARSA's agent of 18 arrays was
+    # kept as a call, which made a GridWorld step 70% slower than with 17.
+    step_options = {**_OPTIONS, "forceinline": True} if algorithm.inline_step else _OPTIONS
+
+    @overload(step, jit_options=step_options)
     def _step(g, lanes, agent, reward, terminated, truncated):
         if not ours(agent):
             return None
@@ -159,8 +164,9 @@ class LaneAlgorithm:
 
     See the module's docstring for what each is. With ``inline_step`` the step
     is compiled into the small function through which the driver's loop calls
-    it, where its arguments are borrowed, so that its views of them cost nothing;
-    otherwise it is called from there. The start of a lane is always compiled in.
+    it, where its arguments are borrowed, so that its views of them cost nothing,
+    and that function into the driver's loops (LLVM's ``forceinline``); otherwise
+    it is called from there. The start of a lane is always compiled in.
     """
 
     agent: type
