@@ -22,7 +22,8 @@ venv: $(STAMP)
 
 # The stamp is newer than both inputs once they are installed, so an unchanged
 # tree costs nothing; editing either file reinstalls. The engine is compiled for
-# every algorithm and environment of the study once here, so a first run is warm.
+# every algorithm and environment of the study and of the report's pages once here,
+# so a first run is warm.
 # pip installs without byte-compiling (a third of its time, on one core); the
 # packages are byte-compiled on the other core while the engine compiles on this
 # one (compileall reports the odd file it cannot compile, such as a package's

@@ -23,5 +23,7 @@ chapters:
   - file: book/_generated/audit
   - file: book/_generated/performance
   - file: book/reproduce
+    sections:
+      - file: book/_generated/classic
   - file: book/api
   - file: book/references

@@ -66,6 +66,10 @@ executions:
     notebook: notebooks/sarsa_lambda.ipynb
     reads: *study
 
+  # The Fourier basis's authors' setting on MountainCar, beside the study's choices.
+  - name: classic
+    notebook: notebooks/classic.ipynb
+
   - name: gridworld_dp
     notebook: notebooks/gridworld_dp.ipynb
     parameters:
@@ -99,7 +103,7 @@ executions:
   - name: performance
     notebook: notebooks/performance.ipynb
     after: [gridworld_dp, sarsa_cartpole, sarsa_acrobot, sarsa_gridworld, ac_cartpole, ac_acrobot,
-            ac_gridworld, sarsa_lambda, comparison, audit, explorer]
+            ac_gridworld, sarsa_lambda, classic, comparison, audit, explorer]
     parameters:
       quick: true
     reads: *study

@@ -20,6 +20,7 @@ import sys
 import textwrap
 import time
 import warnings
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rl687 import __version__
@@ -119,7 +120,8 @@ def build_parser(flags: list[Flag] | None = None) -> argparse.ArgumentParser:
     )
     sub.add_parser(
         "compile",
-        help="compile the engine for every algorithm and environment of the study, once",
+        help="compile the engine for every algorithm and environment of the study and of the "
+        "report's pages, once",
     )
     bench = sub.add_parser(
         "bench",
@@ -280,7 +282,8 @@ def _dispatch(args, flags: list[Flag], stats: dict) -> int:
         from rl687.running import warmup
         from rl687.study import settings as study
 
-        warmup.compile_configs(study.configs())
+        configs = study.configs()
+        warmup.compile_configs(configs + report_engines(Path.cwd(), configs))
         return 0
     if args.command == "bench":
         from rl687.bench.table import main as bench_main
@@ -308,6 +311,34 @@ def _dispatch(args, flags: list[Flag], stats: dict) -> int:
         cache=not args.no_cache,
         workers=args.workers,
     )
+
+
+def report_engines(root: Path, compiled: list) -> list:
+    """A configuration of each engine the report's pages run but ``compiled`` has not: one episode.
+
+    The pages of ``root``'s ``report.yml`` (none if there is none), as ``rl687 report``
+    checks them and asks them for their runs (`rl687.report.runs.planned`); an engine is
+    an algorithm, an environment, a kind of features and an observation, what decides
+    the code numba compiles (`rl687.running.warmup`).
+    """
+    from rl687.report.checks import check_executions
+    from rl687.report.plan import REPORT_FILE, load_report
+    from rl687.report.runs import planned
+
+    if not (root / REPORT_FILE).is_file():
+        return []
+    executions = load_report(root)
+
+    def engine(c) -> tuple:
+        return (c.algo, c.env_id, c.features, c.observation)
+
+    seen = {engine(c) for c in compiled}
+    out = []
+    for config in planned(executions, check_executions(executions, root)):
+        if engine(config) not in seen:
+            seen.add(engine(config))
+            out.append(config.replace(episodes=1, runs=1))
+    return out
 
 
 def _cache(action: str) -> int:

@@ -76,6 +76,19 @@ def test_the_cli_gives_a_clear_error_or_a_result_never_a_traceback(
 # --- flags generated from the registered configurations ----------------------------
 
 
+def test_compile_takes_the_engines_the_report_runs_beyond_the_study_s(tmp_path):
+    from checks import ROOT
+
+    from rl687.cli.commands import report_engines
+    from rl687.study import settings as study
+
+    engines = report_engines(ROOT, study.configs())
+    assert [(c.algo, c.env_id, c.episodes, c.runs) for c in engines] == [
+        ("sarsa-lambda", "MountainCar-v0", 1, 1)  # the classic page's
+    ]
+    assert report_engines(tmp_path, []) == []  # no report.yml: nothing more
+
+
 def test_version(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["--version"])

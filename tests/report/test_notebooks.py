@@ -84,6 +84,7 @@ def test_report_yml_is_valid_and_names_the_toc_pages() -> None:
         "ac_acrobot",
         "ac_gridworld",
         "comparison",
+        "classic",
     }
     assert expected <= set(names)
 
@@ -165,6 +166,7 @@ BAD_PARAMETERS = [
     ("actor_critic.ipynb", {"alpha_w": 0}, "alpha_w must be"),
     ("gridworld_dp.ipynb", {"gamma": 1.0}, "gamma must be"),
     ("comparison.ipynb", {"runs": 0}, "runs must be"),
+    ("classic.ipynb", {"algo": "actor-critic"}, "algo must be one of"),
 ]
 
 
