@@ -22,12 +22,12 @@ venv: $(STAMP)
 
 # The stamp is newer than both inputs once they are installed, so an unchanged
 # tree costs nothing; editing either file reinstalls. The engine is compiled for
-# every algorithm and environment of the study once here, so a first run is warm.
-# The pinned requirements are installed by uv (pinned itself, installed by pip):
-# the same pins, in 9 s where pip takes 80 to 90 s from a warm cache. uv does not
-# byte-compile; the packages are byte-compiled on the other core while the engine
-# compiles on this one (compileall reports the odd file it cannot compile, such as
-# a package's templates: that is not an error here).
+# every algorithm and environment of the study and of the report's pages once here,
+# so a first run is warm. The pinned requirements are installed by uv (pinned
+# itself, installed by pip): the same pins, in 9 s where pip takes 80 to 90 s from
+# a warm cache. uv does not byte-compile; the packages are byte-compiled on the
+# other core while the engine compiles on this one (compileall reports the odd file
+# it cannot compile, such as a package's templates: that is not an error here).
 UV_REQUIREMENT := uv==0.13.15
 
 $(STAMP): requirements.txt pyproject.toml

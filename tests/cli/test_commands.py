@@ -76,6 +76,19 @@ def test_the_cli_gives_a_clear_error_or_a_result_never_a_traceback(
 # --- flags generated from the registered configurations ----------------------------
 
 
+def test_compile_takes_the_engines_the_report_runs_beyond_the_study_s(tmp_path):
+    from checks import ROOT
+
+    from rl687.cli.commands import report_engines
+    from rl687.study import settings as study
+
+    engines = report_engines(ROOT, study.configs())
+    assert [(c.algo, c.env_id, c.episodes, c.runs) for c in engines] == [
+        ("sarsa-lambda", "MountainCar-v0", 1, 1)  # the classic page's
+    ]
+    assert report_engines(tmp_path, []) == []  # no report.yml: nothing more
+
+
 def test_version(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["--version"])
@@ -166,11 +179,23 @@ def test_cli_sweep_takes_comma_separated_lists(tmp_path, monkeypatch):
         (["--algo", "ppo", "--env", "CartPole-v1"], "algo must be one of"),
         (["--algo", "sarsa", "--env", "MountainCarContinuous-v0"], "Discrete actions"),
         (["--algo", "sarsa", "--env", "Acrobot-v1", "--order", "7"], "order must be at most 4"),
+        (
+            ["--algo", "sarsa", "--env", "CartPole-v1", "--observation", "state"],
+            "observation must be one of ('observation',) for CartPole-v1; got 'state'",
+        ),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--epsilon", "2"], "epsilon must be"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--n", "0"], "n must be an integer >= 1"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-inf"], "alpha must be a finite"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha=-inf"], "alpha must be a finite"),
         (["--algo", "sarsa", "--env", "CartPole-v1", "--alpha", "-1e-3"], "got -0.001"),
+        (
+            ["--algo", "sarsa-lambda", "--env", "CartPole-v1", "--ties", "low"],
+            "ties must be one of ('first', 'random'); got 'low'",
+        ),
+        (
+            ["--algo", "actor-critic", "--env", "CartPole-v1", "--ties", "random"],
+            "unknown parameter(s) for actor-critic: ties",
+        ),
         (
             ["--algo", "actor-critic", "--env", "CartPole-v1", "--alpha", "0.1"],
             "unknown parameter(s) for actor-critic: alpha",
@@ -193,6 +218,41 @@ def test_an_integer_past_int64_is_one_line_and_status_2(flag):
     name = flag.removeprefix("--").replace("-", "_")
     assert proc.stderr.startswith(f"rl687 run: error: {name} must be")
     assert "99999999999999999999" in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_ties_broken_at_random_on_the_command_line_are_the_api_s(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "ties.csv"
+    grid = ["--env", rl687.GRIDWORLD_ID, "--features", "onehot", "--gamma", "0.9"]
+    budget = ["--episodes", "4", "--runs", "2", "--epsilon", "0.1", "--workers", "1"]
+    code = main(["run", "--algo", "sarsa", *grid, *budget, "--ties", "random", "--out", str(out)])
+    assert code == 0
+    df = pd.read_csv(out)
+    assert set(df.ties) == {"random"}
+    api = rl687.run(
+        "sarsa", rl687.GRIDWORLD_ID, features="onehot", gamma=0.9, episodes=4, runs=2,
+        epsilon=0.1, ties="random", workers=1,
+    )  # fmt: skip
+    assert df["return"].tolist() == api["return"].tolist()
+    first = rl687.run(
+        "sarsa", rl687.GRIDWORLD_ID, features="onehot", gamma=0.9, episodes=4, runs=2,
+        epsilon=0.1, workers=1,
+    )  # fmt: skip
+    assert df["length"].tolist() != first["length"].tolist()
+
+
+def test_acrobot_s_state_on_the_command_line(tmp_path, monkeypatch):
+    monkeypatch.setenv("RL687_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "state.csv"
+    args = ["--env", "Acrobot-v1", "--observation", "state", "--order", "3", "--epsilon", "0.1"]
+    budget = ["--episodes", "2", "--runs", "1", "--workers", "1", "--out", str(out)]
+    assert main(["run", "--algo", "sarsa", *args, *budget]) == 0
+    df = pd.read_csv(out)
+    assert set(df.observation) == {"state"} and len(df) == 2
+    api = rl687.run(
+        "sarsa", "Acrobot-v1", observation="state", order=3, epsilon=0.1, episodes=2, runs=1
+    )
+    assert df["return"].tolist() == api["return"].tolist()
 
 
 def test_minus_zero_on_the_command_line_is_the_run_of_zero(tmp_path, monkeypatch, capsys):

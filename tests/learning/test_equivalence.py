@@ -22,6 +22,10 @@ SETTINGS = {
         dict(alpha=0.01, order=1, n=4, epsilon=0.1),
         dict(alpha=0.005, order=1, n=4, epsilon=0.3, seed=11),
     ],
+    ("sarsa", "MountainCar-v0"): [
+        dict(alpha=0.05, order=3, n=4, epsilon=0.1),
+        dict(alpha=0.02, order=3, n=1, epsilon=0.0, alpha_scaling=True, seed=7),
+    ],
     ("sarsa", "rl687/GridWorld687-v0"): [
         dict(alpha=0.05, order=1, n=3, gamma=0.9, epsilon=0.9, epsilon_decay=0.1, decay_every=4),
         dict(alpha=0.1, n=3, gamma=0.9, epsilon=0.3, features="onehot", seed=5),
@@ -35,6 +39,9 @@ SETTINGS = {
         dict(alpha_w=0.01, alpha_theta=0.01, order=1),
         dict(alpha_w=0.02, alpha_theta=0.05, order=1, sigma=2.0, seed=9),
     ],
+    ("actor-critic", "MountainCar-v0"): [
+        dict(alpha_w=0.05, alpha_theta=0.05, order=3),
+    ],
     ("actor-critic", "rl687/GridWorld687-v0"): [
         dict(alpha_w=0.05, alpha_theta=0.1, order=1, gamma=0.9),
         dict(alpha_w=0.1, alpha_theta=0.5, gamma=0.9, features="onehot", seed=6),
@@ -47,6 +54,10 @@ SETTINGS = {
     ("sarsa-lambda", "Acrobot-v1"): [
         dict(alpha=0.01, order=1, lam=0.9, epsilon=0.1),
         dict(alpha=0.005, order=1, lam=0.0, epsilon=0.3, seed=11),
+    ],
+    ("sarsa-lambda", "MountainCar-v0"): [
+        dict(alpha=0.05, order=3, lam=0.9, epsilon=0.0, alpha_scaling=True),
+        dict(alpha=0.05, order=3, lam=0.5, epsilon=0.1, seed=2),
     ],
     ("sarsa-lambda", "rl687/GridWorld687-v0"): [
         dict(
@@ -71,7 +82,7 @@ def _configs(algo, env_id, episodes):
 
 @pytest.mark.parametrize("algo,env_id", list(SETTINGS))
 def test_engine_equals_reference(algo, env_id):
-    episodes = 12 if env_id == "Acrobot-v1" else 25
+    episodes = 12 if env_id in ("Acrobot-v1", "MountainCar-v0") else 25
     configs = _configs(algo, env_id, episodes)
     # several settings and seeds in one batch where their features have the same shape
     groups = {}
@@ -104,6 +115,85 @@ def test_lanes_with_different_lambda_share_a_batch(env_id, gamma):
     lanes = [(base.replace(lam=lam), run) for lam in (0.0, 0.5, 0.9, 1.0) for run in (0, 1)]
     for (c, run), got in zip(lanes, run_lanes(lanes).results, strict=True):
         assert_same_run(got, sarsa_lambda_reference(c, run))
+
+
+#: Every ε-greedy algorithm, on each kind of environment, with ties broken at random: on the
+#: GridWorld's one-hot features every unvisited state ties all four actions; with a Fourier
+#: basis the actions tie while their weights are zero.
+RANDOM_TIES = [
+    ("sarsa", "CartPole-v1", dict(alpha=0.01, order=2, n=4, epsilon=0.1)),
+    ("sarsa", "MountainCar-v0", dict(alpha=0.05, order=3, n=1, epsilon=0.0)),
+    (
+        "sarsa",
+        "rl687/GridWorld687-v0",
+        dict(alpha=0.1, n=3, gamma=0.9, epsilon=0.1, features="onehot"),
+    ),
+    ("sarsa-lambda", "CartPole-v1", dict(alpha=0.01, order=2, lam=0.9, epsilon=0.1)),
+    ("sarsa-lambda", "MountainCar-v0", dict(alpha=0.05, order=3, lam=0.9, epsilon=0.0)),
+    (
+        "sarsa-lambda",
+        "rl687/GridWorld687-v0",
+        dict(alpha=0.1, lam=0.8, gamma=0.9, epsilon=0.1, features="onehot"),
+    ),
+]
+
+
+@pytest.mark.parametrize("algo,env_id,params", RANDOM_TIES)
+def test_engine_equals_reference_with_random_ties(algo, env_id, params):
+    episodes = 6 if env_id == "MountainCar-v0" else 20
+    c = rl687.make_config(algo, env_id=env_id, episodes=episodes, ties="random", **params)
+    first = c.replace(ties="first")
+    lanes = [(c, 0), (first, 0), (c, 1), (c.replace(seed=4), 0)]  # one batch, ties mixed
+    batch = run_lanes(lanes)
+    for (config, run), got in zip(lanes, batch.results, strict=True):
+        assert_same_run(got, REFERENCE[algo](config, run))
+    assert not np.array_equal(batch.results[0].weights["w"], batch.results[1].weights["w"])
+
+
+def test_random_ties_do_not_depend_on_the_number_of_workers():
+    configs = [
+        rl687.make_config(algo, env_id=env_id, episodes=15, runs=3, ties="random", **params)
+        for algo, env_id, params in RANDOM_TIES
+        if env_id != "MountainCar-v0"
+    ]
+    one = compute(configs, workers=1, cache=False)
+    two = compute(configs, workers=2, cache=False)
+    for runs_1, runs_2 in zip(one, two, strict=True):
+        for a, b in zip(runs_1, runs_2, strict=True):
+            assert_same_run(a, b)
+
+
+#: Acrobot learned from its four-number state (θ₁, θ₂, θ̇₁, θ̇₂), by every algorithm.
+ACROBOT_STATE = [
+    ("sarsa", dict(alpha=0.01, order=3, n=4, epsilon=0.1)),
+    ("sarsa-lambda", dict(alpha=0.01, order=3, lam=0.9, epsilon=0.1, ties="random")),
+    ("actor-critic", dict(alpha_w=0.01, alpha_theta=0.01, order=3)),
+]
+
+
+@pytest.mark.parametrize("algo,params", ACROBOT_STATE)
+def test_engine_equals_reference_on_acrobot_s_state(algo, params):
+    c = rl687.make_config(algo, env_id="Acrobot-v1", episodes=6, observation="state", **params)
+    lanes = [(c, 0), (c, 1), (c.replace(seed=3), 0)]
+    batch = run_lanes(lanes)
+    assert type(batch.env).__name__ == "BatchedAcrobotState"
+    assert batch.F == 256  # 4⁴ at order 3, where the six-number observation has 4⁶
+    for (config, run), got in zip(lanes, batch.results, strict=True):
+        assert_same_run(got, REFERENCE[algo](config, run))
+
+
+def test_acrobot_s_state_through_the_vector_api_is_the_engine_s(monkeypatch):
+    from rl687.envs.batched import BatchedAcrobot
+
+    c = rl687.make_config(
+        "sarsa", env_id="Acrobot-v1", alpha=0.01, order=2, n=2, episodes=3, observation="state"
+    )
+    native = run_lanes([(c, 0), (c, 1)]).results
+    monkeypatch.setattr(BatchedAcrobot, "views", {})
+    batch = run_lanes([(c, 0), (c, 1)])
+    assert not batch.native
+    for got, want in zip(batch.results, native, strict=True):
+        assert_same_run(got, want)
 
 
 def test_episodes_differ_between_runs():

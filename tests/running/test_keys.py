@@ -28,4 +28,4 @@ def test_the_keys_of_settings_without_minus_zero_are_those_they_were():
     assert [config_key(a), config_key(b), config_key(c)] == KEYS
 
 
-KEYS = ["7f7ecd4ddfe249da10449348", "46b126e1d71223ee20bacd7f", "78666f5b7a2d470012846161"]
+KEYS = ["21bd7cdf38c4f6a34cd7f669", "86282df75efe3ed9daf39877", "816b673c26a35a054ac2b781"]
