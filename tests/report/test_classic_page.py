@@ -32,7 +32,7 @@ def test_the_page_plans_the_authors_setting_and_each_option_as_the_study_has_it(
     "change,message",
     [
         ({"algo": "actor-critic"}, "algo must be one of ['sarsa', 'sarsa-lambda']"),
-        ({"first": 51}, "first must be an integer from 1 to episodes (50)"),
+        ({"first": 0}, "first must be an integer >= 1"),
         ({"last": 0}, "last must be an integer >= 1"),
         ({"smooth": 1.5}, "smooth must be an integer >= 1"),
         ({"runs": 0}, "runs must be an integer >= 1"),

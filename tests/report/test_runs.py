@@ -78,10 +78,11 @@ def test_an_algorithm_page_computes_nothing_it_did_not_plan(planned, monkeypatch
     assert _entries(planned["dir"]) == before
 
 
-@pytest.mark.parametrize("name", ["sarsa_lambda", "comparison", "explorer", "audit"])
+@pytest.mark.parametrize("name", ["sarsa_lambda", "comparison", "classic", "explorer", "audit"])
 def test_the_other_pages_compute_nothing_they_did_not_plan(planned, monkeypatch, name) -> None:
     parts = {
         "sarsa_lambda": ("lambda_zero_check",),
         "comparison": ("figures", "table"),
+        "classic": ("curves", "table"),
     }.get(name, ())
     _made(planned, name, monkeypatch, *parts)

@@ -77,8 +77,6 @@ def classic_configs(
         configs[f"without {field}"] = make_checked(
             algo, **setting, **{**authors, field: study_value}
         )
-    for name, k in (("first", first), ("last", last)):
-        _require(k <= episodes, name, f"an integer from 1 to episodes ({episodes})", k)
     return configs
 
 
@@ -122,9 +120,11 @@ def option_effects(frames: dict, first: int, last: int):
         row = {"setting": f"{field} = {study_value}"}
         for end, measure, k in ends:
             x, y = measure(authors, k), measure(other, k)
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and min(len(x), len(y)) > 1):
                 row[end] = row[f"authors − it, {end}"] = "–"
-                lines.append(f"- **{field}**, {end}: not compared, a run diverged.")
+                lines.append(
+                    f"- **{field}**, {end}: not compared, a run diverged or fewer than two runs."
+                )
                 continue
             d = difference_interval(x, y)
             row[end] = cell(mean_interval(y, bounds=bounds))
@@ -250,6 +250,8 @@ class ClassicPage(Page):
 
         from rl687.report.pages.common import show
 
-        table, lines = option_effects(self.frames, self.params["first"], self.params["last"])
+        # no more episodes than a run has (``--set episodes=4``, a quick look)
+        first, last = (min(self.params[k], self.params["episodes"]) for k in ("first", "last"))
+        table, lines = option_effects(self.frames, first, last)
         show(table)
         display(Markdown(lines))
