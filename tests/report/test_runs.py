@@ -40,6 +40,8 @@ def planned(tmp_path_factory):
         for e in executions:  # the claims read windows of up to 100 episodes
             if e.name == "audit":
                 e.parameters["episodes"] = AUDIT_EPISODES
+            if e.name == "classic":  # its table's windows within the few episodes
+                e.parameters.update(first=2, last=2)
         checked = checks.check_executions(executions, ROOT, SMALL)
         configs = runs.planned(executions, checked)
         done = runs.compute_planned(configs, ROOT, 1)
@@ -78,11 +80,11 @@ def test_an_algorithm_page_computes_nothing_it_did_not_plan(planned, monkeypatch
     assert _entries(planned["dir"]) == before
 
 
-@pytest.mark.parametrize("name", ["sarsa_lambda", "comparison", "classic", "explorer", "audit"])
+@pytest.mark.parametrize("name", ["sarsa_lambda", "comparison", "explorer", "audit", "classic"])
 def test_the_other_pages_compute_nothing_they_did_not_plan(planned, monkeypatch, name) -> None:
     parts = {
         "sarsa_lambda": ("lambda_zero_check",),
         "comparison": ("figures", "table"),
-        "classic": ("curves", "table"),
+        "classic": ("setting", "curves", "table"),
     }.get(name, ())
     _made(planned, name, monkeypatch, *parts)
