@@ -349,7 +349,10 @@ def test_the_audit_is_an_overview_with_the_claims_on_no_runs_apart(built_site: B
     textual = [c for c in claims if c.textual]
     unseen = [c for c in claims if not c.checkable]
     exact = len(claims) - len(measured) - len(textual) - len(unseen)
-    assert page.tables == [len(measured), exact, len(textual), len(unseen)]
+    # and, folded among the claims' details, the margins: a row for each kind of measure
+    from rl687.study.margins import KINDS
+
+    assert page.tables == [len(measured), exact, len(textual), len(unseen), len(KINDS)]
     text = " ".join(page.text)
     for verdict in ("holds", "does not hold", "inconsistent", "not checkable"):
         assert verdict in text
@@ -357,7 +360,9 @@ def test_the_audit_is_an_overview_with_the_claims_on_no_runs_apart(built_site: B
     html = html_file.read_text(encoding="utf-8")
     for claim in claims:
         assert f'id="audit-{claim.id}"' in html, claim.id
-    assert html.count('<details class="sd-sphinx-override sd-dropdown') == len(claims)
+    # one folded detail per claim, and the folded margins
+    assert html.count('<details class="sd-sphinx-override sd-dropdown') == len(claims) + 1
+    assert 'id="audit-margins"' in html
 
 
 # -- the audit at a glance: its height, its rows' verdicts, the first page's findings -------
