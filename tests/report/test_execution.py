@@ -102,7 +102,8 @@ def test_a_build_records_its_time_by_phase_and_a_build_with_nothing_to_do_keeps_
     phases = record["phase seconds"]
     assert set(phases) == {"plan", "runs", "notebooks", "book"}
     assert phases["notebooks"] > 0 and phases["book"] == 0  # --no-build: no book
-    assert phases["notebooks"] <= record["total seconds"]
+    # the executions' time is the runs' and the notebooks', to the records' rounding
+    assert abs(phases["runs"] + phases["notebooks"] - record["total seconds"]) <= 0.1
     # nothing stale: nothing run, and the record of the build that ran is kept
     status, said = report(capsys)
     assert status == 0 and "executing" not in said
