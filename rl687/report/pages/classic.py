@@ -21,6 +21,7 @@ from rl687.report.pages.common import (
     engine_options,
     figure,
     figure_label,
+    frames_of,
     in_book,
     page_slug,
     whole,
@@ -183,14 +184,7 @@ class ClassicPage(Page):
     def frames(self) -> dict:
         """The rows of every setting, by its name, computed in one batch."""
         if self._frames is None:
-            from rl687.running.compute import compute
-            from rl687.running.experiment import to_frame
-
-            names = list(self.configs)
-            results = compute([self.configs[k] for k in names], **self.engine)
-            self._frames = {
-                k: to_frame(self.configs[k], r) for k, r in zip(names, results, strict=True)
-            }
+            self._frames = frames_of(self.configs, self.engine)
         return self._frames
 
     def setting(self) -> None:

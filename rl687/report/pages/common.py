@@ -78,6 +78,20 @@ def engine_options() -> dict[str, Any]:
     return {"cache": not no_cache, "workers": workers}
 
 
+def frames_of(configs: dict, engine: dict) -> dict:
+    """The rows of the runs of each configuration of ``configs``, by its key, in one batch.
+
+    ``engine`` is ``cache`` and ``workers`` of `rl687.running.compute.compute`; each
+    configuration's runs become its frame (`rl687.running.experiment.to_frame`).
+    """
+    from rl687.running.compute import compute
+    from rl687.running.experiment import to_frame
+
+    keys = list(configs)
+    results = compute([configs[k] for k in keys], **engine)
+    return {k: to_frame(configs[k], r) for k, r in zip(keys, results, strict=True)}
+
+
 def in_book() -> bool:
     """Whether this process runs a notebook for the book (``RL687_BOOK`` set and not 0)."""
     return os.environ.get(BOOK_ENV, "").strip() not in ("", "0")

@@ -16,6 +16,7 @@ from rl687.report.pages.common import (
     engine_options,
     figure,
     figure_label,
+    frames_of,
     in_book,
     page_slug,
     whole,
@@ -173,14 +174,7 @@ class ComparisonPage(Page):
     def frames(self) -> dict:
         """The rows of every setting, ``(env_id, algo) -> DataFrame``, computed in one batch."""
         if self._frames is None:
-            from rl687.running.compute import compute
-            from rl687.running.experiment import to_frame
-
-            keys = list(self.configs)
-            results = compute([self.configs[k] for k in keys], **self.engine)
-            self._frames = {
-                k: to_frame(self.configs[k], r) for k, r in zip(keys, results, strict=True)
-            }
+            self._frames = frames_of(self.configs, self.engine)
         return self._frames
 
     def figures(self) -> None:
