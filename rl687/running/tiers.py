@@ -52,9 +52,6 @@ def step_limit(config) -> int | None:
     return gym.spec(config.env_id).max_episode_steps
 
 
-_step_limit = step_limit
-
-
 def engine_step_seconds(config, n_features: int, n_actions: int) -> float:
     """The cost model's seconds of one lane's environment step on the batched engine.
 
@@ -71,7 +68,7 @@ def engine_seconds(config, n_features: int, n_actions: int) -> float:
     has none), so that a chunk cut by this estimate takes no longer than it says:
     ``episodes × limit`` steps at `engine_step_seconds`.
     """
-    limit = _step_limit(config) or 1000
+    limit = step_limit(config) or 1000
     weights = n_features * (n_actions + 1)
     return config.episodes * limit * (ENGINE_STEP_US + ENGINE_WEIGHT_US * weights) * 1e-6
 
@@ -82,7 +79,7 @@ def reference_seconds(config, n_features: int, n_actions: int) -> float | None:
     Every episode is counted at the environment's time limit; None when the
     environment has none (no bound).
     """
-    limit = _step_limit(config)
+    limit = step_limit(config)
     if limit is None:
         return None
     weights = n_features * (n_actions + 1)

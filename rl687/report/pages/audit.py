@@ -233,30 +233,27 @@ def exact_table(claims: list[Claim], judged: dict[str, Judgement]) -> str:
     return "\n".join(lines)
 
 
-def text_table(claims: list[Claim]) -> str:
-    """The claims where the study's own text disagrees with itself (MyST Markdown)."""
+def _said_table(claims: list[Claim], heading: str, said) -> str:
+    """The claims for which ``said(claim)`` is a text, a row each with it (MyST Markdown)."""
     number = numbers_of(claims)
-    lines = ["| # | the study says | what disagrees, and what is run here |", "|---:|:---|:---|"]
+    lines = [f"| # | the study says | {heading} |", "|---:|:---|:---|"]
     for c in order(claims):
-        if c.textual:
+        if text := said(c):
             lines.append(
                 f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
-                f"{_cell(c.found)} |"
+                f"{_cell(text)} |"
             )
     return "\n".join(lines)
+
+
+def text_table(claims: list[Claim]) -> str:
+    """The claims where the study's own text disagrees with itself (MyST Markdown)."""
+    return _said_table(claims, "what disagrees, and what is run here", lambda c: c.found)
 
 
 def unchecked_table(claims: list[Claim]) -> str:
     """The claims about the study's own code, which nothing here can check (MyST Markdown)."""
-    number = numbers_of(claims)
-    lines = ["| # | the study says | why nothing here can check it |", "|---:|:---|:---|"]
-    for c in order(claims):
-        if not c.checkable:
-            lines.append(
-                f"| [{number[c.id]}](#audit-{c.id}) | **{_cell(c.section)}** · {_cell(c.says)} | "
-                f"{_cell(c.unmeasurable)} |"
-            )
-    return "\n".join(lines)
+    return _said_table(claims, "why nothing here can check it", lambda c: c.unmeasurable)
 
 
 #: What each kind of measure is, as the margins table names it.
