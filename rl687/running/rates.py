@@ -111,12 +111,12 @@ def estimate(
         n_features, n_actions = dims(config)
         runs, steps = seen.get(i, (0, 0))
         group = groups.get(group_of(config), {})
+        step = tiers.engine_step_seconds(config, n_features, n_actions)
         if runs:
-            expected = steps / runs
+            total += steps / runs * step
         elif group.get("episodes"):
-            expected = config.episodes * group["steps"] / group["episodes"]
-        else:
-            expected = config.episodes * (tiers.step_limit(config) or 1000)
+            total += config.episodes * group["steps"] / group["episodes"] * step
+        else:  # nothing seen: the cost model's bound, every episode at its time limit
+            total += tiers.engine_seconds(config, n_features, n_actions)
             bounded = True
-        total += expected * tiers.engine_step_seconds(config, n_features, n_actions)
     return (total * (factor if math.isfinite(factor) else 1.0) / max(workers, 1), bounded)
